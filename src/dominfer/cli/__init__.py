@@ -1,0 +1,1 @@
+"""The ``dominfer`` console entry point."""

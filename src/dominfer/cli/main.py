@@ -1,0 +1,49 @@
+"""``dominfer``: one console entry point with a command per stage.
+
+Exit codes: 0 ok, 1 failure (bad input, no plan, a stage failed), 2 usage error.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import typer
+
+from dominfer import __version__
+from dominfer.errors import DominferError
+
+app = typer.Typer(
+    name="dominfer",
+    help=("Infer PDDL planning domains for task and motion planning from recorded demonstrations."),
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+
+
+def _version(value: bool) -> None:
+    if value:
+        typer.echo(f"dominfer {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    version: bool = typer.Option(
+        False, "--version", callback=_version, is_eager=True, help="Print the version and exit."
+    ),
+) -> None:
+    """Infer PDDL planning domains for task and motion planning from demonstrations."""
+
+
+def main() -> None:
+    """Run the CLI; a :class:`DominferError` becomes a one-line message and exit code 1."""
+    try:
+        app(standalone_mode=True)
+    except DominferError as exc:
+        typer.secho(f"error: {exc}", fg=typer.colors.RED, err=True)
+        sys.exit(1)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,1 @@
+"""Versioned, immutable, content-hashed datasets built from logs."""

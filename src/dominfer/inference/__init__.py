@@ -1,0 +1,1 @@
+"""Scoring, precondition and effect generation, and the domain search."""

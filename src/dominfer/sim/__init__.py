@@ -1,0 +1,1 @@
+"""PyBullet worlds, tasks, skills (the motion planners) and the scripted demonstrator."""

@@ -1,0 +1,1 @@
+"""Rerun recordings of logs, inference results and plan executions."""
