@@ -74,7 +74,10 @@ def test_object_type_is_written_untyped_and_read_back() -> None:
 
 
 def test_names_are_read_in_lower_case() -> None:
-    text = "(define (domain D) (:requirements :strips) (:predicates (P ?X)) (:action A :parameters (?X) :precondition (P ?X) :effect (not (P ?X))))"
+    text = (
+        "(define (domain D) (:requirements :strips) (:predicates (P ?X))"
+        " (:action A :parameters (?X) :precondition (P ?X) :effect (not (P ?X))))"
+    )
     d = domain_from_pddl(text)
     assert d.name == "d"
     assert d.action("a").delete_effects == {LiftedAtom("p", ("x",))}
@@ -83,7 +86,8 @@ def test_names_are_read_in_lower_case() -> None:
 def test_syntax_error_names_file_line_and_column(tmp_path: Path) -> None:
     path = tmp_path / "broken.pddl"
     path.write_text(
-        "(define (domain x)\n  (:predicates (a))\n  (:action b :parameters ()\n   :precondition (and (a)\n   :effect (and )))\n"
+        "(define (domain x)\n  (:predicates (a))\n  (:action b :parameters ()\n"
+        "   :precondition (and (a)\n   :effect (and )))\n"
     )
     with pytest.raises(PDDLError) as err:
         read_domain(path)
@@ -95,7 +99,8 @@ def test_syntax_error_names_file_line_and_column(tmp_path: Path) -> None:
 def test_undeclared_predicate_names_file_and_line(tmp_path: Path) -> None:
     path = tmp_path / "undeclared.pddl"
     path.write_text(
-        "(define (domain x)\n (:predicates (a))\n (:action b :parameters ()\n  :precondition (and (zz))\n  :effect (and )))\n"
+        "(define (domain x)\n (:predicates (a))\n (:action b :parameters ()\n"
+        "  :precondition (and (zz))\n  :effect (and )))\n"
     )
     with pytest.raises(PDDLError, match="undeclared predicate 'zz'") as err:
         read_domain(path)
@@ -103,13 +108,16 @@ def test_undeclared_predicate_names_file_and_line(tmp_path: Path) -> None:
 
 
 def test_unsupported_fragment_is_refused() -> None:
-    text = "(define (domain x) (:requirements :strips :disjunctive-preconditions) (:predicates (a) (b)) (:action c :parameters () :precondition (or (a) (b)) :effect (a)))"
+    text = (
+        "(define (domain x) (:requirements :strips :disjunctive-preconditions)"
+        " (:predicates (a) (b)) (:action c :parameters () :precondition (or (a) (b)) :effect (a)))"
+    )
     with pytest.raises(PDDLError, match="not a literal"):
         domain_from_pddl(text, "or.pddl")
 
 
 def test_missing_file_is_a_pddl_error(tmp_path: Path) -> None:
-    with pytest.raises(PDDLError, match="nope.pddl: cannot read file"):
+    with pytest.raises(PDDLError, match=r"nope\.pddl: cannot read file"):
         read_problem(tmp_path / "nope.pddl")
 
 
@@ -202,9 +210,18 @@ def test_explicit_object_type_is_read(tmp_path: Path) -> None:
     text = (
         "(define (domain x) (:requirements :strips :typing) (:types t - object)\n"
         "(:predicates (p ?a - object ?b - t))\n"
-        "(:action a :parameters (?q - object ?b - t) :precondition (p ?q ?b) :effect (not (p ?q ?b))))"
+        "(:action a :parameters (?q - object ?b - t)"
+        " :precondition (p ?q ?b) :effect (not (p ?q ?b))))"
     )
     d = domain_from_pddl(text)
     assert d.predicate("p").types == ("object", "t")
     assert d.action("a").parameters == (Parameter("q", "object"), Parameter("b", "t"))
     assert "dominfer" not in domain_to_pddl(d)
+
+
+def test_a_failed_parse_does_not_break_the_next_one() -> None:
+    good = domain_to_pddl(gripper_domain())
+    broken = good.replace("(and ", "(and )) (:bogus ", 1)
+    with pytest.raises(PDDLError):
+        domain_from_pddl(broken, "broken.pddl")
+    assert domain_from_pddl(good) == gripper_domain()

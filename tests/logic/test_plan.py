@@ -57,5 +57,5 @@ def test_sas_plan_text_round_trip() -> None:
 
 
 def test_sas_plan_parse_error_names_the_line() -> None:
-    with pytest.raises(LogicError, match="plan.txt:2"):
+    with pytest.raises(LogicError, match=r"plan\.txt:2"):
         Plan.from_text("(pick ball0 a)\npick ball1 a\n", source="plan.txt")

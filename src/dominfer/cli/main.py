@@ -10,6 +10,7 @@ import sys
 import typer
 
 from dominfer import __version__
+from dominfer.cli import plan, vocab
 from dominfer.errors import DominferError
 
 app = typer.Typer(
@@ -19,6 +20,10 @@ app = typer.Typer(
     add_completion=False,
     pretty_exceptions_enable=False,
 )
+app.command("plan")(plan.plan)
+
+
+app.command("vocab")(vocab.vocab)
 
 
 def _version(value: bool) -> None:

@@ -21,7 +21,7 @@ def _sorted(atoms: Iterable[LiftedAtom]) -> tuple[LiftedAtom, ...]:
 @total_ordering
 @dataclass(frozen=True, eq=True)
 class Action:
-    """A lifted action: typed parameters, positive and negative preconditions, add and delete effects.
+    """A lifted action: typed parameters, preconditions (positive, negative) and add/delete effects.
 
     The vocabulary's actions carry only a signature (empty bodies); preconditions and effects are
     learned from demonstrations. Effects follow PDDL semantics: deletes are applied before adds.

@@ -190,12 +190,21 @@ def _parser(kind: str) -> Any:
     return cached
 
 
+def _parse_fresh_on_failure(text: str, kind: str) -> Any:
+    try:
+        return _parser(kind)(text)
+    except BaseException:
+        # the pddl library's parser keeps state from a failed parse: build a fresh one next time
+        setattr(_parsers, kind, None)
+        raise
+
+
 def _parse(text: str, source: str | Path, kind: str) -> Any:
     from lark.exceptions import UnexpectedInput
 
     prepared = _alias_root_type(text.lower(), kind)
     try:
-        return _parser(kind)(prepared)
+        return _parse_fresh_on_failure(prepared, kind)
     except UnexpectedInput as exc:
         context = exc.get_context(prepared).rstrip("\n")
         raise PDDLError(

@@ -40,7 +40,7 @@ class Plan:
 
     @classmethod
     def from_text(cls, text: str, source: str = "<plan>") -> Plan:
-        """Parse Fast Downward's ``sas_plan`` format: one ``(name arg …)`` per line, ``;`` comments."""
+        """Parse Fast Downward's ``sas_plan`` text: a ``(name arg …)`` per line, ``;`` comments."""
         steps = []
         for lineno, raw in enumerate(text.splitlines(), start=1):
             line = raw.split(";", 1)[0].strip()

@@ -1,0 +1,7 @@
+(define (problem bw-6-1)
+    (:domain blocksworld)
+    (:requirements :strips :typing)
+    (:objects b1 b2 b3 b4 b5 b6 - block)
+    (:init (clear b2) (clear b3) (clear b6) (handempty) (on b2 b5) (on b3 b1) (on b5 b4) (ontable b1) (ontable b4) (ontable b6))
+    (:goal (and (on b2 b5) (on b3 b2) (on b4 b3) (on b6 b1) (ontable b1) (ontable b5)))
+)

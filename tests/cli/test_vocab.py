@@ -1,0 +1,44 @@
+from __future__ import annotations
+
+import json
+
+from typer.testing import CliRunner
+
+from dominfer.cli.main import app
+from dominfer.logic.vocabulary import Vocabulary
+
+runner = CliRunner()
+
+
+def test_vocab_lists_every_predicate_and_action() -> None:
+    result = runner.invoke(app, ["vocab"], terminal_width=200)
+    assert result.exit_code == 0, result.output
+    vocabulary = Vocabulary.default()
+    for name in (*vocabulary.predicate_names, *vocabulary.action_names):
+        assert f"{name}(" in result.output
+    assert vocabulary.fingerprint() in result.output
+
+
+def test_vocab_json_matches_the_vocabulary() -> None:
+    result = runner.invoke(app, ["vocab", "--json"])
+    assert result.exit_code == 0, result.output
+    payload = json.loads(result.output)
+    vocabulary = Vocabulary.default()
+    assert payload["fingerprint"] == vocabulary.fingerprint()
+    assert [p["name"] for p in payload["predicates"]] == list(vocabulary.predicate_names)
+    on = next(p for p in payload["predicates"] if p["name"] == "on")
+    assert on["parameters"] == [["a", "movable"], ["b", "movable"]]
+    assert on["params"] == dict(vocabulary.spec("on").params)
+    draw = next(a for a in payload["actions"] if a["name"] == "draw")
+    assert draw["parameters"] == [["pen", "pen"], ["paper", "paper"]]
+
+
+def test_help_lists_the_commands() -> None:
+    result = runner.invoke(app, ["--help"], terminal_width=200)
+    assert result.exit_code == 0
+    assert "vocab" in result.output
+    assert "plan" in result.output
+
+
+def test_unknown_command_is_a_usage_error() -> None:
+    assert runner.invoke(app, ["no-such-command"]).exit_code == 2
