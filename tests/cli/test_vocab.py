@@ -27,7 +27,7 @@ def test_vocab_json_matches_the_vocabulary() -> None:
     assert payload["fingerprint"] == vocabulary.fingerprint()
     assert [p["name"] for p in payload["predicates"]] == list(vocabulary.predicate_names)
     on = next(p for p in payload["predicates"] if p["name"] == "on")
-    assert on["parameters"] == [["a", "movable"], ["b", "movable"]]
+    assert on["parameters"] == [["a", "movable"], ["b", "support"]]
     assert on["params"] == dict(vocabulary.spec("on").params)
     draw = next(a for a in payload["actions"] if a["name"] == "draw")
     assert draw["parameters"] == [["pen", "pen"], ["paper", "paper"]]

@@ -432,19 +432,23 @@ def test_smaller_compares_horizontal_extents_only(
     assert holds(scene, "smaller", "a", "b")
 
 
-PEG = {"size": (0.01, 0.01, 0.1)}  # centred at (0.5, 0.2, 0.05): top at z = 0.1
+PEG = {"size": (0.1, 0.1, 0.01)}  # the base, centred at (0.5, 0.2, 0.005): top at z = 0.01
 DISK = {"size": (0.06, 0.06, 0.01)}
 
 
 def test_on_peg_both_ways(tabletop: SceneFactory, box: BoxFactory, holds: Truth) -> None:
     scene = tabletop(
         {
-            "d": box("disk", 0.5, 0.2, 0.005, **DISK),
+            "d": box("disk", 0.5, 0.2, 0.025, size=(0.06, 0.06, 0.03)),  # bottom 0.01, top 0.04
             "e": box("disk", 0.8, 0.2, 0.005, **DISK),
-            "p": box("peg", 0.5, 0.2, 0.05, **PEG),
+            "f": box("disk", 0.5, 0.2, 0.045, **DISK),  # bottom 0.04: on d
+            "p": box("peg", 0.5, 0.2, 0.005, **PEG),
         }
     )
     assert holds(scene, "on_peg", "d", "p")
+    assert holds(scene, "on_peg", "f", "p")  # higher up the stick, on d
+    assert holds(scene, "on", "d", "p")  # a peg is a support: its base carries d
+    assert not holds(scene, "on", "f", "p")
     assert not holds(scene, "on_peg", "e", "p")
 
 
@@ -457,12 +461,16 @@ def test_on_peg_edges(
     slack: float,
     expect: bool,
 ) -> None:
-    peg = box("peg", 0.5, 0.2, 0.05, **PEG)
+    peg = box("peg", 0.5, 0.2, 0.005, **PEG)
     d = (param(vocab, "on_peg", "radius_tol") + slack) / sqrt(2.0)  # diagonal: a radius, not a box
-    off_axis = box("disk", 0.5 + d, 0.2 + d, 0.005, **DISK)
-    at_top = box("disk", 0.5, 0.2, 0.1 + slack + 0.005, **DISK)  # bottom just below / over the top
+    off_axis = box("disk", 0.5 + d, 0.2 + d, 0.015, **DISK)
+    height = param(vocab, "on_peg", "height")
+    at_top = box("disk", 0.5, 0.2, 0.01 + height + slack + 0.005, **DISK)  # bottom by the tip
+    z_tol = param(vocab, "on_peg", "z_tol")
+    sunk = box("disk", 0.5, 0.2, 0.01 - z_tol - slack + 0.005, **DISK)  # bottom into the base
     assert holds(tabletop({"d": off_axis, "p": peg}), "on_peg", "d", "p") is expect
     assert holds(tabletop({"d": at_top, "p": peg}), "on_peg", "d", "p") is expect
+    assert holds(tabletop({"d": sunk, "p": peg}), "on_peg", "d", "p") is expect
 
 
 # --- distractors ----------------------------------------------------------------------------------

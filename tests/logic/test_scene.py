@@ -204,8 +204,10 @@ def test_object_types_are_the_vocabulary_hierarchy() -> None:
     parents = {t.name: t.parent for t in OBJECT_TYPES.types}
     assert parents == {
         "object": None,
-        "movable": "object",
+        "support": "object",
+        "movable": "support",
+        "peg": "support",
         "fixture": "object",
         **dict.fromkeys(("block", "food", "plate", "pen", "paper", "disk"), "movable"),
-        **dict.fromkeys(("table", "region", "sink", "stove", "bin", "peg"), "fixture"),
+        **dict.fromkeys(("table", "region", "sink", "stove", "bin"), "fixture"),
     }

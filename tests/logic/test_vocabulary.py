@@ -30,9 +30,9 @@ BoxFactory = Callable[..., ObjectState]
 SceneFactory = Callable[..., SceneArrays]
 
 TASK_PREDICATES = {
-    "on": (("a", "movable"), ("b", "movable")),
+    "on": (("a", "movable"), ("b", "support")),
     "on_table": (("a", "movable"),),
-    "clear": (("a", "movable"),),
+    "clear": (("a", "support"),),
     "holding": (("a", "movable"),),
     "hand_empty": (),
     "in_region": (("a", "movable"), ("r", "region")),
@@ -43,7 +43,7 @@ TASK_PREDICATES = {
     "cooked": (("a", "movable"),),
     "labeled": (("a", "movable"),),
     "drawn": (("p", "paper"),),
-    "smaller": (("a", "movable"), ("b", "movable")),
+    "smaller": (("a", "movable"), ("b", "support")),
     "on_peg": (("a", "movable"), ("p", "peg")),
 }
 DISTRACTOR_PREDICATES = {
@@ -258,16 +258,18 @@ def test_groundings_respect_types_distinctness_and_name_order(
     vocab: Vocabulary, kitchen: SceneArrays
 ) -> None:
     movables = ["biro", "sheet", "zeta"]
+    supports = ["biro", "peg", "sheet", "zeta"]
     assert vocab.groundings("on", kitchen) == tuple(
-        (a, b) for a in movables for b in movables if a != b
+        (a, b) for a in movables for b in supports if a != b
     )
+    assert vocab.groundings("clear", kitchen) == tuple((s,) for s in supports)
     assert vocab.groundings("holding", kitchen) == (("biro",), ("sheet",), ("zeta",))
     assert vocab.groundings("drawn", kitchen) == (("sheet",),)
     assert vocab.groundings("in_region", kitchen) == tuple((m, "mat") for m in movables)
     assert vocab.groundings("on_peg", kitchen) == tuple((m, "peg") for m in movables)
     assert vocab.groundings("hand_empty", kitchen) == ((),)
     index = vocab.grounding_indices("on", kitchen)
-    assert index.shape == (6, 2)
+    assert index.shape == (9, 2)
     names = [tuple(kitchen.names[i] for i in row) for row in index]
     assert tuple(names) == vocab.groundings("on", kitchen)
 
@@ -303,6 +305,7 @@ def test_evaluate_returns_series_and_true_atoms(vocab: Vocabulary, kitchen: Scen
         Atom("clear", ("biro",)),
         Atom("clear", ("sheet",)),
         Atom("clear", ("zeta",)),
+        Atom("clear", ("peg",)),
         Atom("hand_empty"),
         Atom("drawn", ("sheet",)),
         Atom("upright", ("biro",)),

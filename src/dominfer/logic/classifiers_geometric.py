@@ -62,7 +62,7 @@ def _inside_any(
 
 @register_predicate(
     "on",
-    parameters=(("a", "movable"), ("b", "movable")),
+    parameters=(("a", "movable"), ("b", "support")),
     z_tol=0.015,  # m, |a's bottom − b's top|
     xy_margin=0.005,  # m, b's footprint grows by this on every side
 )
@@ -84,7 +84,7 @@ def on_table(scene: SceneArrays, args: IndexArray, *, z_tol: float, xy_margin: f
 
 @register_predicate(
     "clear",
-    parameters=(("a", "movable"),),
+    parameters=(("a", "support"),),
     z_tol=0.015,  # m, as for on
     xy_margin=0.005,  # m, as for on
 )
@@ -149,13 +149,18 @@ def in_bin(scene: SceneArrays, args: IndexArray, *, z_tol: float, xy_margin: flo
     "on_peg",
     parameters=(("a", "movable"), ("p", "peg")),
     radius_tol=0.01,  # m, horizontal distance from a's centre to the peg's vertical axis
+    z_tol=0.015,  # m, a's bottom may sink this far below the top of p's base
+    height=0.15,  # m, the length of p's stick above its base
 )
-def on_peg(scene: SceneArrays, args: IndexArray, *, radius_tol: float) -> BoolArray:
-    """a is threaded on peg p: a's centre on p's axis and a's bottom below p's top."""
+def on_peg(
+    scene: SceneArrays, args: IndexArray, *, radius_tol: float, z_tol: float, height: float
+) -> BoolArray:
+    """a is threaded on peg p: a's centre on p's axis, a's bottom along p's stick."""
     a, p = args[:, 0], args[:, 1]
     offset = scene.positions[:, a, :2] - scene.positions[:, p, :2]
     centred = np.linalg.norm(offset, axis=-1) <= radius_tol
-    result: BoolArray = centred & (scene.bottoms[:, a] < scene.tops[:, p])
+    rise = scene.bottoms[:, a] - scene.tops[:, p]  # height of a's bottom over the base
+    result: BoolArray = centred & (rise >= -z_tol) & (rise < height)
     return result
 
 

@@ -126,7 +126,7 @@ def drawn(scene: SceneArrays, args: IndexArray, *, min_ink: float) -> BoolArray:
 
 @register_predicate(
     "smaller",
-    parameters=(("a", "movable"), ("b", "movable")),
+    parameters=(("a", "movable"), ("b", "support")),
     margin=0.005,  # m, a's largest horizontal extent must be this much below b's
 )
 def smaller(scene: SceneArrays, args: IndexArray, *, margin: float) -> BoolArray:

@@ -25,17 +25,25 @@ MOVABLE_TYPES = ("block", "food", "plate", "pen", "paper", "disk")
 """Object types the robot can pick up (parent ``movable``)."""
 
 FIXTURE_TYPES = ("table", "region", "sink", "stove", "bin", "peg")
-"""Object types that stay where they are (parent ``fixture``)."""
+"""Object types that stay where they are (parent ``fixture``, but for ``peg``)."""
 
 OBJECT_TYPES = TypeHierarchy(
     (
-        Type("movable", ROOT_TYPE),
+        # A support is what a movable can be stacked on: another movable, or the base of a peg.
+        # This is the classic Towers of Hanoi encoding: on(disk, disk|peg), clear(peg).
+        Type("support", ROOT_TYPE),
+        Type("movable", "support"),
         Type("fixture", ROOT_TYPE),
         *(Type(t, "movable") for t in MOVABLE_TYPES),
-        *(Type(t, "fixture") for t in FIXTURE_TYPES),
+        Type("peg", "support"),
+        *(Type(t, "fixture") for t in FIXTURE_TYPES if t != "peg"),
     )
 )
-"""The type hierarchy of the vocabulary; every object of a scene has one of these types."""
+"""The type hierarchy of the vocabulary; every object of a scene has one of these types.
+
+A peg's box is its base plate; its stick (of height ``on_peg``'s ``height``) rises from the
+centre of the base's top.
+"""
 
 PROPERTIES: Mapping[str, str] = MappingProxyType(
     {
