@@ -1,0 +1,115 @@
+"""Object models of the simulated tabletop: sizes, shapes, colours and where the fixtures stand.
+
+Lengths are metres in the world frame: the robot's base is at the origin facing +x, the table top
+is the plane z = 0. The box of every object (its ``size``) is what the vocabulary's classifiers
+see; the shape is what PyBullet simulates.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import Enum
+
+from dominfer.errors import SimError
+from dominfer.logic.scene import FIXTURE_TYPES, MOVABLE_TYPES
+
+Vec3 = tuple[float, float, float]
+Color = tuple[float, float, float, float]
+
+
+class Shape(Enum):
+    """How an object is built in PyBullet."""
+
+    BOX = "box"  # a solid box of the object's size
+    CYLINDER = "cylinder"  # a solid upright cylinder, diameter = size x, height = size z
+    TRAY = "tray"  # a box open at the top: a floor of FLOOR_THICKNESS and four walls
+    PEG = "peg"  # a base plate of the object's size with a visual stick of PEG_HEIGHT
+
+
+TABLE_SIZE: Vec3 = (0.9, 1.2, 0.05)
+TABLE_CENTER: Vec3 = (0.6, 0.0, -0.025)  # top at z = 0, from x = 0.15 to 1.05
+FLOOR_THICKNESS = 0.03  # trays (sink, bin) are raised: what rests inside is not on the table
+WALL_THICKNESS = 0.01
+PEG_HEIGHT = 0.15
+PEG_RADIUS = 0.006
+
+# Where objects may be put down: inside the arm's comfortable reach over the table.
+WORKSPACE_X = (0.3, 0.72)
+WORKSPACE_Y = (-0.42, 0.42)
+WORKSPACE_RADIUS = 0.74  # from the robot's base axis
+
+PALETTE: dict[str, Color] = {
+    "red": (0.85, 0.15, 0.15, 1.0),
+    "green": (0.15, 0.7, 0.2, 1.0),
+    "blue": (0.15, 0.3, 0.85, 1.0),
+    "yellow": (0.95, 0.85, 0.1, 1.0),
+    "purple": (0.6, 0.2, 0.7, 1.0),
+    "orange": (0.95, 0.55, 0.1, 1.0),
+    "cyan": (0.1, 0.8, 0.85, 1.0),
+    "pink": (0.95, 0.5, 0.7, 1.0),
+    "brown": (0.55, 0.35, 0.2, 1.0),
+}
+COLOR_NAMES = tuple(PALETTE)
+
+
+@dataclass(frozen=True)
+class ObjectModel:
+    """The default look and build of one object type."""
+
+    type: str
+    size: Vec3
+    shape: Shape
+    color: Color
+    mass: float  # kg; 0 for fixtures, which PyBullet keeps static
+
+
+_GREY = (0.6, 0.6, 0.6, 1.0)
+
+MODELS: dict[str, ObjectModel] = {
+    m.type: m
+    for m in (
+        ObjectModel("block", (0.04, 0.04, 0.04), Shape.BOX, PALETTE["red"], 0.1),
+        ObjectModel("food", (0.04, 0.04, 0.03), Shape.BOX, (0.9, 0.6, 0.3, 1.0), 0.08),
+        ObjectModel("plate", (0.1, 0.1, 0.015), Shape.BOX, (0.95, 0.95, 0.95, 1.0), 0.2),
+        ObjectModel("pen", (0.016, 0.13, 0.016), Shape.BOX, (0.1, 0.1, 0.1, 1.0), 0.02),
+        ObjectModel("paper", (0.09, 0.12, 0.002), Shape.BOX, (1.0, 1.0, 0.97, 1.0), 0.01),
+        ObjectModel("disk", (0.05, 0.05, 0.02), Shape.CYLINDER, PALETTE["blue"], 0.05),
+        ObjectModel("table", TABLE_SIZE, Shape.BOX, (0.75, 0.62, 0.45, 1.0), 0.0),
+        ObjectModel("region", (0.12, 0.12, 0.002), Shape.BOX, _GREY, 0.0),
+        ObjectModel("sink", (0.3, 0.3, 0.07), Shape.TRAY, (0.7, 0.75, 0.8, 1.0), 0.0),
+        ObjectModel("stove", (0.3, 0.3, 0.03), Shape.BOX, (0.2, 0.2, 0.2, 1.0), 0.0),
+        ObjectModel("bin", (0.3, 0.3, 0.08), Shape.TRAY, (0.3, 0.45, 0.3, 1.0), 0.0),
+        ObjectModel("peg", (0.1, 0.1, 0.01), Shape.PEG, (0.5, 0.35, 0.2, 1.0), 0.0),
+    )
+}
+
+if set(MODELS) != set(MOVABLE_TYPES) | set(FIXTURE_TYPES):  # pragma: no cover - a coding error
+    raise SimError("every vocabulary object type needs a model in dominfer.sim.objects")
+
+
+def model(type_name: str) -> ObjectModel:
+    """The model of ``type_name``."""
+    try:
+        return MODELS[type_name]
+    except KeyError:
+        known = ", ".join(sorted(MODELS))
+        raise SimError(f"no object model for type {type_name!r} (known: {known})") from None
+
+
+def disk_size(rank: int, n_disks: int) -> Vec3:
+    """The size of Towers of Hanoi disk ``rank`` (0 = smallest) of ``n_disks``.
+
+    Diameters run from 3 cm to 7.2 cm, so every disk fits the gripper and every disk is smaller
+    than a peg's base.
+    """
+    if not 0 <= rank < n_disks:
+        raise SimError(f"disk rank {rank} outside 0..{n_disks - 1}")
+    step = 0.042 / max(n_disks - 1, 1)
+    diameter = 0.03 + step * rank
+    return (round(diameter, 4), round(diameter, 4), 0.02)
+
+
+def support_height(type_name: str, size: Vec3) -> float:
+    """Height above the fixture's box bottom at which something put in or on it rests."""
+    shape = model(type_name).shape
+    return FLOOR_THICKNESS if shape is Shape.TRAY else size[2]

@@ -1,0 +1,487 @@
+"""The twelve tasks and their problem sampler.
+
+``sample_problem(task, n_objects, seed)`` lays out a task's fixtures, draws the poses of its movable
+objects uniformly over the free workspace (no two footprints overlap, all within the arm's reach),
+and states the goal as atoms of the vocabulary. The same seed gives the same problem. ``n_objects``
+counts the movable objects (disks, cubes, food, pen and paper, plates); fixtures come on top.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass, field
+from functools import cache
+from importlib import resources
+from math import hypot
+from types import MappingProxyType
+
+import numpy as np
+
+from dominfer.errors import SimError, UnknownNameError
+from dominfer.logic.action import State
+from dominfer.logic.atoms import Atom
+from dominfer.logic.domain import Domain
+from dominfer.logic.pddl_io import domain_from_pddl
+from dominfer.logic.problem import Problem
+from dominfer.logic.scene import FIXTURE_TYPES, SceneArrays
+from dominfer.logic.terms import Object
+from dominfer.logic.vocabulary import Vocabulary, true_atoms
+from dominfer.sim.objects import (
+    COLOR_NAMES,
+    PALETTE,
+    TABLE_CENTER,
+    WORKSPACE_RADIUS,
+    WORKSPACE_X,
+    WORKSPACE_Y,
+    Color,
+    Vec3,
+    disk_size,
+    model,
+    support_height,
+)
+
+MAX_OBJECTS = 9
+GRIPPER_HOME: Vec3 = (0.3, 0.0, 0.45)  # the gripper's position before a demonstration starts
+GRIPPER_OPEN = 0.08  # m between the fingers
+_ROOM_TEMPERATURE = 20.0
+
+
+@dataclass(frozen=True)
+class ObjectSpec:
+    """One object of a sampled problem in its initial state."""
+
+    name: str
+    type: str
+    size: Vec3
+    color: Color
+    position: Vec3  # box centre, world frame
+    yaw: float = 0.0  # rad about world z
+    properties: Mapping[str, float] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        model(self.type)  # raises on an unknown type
+        object.__setattr__(self, "properties", MappingProxyType(dict(self.properties)))
+
+    @property
+    def fixture(self) -> bool:
+        """True for objects that stay where they are (table, regions, sink, stove, bin, pegs)."""
+        return self.type in FIXTURE_TYPES
+
+    @property
+    def quaternion(self) -> tuple[float, float, float, float]:
+        """Orientation (x, y, z, w) from the yaw."""
+        half = self.yaw / 2.0
+        return (0.0, 0.0, float(np.sin(half)), float(np.cos(half)))
+
+
+@dataclass(frozen=True)
+class TaskProblem:
+    """A sampled problem: the objects' initial state and a goal of vocabulary atoms."""
+
+    task: str
+    seed: int
+    n_objects: int
+    objects: tuple[ObjectSpec, ...]
+    goal: frozenset[Atom]
+
+    def object(self, name: str) -> ObjectSpec:
+        """The object called ``name``."""
+        for o in self.objects:
+            if o.name == name:
+                return o
+        raise UnknownNameError("object", name, (o.name for o in self.objects))
+
+    @property
+    def movables(self) -> tuple[ObjectSpec, ...]:
+        """The objects the robot can move."""
+        return tuple(o for o in self.objects if not o.fixture)
+
+    def scene(self) -> SceneArrays:
+        """The initial state as classifier input (one time step, gripper open at home)."""
+        return SceneArrays.from_objects(
+            {
+                o.name: {
+                    "type": o.type,
+                    "size": o.size,
+                    "position": o.position,
+                    "quaternion": o.quaternion,
+                    "properties": dict(o.properties),
+                }
+                for o in self.objects
+            },
+            gripper_position=GRIPPER_HOME,
+            gripper_width=GRIPPER_OPEN,
+        )
+
+    def initial_state(self, vocabulary: Vocabulary) -> State:
+        """Every atom of the vocabulary that the classifiers find true in the initial state."""
+        return true_atoms(vocabulary.evaluate(self.scene()), 0)
+
+    def problem(self, domain: Domain, vocabulary: Vocabulary) -> Problem:
+        """The PDDL problem of this sample for ``domain``: init grounded by the classifiers."""
+        state = self.initial_state(vocabulary)
+        keep = domain.predicate_names
+        return Problem(
+            f"{self.task}-{self.n_objects}-{self.seed}",
+            domain.name,
+            (Object(o.name, o.type) for o in self.objects),
+            (a for a in state if a.predicate in keep),
+            self.goal,
+        )
+
+
+Sampler = Callable[["_Layout", int], frozenset[Atom]]
+
+
+@dataclass(frozen=True)
+class Task:
+    """One of the twelve tasks: how to sample its problems and which reference domain solves them."""
+
+    name: str
+    description: str
+    composed: bool  # composed tasks are never seen in training
+    oracle: str  # file name (without .pddl) of the hand-written reference domain
+    sampler: Sampler = field(repr=False, compare=False)
+    min_objects: int = 2
+
+    def reference_domain(self) -> Domain:
+        """The hand-written reference domain: drives the demonstrator, checks results in tests."""
+        return reference_domain(self.oracle)
+
+
+TASKS: dict[str, Task] = {}
+
+
+def register_task(
+    name: str, description: str, *, oracle: str, composed: bool = False, min_objects: int = 2
+) -> Callable[[Sampler], Sampler]:
+    """Register a task whose problems the decorated function samples."""
+
+    def decorate(fn: Sampler) -> Sampler:
+        if name in TASKS:
+            raise SimError(f"task {name!r} is registered twice")
+        TASKS[name] = Task(name, description, composed, oracle, fn, min_objects)
+        return fn
+
+    return decorate
+
+
+def task(name: str) -> Task:
+    """The task called ``name``."""
+    try:
+        return TASKS[name]
+    except KeyError:
+        raise UnknownNameError("task", name, TASKS) from None
+
+
+@cache
+def reference_domain(oracle: str) -> Domain:
+    """The reference domain in ``sim/domains/<oracle>.pddl``."""
+    path = resources.files("dominfer.sim") / "domains" / f"{oracle}.pddl"
+    return domain_from_pddl(path.read_text(encoding="utf-8"), f"dominfer/sim/domains/{oracle}.pddl")
+
+
+def sample_problem(task_name: str, n_objects: int, seed: int) -> TaskProblem:
+    """A problem of ``task_name`` with ``n_objects`` movable objects; the same seed, the same one."""
+    t = task(task_name)
+    if not t.min_objects <= n_objects <= MAX_OBJECTS:
+        raise SimError(
+            f"task {task_name} takes {t.min_objects} to {MAX_OBJECTS} objects, got {n_objects}"
+        )
+    layout = _Layout(np.random.default_rng([seed, n_objects, _stable_hash(task_name)]))
+    layout.add_fixture("table", "table", TABLE_CENTER_XY, model("table").size)
+    goal = t.sampler(layout, n_objects)
+    return TaskProblem(task_name, seed, n_objects, tuple(layout.objects), frozenset(goal))
+
+
+def _stable_hash(text: str) -> int:
+    return sum((i + 1) * ord(c) for i, c in enumerate(text))
+
+
+TABLE_CENTER_XY = (TABLE_CENTER[0], TABLE_CENTER[1])
+
+
+# --- layout --------------------------------------------------------------------------------------
+
+
+class _Layout:
+    """Objects placed so far, and free-space sampling for the next ones."""
+
+    _GAP = 0.035  # m kept free around every footprint, room for the gripper's fingers
+
+    def __init__(self, rng: np.random.Generator) -> None:
+        self.rng = rng
+        self.objects: list[ObjectSpec] = []
+        self._footprints: list[tuple[float, float, float, float]] = []  # x, y, half-x, half-y
+
+    def add_fixture(self, name: str, type_: str, xy: tuple[float, float], size: Vec3) -> ObjectSpec:
+        z = TABLE_CENTER[2] if type_ == "table" else size[2] / 2.0
+        spec = ObjectSpec(name, type_, size, _fixture_color(type_, name), (xy[0], xy[1], z))
+        self.objects.append(spec)
+        if type_ != "table":
+            self._footprints.append((xy[0], xy[1], size[0] / 2, size[1] / 2))
+        return spec
+
+    def _free(self, x: float, y: float, hx: float, hy: float) -> bool:
+        if hypot(x, y) + max(hx, hy) > WORKSPACE_RADIUS:
+            return False
+        return all(
+            abs(x - fx) >= hx + fhx + self._GAP or abs(y - fy) >= hy + fhy + self._GAP
+            for fx, fy, fhx, fhy in self._footprints
+        )
+
+    def free_xy(self, size: Vec3) -> tuple[float, float]:
+        """A uniformly drawn free spot on the table for a footprint of ``size``."""
+        hx, hy = size[0] / 2, size[1] / 2
+        for _ in range(5000):
+            x = float(self.rng.uniform(WORKSPACE_X[0] + hx, WORKSPACE_X[1] - hx))
+            y = float(self.rng.uniform(WORKSPACE_Y[0] + hy, WORKSPACE_Y[1] - hy))
+            if self._free(x, y, hx, hy):
+                return x, y
+        raise SimError(f"no free spot on the table for a {size[0]:.2f}×{size[1]:.2f} m object")
+
+    def add_on_table(
+        self,
+        name: str,
+        type_: str,
+        *,
+        size: Vec3 | None = None,
+        color: Color | None = None,
+        properties: Mapping[str, float] | None = None,
+    ) -> ObjectSpec:
+        m = model(type_)
+        size = size or m.size
+        x, y = self.free_xy(size)
+        return self._add(name, type_, size, color or m.color, (x, y, size[2] / 2), properties)
+
+    def add_on(
+        self,
+        name: str,
+        type_: str,
+        below: ObjectSpec,
+        *,
+        size: Vec3 | None = None,
+        color: Color | None = None,
+        properties: Mapping[str, float] | None = None,
+        offset: tuple[float, float] = (0.0, 0.0),
+    ) -> ObjectSpec:
+        """Put an object on top of (or, for a tray, inside) ``below``."""
+        m = model(type_)
+        size = size or m.size
+        base = below.position[2] - below.size[2] / 2
+        top = base + (support_height(below.type, below.size) if below.fixture else below.size[2])
+        position = (below.position[0] + offset[0], below.position[1] + offset[1], top + size[2] / 2)
+        return self._add(name, type_, size, color or m.color, position, properties, footprint=False)
+
+    def _add(
+        self,
+        name: str,
+        type_: str,
+        size: Vec3,
+        color: Color,
+        position: Vec3,
+        properties: Mapping[str, float] | None,
+        *,
+        footprint: bool = True,
+    ) -> ObjectSpec:
+        spec = ObjectSpec(name, type_, size, color, position, 0.0, properties or {})
+        self.objects.append(spec)
+        if footprint:
+            self._footprints.append((position[0], position[1], size[0] / 2, size[1] / 2))
+        return spec
+
+
+def _fixture_color(type_: str, name: str) -> Color:
+    for color in COLOR_NAMES:
+        if name.endswith(color):
+            r, g, b, _ = PALETTE[color]
+            return (r, g, b, 0.6)
+    return model(type_).color
+
+
+def _grid_offsets(n: int, size: Vec3, spacing: float = 0.08) -> list[tuple[float, float]]:
+    """Up to nine spots in a tray or on a plate: a 3×3 grid with ``spacing``."""
+    cells = [(i, j) for i in (-1, 0, 1) for j in (-1, 0, 1)]
+    cells.sort(key=lambda c: (abs(c[0]) + abs(c[1]), c))
+    if n > len(cells) or spacing * 1.5 > size[0] / 2 + 0.01:
+        raise SimError(f"{n} objects do not fit a {size[0]:.2f} m tray")
+    return [(i * spacing, j * spacing) for i, j in cells[:n]]
+
+
+def _food_props(dirty: bool = False) -> dict[str, float]:
+    return {"temperature": _ROOM_TEMPERATURE, "dirt": 1.0 if dirty else 0.0}
+
+
+def _blocks(layout: _Layout, n: int, **props: float) -> list[ObjectSpec]:
+    colors = [COLOR_NAMES[i % len(COLOR_NAMES)] for i in range(n)]
+    return [
+        layout.add_on_table(f"block{i}", "block", color=PALETTE[c], properties=props or None)
+        for i, c in enumerate(colors)
+    ]
+
+
+def _foods(layout: _Layout, n: int, *, dirty: bool) -> list[ObjectSpec]:
+    return [
+        layout.add_on_table(f"food{i}", "food", properties=_food_props(dirty)) for i in range(n)
+    ]
+
+
+def _each(predicate: str, objects: Iterable[ObjectSpec]) -> set[Atom]:
+    return {Atom(predicate, (o.name,)) for o in objects}
+
+
+SINK_XY = (0.45, -0.3)
+STOVE_XY = (0.45, 0.3)
+BIN_XY = (0.45, -0.3)
+
+
+# --- the nine basic tasks ------------------------------------------------------------------------
+
+
+@register_task(
+    "stacking", "Stack all cubes into one tower, in a given order.", oracle="blocksworld"
+)
+def _stacking(layout: _Layout, n: int) -> frozenset[Atom]:
+    blocks = _blocks(layout, n)
+    order = [blocks[i] for i in layout.rng.permutation(n)]
+    return frozenset(Atom("on", (a.name, b.name)) for a, b in zip(order, order[1:], strict=False))
+
+
+@register_task("unstacking", "Take towers of cubes apart onto the table.", oracle="blocksworld")
+def _unstacking(layout: _Layout, n: int) -> frozenset[Atom]:
+    n_towers = int(layout.rng.integers(1, max(1, n // 2) + 1))
+    heights = np.ones(n_towers, dtype=int)
+    for _ in range(n - n_towers):
+        heights[layout.rng.integers(n_towers)] += 1
+    if heights.max() < 2:  # pragma: no cover - n >= 2 and n_towers <= n // 2 rule this out
+        raise SimError("unstacking needs a tower of two or more cubes")
+    blocks: list[ObjectSpec] = []
+    index = 0
+    for height in heights:
+        color = PALETTE[COLOR_NAMES[index % len(COLOR_NAMES)]]
+        below = layout.add_on_table(f"block{index}", "block", color=color)
+        blocks.append(below)
+        index += 1
+        for _ in range(height - 1):
+            color = PALETTE[COLOR_NAMES[index % len(COLOR_NAMES)]]
+            below = layout.add_on(f"block{index}", "block", below, color=color)
+            blocks.append(below)
+            index += 1
+    return frozenset(_each("on_table", blocks))
+
+
+@register_task("sorting", "Carry each cube into the region of its colour.", oracle="sorting")
+def _sorting(layout: _Layout, n: int) -> frozenset[Atom]:
+    colors = COLOR_NAMES[: 2 if n < 4 else 3]
+    regions = {}
+    for k, color in enumerate(colors):
+        y = (k - (len(colors) - 1) / 2) * 0.25
+        regions[color] = layout.add_fixture(
+            f"region_{color}", "region", (0.58, y), (0.16, 0.16, 0.002)
+        )
+    goal = set()
+    # As many cubes of each colour as the others, give or take one: four fit in a region.
+    balanced = [colors[i % len(colors)] for i in layout.rng.permutation(n)]
+    for i, color in enumerate(balanced):
+        block = layout.add_on_table(f"block{i}", "block", color=PALETTE[color])
+        goal.add(Atom("in_region", (block.name, regions[color].name)))
+    return frozenset(goal)
+
+
+@register_task("washing", "Wash every food item in the sink.", oracle="washing")
+def _washing(layout: _Layout, n: int) -> frozenset[Atom]:
+    layout.add_fixture("sink", "sink", SINK_XY, model("sink").size)
+    return frozenset(_each("cleaned", _foods(layout, n, dirty=True)))
+
+
+@register_task("grilling", "Cook every food item on the stove.", oracle="grilling")
+def _grilling(layout: _Layout, n: int) -> frozenset[Atom]:
+    layout.add_fixture("stove", "stove", STOVE_XY, model("stove").size)
+    return frozenset(_each("cooked", _foods(layout, n, dirty=False)))
+
+
+@register_task("cooking", "Wash every food item, then cook it.", oracle="cooking")
+def _cooking(layout: _Layout, n: int) -> frozenset[Atom]:
+    layout.add_fixture("sink", "sink", SINK_XY, model("sink").size)
+    layout.add_fixture("stove", "stove", STOVE_XY, model("stove").size)
+    foods = _foods(layout, n, dirty=True)
+    return frozenset(_each("cleaned", foods) | _each("cooked", foods))
+
+
+@register_task(
+    "table_cleaning", "Put everything on the table into the bin.", oracle="table_cleaning"
+)
+def _table_cleaning(layout: _Layout, n: int) -> frozenset[Atom]:
+    layout.add_fixture("bin", "bin", BIN_XY, model("bin").size)
+    n_food = n // 2
+    items = _blocks(layout, n - n_food) + [
+        layout.add_on_table(f"food{i}", "food", properties=_food_props()) for i in range(n_food)
+    ]
+    return frozenset(_each("in_bin", items))
+
+
+@register_task("painting", "Hold the pen and draw on every sheet of paper.", oracle="painting")
+def _painting(layout: _Layout, n: int) -> frozenset[Atom]:
+    papers = [
+        layout.add_on_table(f"paper{i}", "paper", properties={"ink": 0.0}) for i in range(n - 1)
+    ]
+    layout.add_on_table("pen", "pen")
+    return frozenset(_each("drawn", papers))
+
+
+@register_task(
+    "hanoi", "Move the tower of disks to the last peg (Towers of Hanoi).", oracle="hanoi"
+)
+def _hanoi(layout: _Layout, n: int) -> frozenset[Atom]:
+    pegs = [
+        layout.add_fixture(f"peg_{k}", "peg", (0.5, y), model("peg").size)
+        for k, y in zip("abc", (-0.22, 0.0, 0.22), strict=True)
+    ]
+    below = pegs[0]
+    disks = []
+    for rank in reversed(range(n)):  # largest first, at the bottom
+        color = PALETTE[COLOR_NAMES[rank % len(COLOR_NAMES)]]
+        below = layout.add_on(f"disk{rank}", "disk", below, size=disk_size(rank, n), color=color)
+        disks.append(below)
+    disks.reverse()  # disks[0] is the smallest
+    goal = {Atom("on", (disks[-1].name, pegs[-1].name))}
+    goal |= {Atom("on", (a.name, b.name)) for a, b in zip(disks, disks[1:], strict=False)}
+    return frozenset(goal)
+
+
+# --- the three composed tasks (never seen in training) ---------------------------------------------
+
+
+@register_task(
+    "unpack_and_cook", "Take the food out of the bin and cook it.", oracle="unpack_and_cook",
+    composed=True,
+)  # fmt: skip
+def _unpack_and_cook(layout: _Layout, n: int) -> frozenset[Atom]:
+    bin_ = layout.add_fixture("bin", "bin", BIN_XY, model("bin").size)
+    layout.add_fixture("stove", "stove", STOVE_XY, model("stove").size)
+    foods = [
+        layout.add_on(f"food{i}", "food", bin_, properties=_food_props(), offset=offset)
+        for i, offset in enumerate(_grid_offsets(n, bin_.size))
+    ]
+    return frozenset(_each("cooked", foods))
+
+
+@register_task(
+    "cook_and_plate", "Cook the food, then serve each item on its plate.", oracle="cook_and_plate",
+    composed=True,
+)  # fmt: skip
+def _cook_and_plate(layout: _Layout, n: int) -> frozenset[Atom]:
+    layout.add_fixture("stove", "stove", STOVE_XY, model("stove").size)
+    n_plates = n // 2
+    plates = [layout.add_on_table(f"plate{i}", "plate") for i in range(n_plates)]
+    foods = _foods(layout, n - n_plates, dirty=False)
+    goal = _each("cooked", foods)
+    goal |= {Atom("on", (f.name, p.name)) for f, p in zip(foods, plates, strict=False)}
+    return frozenset(goal)
+
+
+@register_task("labeling", "Hold the pen and label every cube.", oracle="labeling", composed=True)
+def _labeling(layout: _Layout, n: int) -> frozenset[Atom]:
+    blocks = _blocks(layout, n - 1, label=0.0)
+    layout.add_on_table("pen", "pen")
+    return frozenset(_each("labeled", blocks))
