@@ -10,20 +10,19 @@ import sys
 import typer
 
 from dominfer import __version__
-from dominfer.cli import plan, vocab
+from dominfer.cli import plan, sim, vocab
 from dominfer.errors import DominferError
 
 app = typer.Typer(
     name="dominfer",
-    help=("Infer PDDL planning domains for task and motion planning from recorded demonstrations."),
+    help="Infer PDDL planning domains for task and motion planning from recorded demonstrations.",
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
 )
 app.command("plan")(plan.plan)
-
-
 app.command("vocab")(vocab.vocab)
+app.add_typer(sim.app, name="sim")
 
 
 def _version(value: bool) -> None:

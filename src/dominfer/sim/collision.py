@@ -17,12 +17,10 @@ from dataclasses import dataclass
 
 import numpy as np
 import pybullet as p
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from dominfer.errors import SimError
 from dominfer.sim.ik import FloatArray, PandaArm
-
-IndexArray = NDArray[np.intp]
 
 DEFAULT_RESOLUTION = 0.05  # radians: the largest joint change between two checked configurations
 _SELF_DISTANCE = 0.0  # robot links (and the held object) collide with each other only on contact
@@ -32,9 +30,11 @@ _SELF_DISTANCE = 0.0  # robot links (and the held object) collide with each othe
 class Attachment:
     """A body held rigidly by the gripper: its pose in the TCP frame, kept while the arm moves."""
 
-    body: int  # the held body's unique id
-    position: tuple[float, float, float]  # the body's origin in the TCP frame, metres
-    quaternion: tuple[float, float, float, float]  # the body's orientation in the TCP frame, xyzw
+    # The held body's id, and the pose of its base (as getBasePositionAndOrientation reports it)
+    # in the TCP frame: metres, and an xyzw quaternion.
+    body: int
+    position: tuple[float, float, float]
+    quaternion: tuple[float, float, float, float]
 
     def __post_init__(self) -> None:
         norm = math.sqrt(sum(c * c for c in self.quaternion))
@@ -71,8 +71,7 @@ class Attachment:
 
 
 class CollisionChecker:
-    """Whether Panda configurations collide with obstacles, with the arm itself, or carry a held
-    object into an obstacle or into the arm.
+    """Collision checks of Panda configurations: obstacles, self-collision and a held body.
 
     ``obstacles`` are the ids of bodies the arm must stay ``margin`` metres away from; they are
     assumed not to move while a query runs, and the held body, if listed, is left out. The arm's
@@ -127,22 +126,28 @@ class CollisionChecker:
             j: p.getJointInfo(arm.body, j, physicsClientId=client)[16]
             for j in range(p.getNumJoints(arm.body, physicsClientId=client))
         }
+        robot = [(arm.body, link) for link in self._links]
+        obstacle_parts = [part for b in self.obstacles for part in _collision_parts(b, client)]
+        held_parts = [] if attached is None else _collision_parts(attached.body, client)
         # The fixed base is left out against obstacles: what it touches, it touches everywhere.
-        self._moving = [link for link in self._links if link != -1]
+        moving = [part for part in robot if part[1] != -1]
         # Links rigidly fixed to the TCP, plus the fingers, hold the attached body: never checked.
         holding = _rigid_group(arm, arm.tcp_link, parents) | set(arm.finger_joints)
-        self._near_held = [link for link in self._links if link not in holding]
-        self._moving_index = _index(self._links, self._moving)
-        self._near_held_index = _index(self._links, self._near_held)
-        self._obstacle_parts = [
-            part for b in self.obstacles for part in _collision_parts(b, client)
-        ]
-        self._held_parts = [] if attached is None else _collision_parts(attached.body, client)
+        near_held = [part for part in robot if part[1] not in holding]
         self._self_pairs = self._self_collision_pairs(parents)
-        self._pair_index = (
-            _index(self._links, [a for a, _ in self._self_pairs]),
-            _index(self._links, [b for _, b in self._self_pairs]),
-        )
+        # Every distance query a check may make, in the order they are made, with the distance
+        # under which it is a collision: obstacles first, since they are hit most often.
+        queries = [(a, b, margin) for a in moving for b in obstacle_parts]
+        queries += [(a, b, margin) for a in held_parts for b in obstacle_parts]
+        queries += [(a, b, _SELF_DISTANCE) for a in held_parts for b in near_held]
+        queries += [((arm.body, a), (arm.body, b), _SELF_DISTANCE) for a, b in self._self_pairs]
+        self._parts = list(dict.fromkeys([*robot, *obstacle_parts, *held_parts]))
+        where = {part: i for i, part in enumerate(self._parts)}
+        self._first = np.array([where[a] for a, _, _ in queries], dtype=np.intp)
+        self._second = np.array([where[b] for _, b, _ in queries], dtype=np.intp)
+        self._queries = [(*a, *b, d) for a, b, d in queries]
+        # Boxes are compared with the largest query distance, so no candidate is missed.
+        self._box_margin = max(margin, _SELF_DISTANCE)
 
     @property
     def self_pairs(self) -> tuple[tuple[int, int], ...]:
@@ -151,63 +156,25 @@ class CollisionChecker:
 
     def in_collision(self, q: ArrayLike) -> bool:
         """Whether the arm at ``q`` (and the held body with it) collides with anything checked."""
-        arm, client, robot, m = self.arm, self.arm.client, self.arm.body, self.margin
+        arm, client = self.arm, self.arm.client
         arm.set_configuration(q)
         self.num_checks += 1
-        lo, hi = _boxes([(robot, link) for link in self._links], client)
-        obstacles = _boxes(self._obstacle_parts, client)
-
-        near = _near((lo[self._moving_index], hi[self._moving_index]), obstacles, m)
-        for i, k in near:
-            body, link = self._obstacle_parts[k]
-            if p.getClosestPoints(
-                robot,
-                body,
-                m,
-                linkIndexA=self._moving[i],
-                linkIndexB=link,
-                physicsClientId=client,
-            ):
-                return True
-
         if self.attached is not None:
-            held = self.attached.body
             pos, quat = self.attached.body_pose(*arm.tcp_pose())
-            p.resetBasePositionAndOrientation(held, pos, quat, physicsClientId=client)
-            held_boxes = _boxes(self._held_parts, client)
-            for i, k in _near(held_boxes, obstacles, m):
-                body, link = self._obstacle_parts[k]
-                if p.getClosestPoints(
-                    held,
-                    body,
-                    m,
-                    linkIndexA=self._held_parts[i][1],
-                    linkIndexB=link,
-                    physicsClientId=client,
-                ):
-                    return True
-            near_held = (lo[self._near_held_index], hi[self._near_held_index])
-            for i, k in _near(held_boxes, near_held, _SELF_DISTANCE):
-                if p.getClosestPoints(
-                    held,
-                    robot,
-                    _SELF_DISTANCE,
-                    linkIndexA=self._held_parts[i][1],
-                    linkIndexB=self._near_held[k],
-                    physicsClientId=client,
-                ):
-                    return True
-
-        a, b = self._pair_index
-        touching = (lo[a] <= hi[b] + _SELF_DISTANCE).all(axis=1) & (
-            lo[b] <= hi[a] + _SELF_DISTANCE
-        ).all(axis=1)
-        for k in np.flatnonzero(touching).tolist():
-            link_a, link_b = self._self_pairs[k]
+            p.resetBasePositionAndOrientation(self.attached.body, pos, quat, physicsClientId=client)
+        boxes = np.array(
+            [p.getAABB(body, link, physicsClientId=client) for body, link in self._parts],
+            dtype=np.float64,
+        )
+        lo, hi = boxes[:, 0] - self._box_margin, boxes[:, 1]
+        a, b = self._first, self._second
+        near = ((lo[a] <= hi[b]) & (lo[b] <= hi[a])).all(axis=1)
+        for k in np.flatnonzero(near).tolist():
+            body_a, link_a, body_b, link_b, distance = self._queries[k]
             if p.getClosestPoints(
-                robot,
-                robot,
-                _SELF_DISTANCE,
+                body_a,
+                body_b,
+                distance,
                 linkIndexA=link_a,
                 linkIndexB=link_b,
                 physicsClientId=client,
@@ -301,29 +268,6 @@ def interpolate(q1: ArrayLike, q2: ArrayLike, resolution: float = DEFAULT_RESOLU
     return points
 
 
-Boxes = tuple[FloatArray, FloatArray]  # (n, 3) lower and (n, 3) upper corners
-
-
-def _boxes(parts: list[tuple[int, int]], client: int) -> Boxes:
-    """The world AABBs of (body, link) parts."""
-    if not parts:
-        empty = np.empty((0, 3), dtype=np.float64)
-        return empty, empty
-    array = np.array(
-        [p.getAABB(body, link, physicsClientId=client) for body, link in parts], dtype=np.float64
-    )
-    return array[:, 0], array[:, 1]
-
-
-def _near(first: Boxes, second: Boxes, margin: float) -> list[tuple[int, int]]:
-    """Index pairs (i, k) of boxes ``first[i]`` and ``second[k]`` that come within ``margin``."""
-    lo1, hi1 = first[0][:, None, :], first[1][:, None, :]
-    lo2, hi2 = second[0][None, :, :], second[1][None, :, :]
-    overlap = (lo1 <= hi2 + margin).all(axis=2) & (lo2 <= hi1 + margin).all(axis=2)
-    rows, cols = np.nonzero(overlap)
-    return list(zip(rows.tolist(), cols.tolist(), strict=True))
-
-
 def _collision_parts(body: int, client: int) -> list[tuple[int, int]]:
     """The (body, link) pairs of a body that have collision geometry, base first."""
     links = range(-1, p.getNumJoints(body, physicsClientId=client))
@@ -332,11 +276,6 @@ def _collision_parts(body: int, client: int) -> list[tuple[int, int]]:
         for link in links
         if p.getCollisionShapeData(body, link, physicsClientId=client)
     ]
-
-
-def _index(links: tuple[int, ...], subset: list[int]) -> IndexArray:
-    """The positions of ``subset`` in ``links``."""
-    return np.array([links.index(link) for link in subset], dtype=np.intp)
 
 
 def _rigid_group(arm: PandaArm, link: int, parents: dict[int, int]) -> set[int]:

@@ -39,7 +39,7 @@ MAX_GRIPPER_WIDTH = 0.08
 
 POSITION_TOLERANCE = 2e-3  # metres between the reached and the asked TCP position
 ORIENTATION_TOLERANCE = math.radians(2.0)  # radians between the reached and asked orientation
-_LIMIT_SLACK = 1e-6  # radians a solution may stand outside a limit before it is clipped back
+_LIMIT_SLACK = 1e-6  # radians past a limit that are clipped off without another refinement
 _REFINEMENTS = 4  # calls of PyBullet's IK per attempt, each starting where the last one ended
 
 

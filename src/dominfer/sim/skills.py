@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 from enum import Enum
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from dominfer.errors import SimError
 from dominfer.logic.action import GroundAction
@@ -75,7 +76,7 @@ class SkillResult:
         return self.failure is None
 
 
-class _Failed(Exception):
+class _FailedError(Exception):
     def __init__(self, failure: SkillFailure, message: str) -> None:
         super().__init__(message)
         self.failure = failure
@@ -133,13 +134,14 @@ FrameHook = Callable[[World], None]
 class SkillRunner:
     """Executes ground actions in a world with the skills, counting motion-planner queries.
 
-    ``on_frame`` is called with the world every 1/FRAME_HZ s of sim time while skills execute (a
-    recorder samples the world there); the world's clock advances as the arm moves.
+    ``on_frame`` is called with the world every 1/``frame_hz`` s of sim time while skills execute
+    (a recorder samples the world there); the world's clock advances as the arm moves.
     """
 
     world: World
     rng: np.random.Generator
     on_frame: FrameHook | None = None
+    frame_hz: float = FRAME_HZ
     queries: int = 0
     results: list[SkillResult] = field(default_factory=list)
     _next_frame_ns: int = 0
@@ -158,7 +160,7 @@ class SkillRunner:
                 planner = _Planner(self.world, self.rng)
                 skill(planner, *action.objects)
             segments = planner.segments
-        except _Failed as failed:
+        except _FailedError as failed:
             result = SkillResult(
                 action,
                 failed.failure,
@@ -229,7 +231,7 @@ class SkillRunner:
         self.world.set_arm(path[-1])
 
     def _advance_to(self, end_ns: int, pose_at: Callable[[int], None]) -> None:
-        period = int(1e9 / FRAME_HZ)
+        period = round(1e9 / self.frame_hz)
         while self._next_frame_ns <= end_ns:
             pose_at(self._next_frame_ns)
             self.world.clock_ns = self._next_frame_ns
@@ -253,7 +255,7 @@ class _Planner:
     # --- primitives ----------------------------------------------------------------------------
 
     def move_to(
-        self, position: Sequence[float], quaternion: np.ndarray, ignore: Sequence[str] = ()
+        self, position: ArrayLike, quaternion: np.ndarray, ignore: Sequence[str] = ()
     ) -> np.ndarray:
         """Plan the arm to a TCP pose, append the motion, and leave the arm there."""
         w = self.world
@@ -265,7 +267,8 @@ class _Planner:
         if q_goal is None:
             bare = solve_ik(w.arm, position, quaternion, attempts=4, rng=self.rng, seed_q=q_now)
             failure = SkillFailure.NO_IK if bare is None else SkillFailure.COLLISION
-            raise _Failed(failure, f"{failure.value} at TCP {np.round(position, 3).tolist()}")
+            where = np.round(np.asarray(position, dtype=np.float64), 3).tolist()
+            raise _FailedError(failure, f"{failure.value} at TCP {where}")
         if w.fidelity is Fidelity.FULL:
             result = plan_path(checker, q_now, q_goal, rng=self.rng, max_iterations=1500)
             _Planner.checks += result.stats.collision_checks
@@ -275,7 +278,8 @@ class _Planner:
                     if result.failure is not MotionFailure.NO_PATH
                     else SkillFailure.NO_PATH
                 )
-                raise _Failed(failure, f"{failure.value} to TCP {np.round(position, 3).tolist()}")
+                where = np.round(np.asarray(position, dtype=np.float64), 3).tolist()
+                raise _FailedError(failure, f"{failure.value} to TCP {where}")
             path = result.path
         else:
             _Planner.checks += checker.num_checks
@@ -302,9 +306,10 @@ class _Planner:
         self.world.set_property(name, key, end)
         self.segments.append(_Ramp(name, key, start, end, path))
 
-    def teleport(self, name: str, position: Sequence[float], yaw: float) -> None:
+    def teleport(self, name: str, position: ArrayLike, yaw: float) -> None:
         quat = (0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2))
-        pos = (float(position[0]), float(position[1]), float(position[2]))
+        x, y, z = np.asarray(position, dtype=np.float64)
+        pos = (float(x), float(y), float(z))
         self.world.set_pose(name, pos, quat)
         self.segments.append(_Teleport(name, pos, quat))
 
@@ -312,7 +317,7 @@ class _Planner:
 
     def require(self, ok: bool, message: str) -> None:
         if not ok:
-            raise _Failed(SkillFailure.PRECONDITION, message)
+            raise _FailedError(SkillFailure.PRECONDITION, message)
 
     def hand_empty(self) -> None:
         held = self.world.held
@@ -341,16 +346,18 @@ def _grasp_candidates(world: World, name: str) -> list[tuple[float, float]]:
     sx, sy, _ = world.obj(name).spec.size
     across_x = (theta + math.pi / 2, sx)  # fingers close along the object's local x axis
     across_y = (theta, sy)
-    if abs(sx - sy) < 1e-3:
+    if abs(sx - sy) < 1e-3:  # a square footprint: either way
         first = [across_y, across_x]
+    elif sx < sy:
+        first = [across_x]
     else:
-        first = [across_x] if sx < sy else [across_y]
+        first = [across_y]
     return [(yaw + turn, width) for yaw, width in first for turn in (0.0, math.pi)]
 
 
 def _try_each(pl: _Planner, options: Sequence[Callable[[], None]]) -> None:
     """Run the first option that plans; the world and segments are put back after each failure."""
-    failures: list[_Failed] = []
+    failures: list[_FailedError] = []
     for option in options:
         mark = len(pl.segments)
         q = pl.world.arm.configuration()
@@ -358,7 +365,7 @@ def _try_each(pl: _Planner, options: Sequence[Callable[[], None]]) -> None:
         try:
             option()
             return
-        except _Failed as failed:
+        except _FailedError as failed:
             if failed.failure in (SkillFailure.PRECONDITION, SkillFailure.NO_PLACEMENT):
                 raise
             failures.append(failed)
@@ -367,7 +374,7 @@ def _try_each(pl: _Planner, options: Sequence[Callable[[], None]]) -> None:
             pl.world.arm.set_gripper(width)
     order = [SkillFailure.NO_PATH, SkillFailure.COLLISION, SkillFailure.NO_IK]
     worst = min(failures, key=lambda f: order.index(f.failure))
-    raise _Failed(worst.failure, f"{worst.message} (tried {len(failures)} grasps)")
+    raise _FailedError(worst.failure, f"{worst.message} (tried {len(failures)} grasps)")
 
 
 def _tcp_height_for(world: World, name: str) -> float:
@@ -426,7 +433,7 @@ def _put_down(pl: _Planner, o: str) -> None:
     pl.holds(o)
     spot = table_spot(pl.world, o, pl.rng)
     if spot is None:
-        raise _Failed(SkillFailure.NO_PLACEMENT, f"no free spot on the table for {o}")
+        raise _FailedError(SkillFailure.NO_PLACEMENT, f"no free spot on the table for {o}")
     _place_at(pl, o, spot, ["table"])
 
 
@@ -436,7 +443,7 @@ def _place_in(pl: _Planner, o: str, area: str, kind: str) -> None:
     pl.require(t == kind, f"{area} is a {t}, not a {kind}")
     spot = area_spot(pl.world, o, area, pl.rng)
     if spot is None:
-        raise _Failed(SkillFailure.NO_PLACEMENT, f"no free spot in {area} for {o}")
+        raise _FailedError(SkillFailure.NO_PLACEMENT, f"no free spot in {area} for {o}")
     _place_at(pl, o, spot, [area, "table"])
 
 
@@ -500,7 +507,9 @@ def _process(pl: _Planner, o: str, key: str, start: float, end: float, *, hover:
     circle = []
     for k in range(1, 7):
         a = 2 * math.pi * k / 6
-        circle.append(pl.move_to(centre + [0.02 * math.cos(a), 0.02 * math.sin(a), 0.0], quat))
+        circle.append(
+            pl.move_to(centre + np.array([0.02 * math.cos(a), 0.02 * math.sin(a), 0.0]), quat)
+        )
     pl.segments[-6:] = []  # the circle is executed as one ramp, below
     pl.ramp(o, key, start, end, np.stack([q0, *circle]))
 
@@ -534,14 +543,15 @@ def _with_pen(pl: _Planner, pen: str, target: str, key: str) -> None:
     tcp, quat = w.arm.tcp_pose()
     lift = tcp[2] - w.bottom(pen)  # TCP height over the pen's lower side
     centre = _above(pl, target, float(lift) + 0.003)
-    q0 = pl.move_to(centre + [0, 0, APPROACH], quat)
+    q0 = pl.move_to(centre + np.array([0.0, 0.0, APPROACH]), quat)
     q1 = pl.move_to(centre, quat, ignore=[target])
     strokes = [
-        pl.move_to(centre + [0.02 * s, 0.015 * s, 0.0], quat, ignore=[target]) for s in (-1, 1)
+        pl.move_to(centre + np.array([0.02 * s, 0.015 * s, 0.0]), quat, ignore=[target])
+        for s in (-1, 1)
     ]
     pl.segments[-2:] = []
     pl.ramp(target, key, value, 1.0, np.stack([q1, *strokes, q1]))
-    pl.move_to(centre + [0, 0, APPROACH], quat, ignore=[target])
+    pl.move_to(centre + np.array([0.0, 0.0, APPROACH]), quat, ignore=[target])
     del q0
 
 

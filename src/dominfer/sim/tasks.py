@@ -8,6 +8,7 @@ counts the movable objects (disks, cubes, food, pen and paper, plates); fixtures
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from functools import cache
@@ -135,7 +136,7 @@ Sampler = Callable[["_Layout", int], frozenset[Atom]]
 
 @dataclass(frozen=True)
 class Task:
-    """One of the twelve tasks: how to sample its problems and which reference domain solves them."""
+    """One of the twelve tasks: how to sample its problems, which reference domain solves them."""
 
     name: str
     description: str
@@ -182,7 +183,7 @@ def reference_domain(oracle: str) -> Domain:
 
 
 def sample_problem(task_name: str, n_objects: int, seed: int) -> TaskProblem:
-    """A problem of ``task_name`` with ``n_objects`` movable objects; the same seed, the same one."""
+    """A problem of ``task_name`` with ``n_objects`` movable objects; same seed, same problem."""
     t = task(task_name)
     if not t.min_objects <= n_objects <= MAX_OBJECTS:
         raise SimError(
@@ -344,7 +345,7 @@ BIN_XY = (0.45, -0.3)
 def _stacking(layout: _Layout, n: int) -> frozenset[Atom]:
     blocks = _blocks(layout, n)
     order = [blocks[i] for i in layout.rng.permutation(n)]
-    return frozenset(Atom("on", (a.name, b.name)) for a, b in zip(order, order[1:], strict=False))
+    return frozenset(Atom("on", (a.name, b.name)) for a, b in itertools.pairwise(order))
 
 
 @register_task("unstacking", "Take towers of cubes apart onto the table.", oracle="blocksworld")
@@ -445,11 +446,11 @@ def _hanoi(layout: _Layout, n: int) -> frozenset[Atom]:
         disks.append(below)
     disks.reverse()  # disks[0] is the smallest
     goal = {Atom("on", (disks[-1].name, pegs[-1].name))}
-    goal |= {Atom("on", (a.name, b.name)) for a, b in zip(disks, disks[1:], strict=False)}
+    goal |= {Atom("on", (a.name, b.name)) for a, b in itertools.pairwise(disks)}
     return frozenset(goal)
 
 
-# --- the three composed tasks (never seen in training) ---------------------------------------------
+# --- the three composed tasks (never seen in training) -------------------------------------------
 
 
 @register_task(

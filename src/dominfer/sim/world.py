@@ -17,7 +17,7 @@ import pybullet as p
 
 from dominfer.errors import SimError, UnknownNameError
 from dominfer.logic.action import State
-from dominfer.logic.scene import SceneArrays
+from dominfer.logic.scene import ObjectState, SceneArrays
 from dominfer.logic.vocabulary import Vocabulary, true_atoms
 from dominfer.sim.collision import Attachment, CollisionChecker
 from dominfer.sim.ik import PandaArm
@@ -180,6 +180,7 @@ class World:
         if self.fidelity is not Fidelity.FULL:
             return
         q = self.arm.configuration()
+        width = self.arm.gripper_width()
         p.setJointMotorControlArray(
             self.arm.body,
             list(self.arm.arm_joints),
@@ -191,26 +192,27 @@ class World:
         for _ in range(max(1, round(seconds * PHYSICS_HZ))):
             p.stepSimulation(physicsClientId=self.client)
         self.arm.set_configuration(q)
+        self.arm.set_gripper(min(max(width, 0.0), GRIPPER_OPEN))
 
     # --- what the classifiers see ------------------------------------------------------------
 
     def scene(self) -> SceneArrays:
         """The world now, as classifier input (one time step)."""
-        objects = {}
+        objects: dict[str, ObjectState] = {}
         for o in self.objects.values():
             pos, quat = self.pose(o.name)
             objects[o.name] = {
                 "type": o.spec.type,
                 "size": o.spec.size,
-                "position": pos,
-                "quaternion": quat,
+                "position": pos.tolist(),
+                "quaternion": quat.tolist(),
                 "properties": dict(self.properties.get(o.name, {})),
             }
         tcp_pos, tcp_quat = self.arm.tcp_pose()
         return SceneArrays.from_objects(
             objects,
-            gripper_position=tcp_pos,
-            gripper_quaternion=tcp_quat,
+            gripper_position=tcp_pos.tolist(),
+            gripper_quaternion=tcp_quat.tolist(),
             gripper_width=self.arm.gripper_width(),
         )
 
@@ -235,7 +237,7 @@ class World:
             yield
         finally:
             self.arm.set_configuration(q)
-            self.arm.set_gripper(width)
+            self.arm.set_gripper(min(max(width, 0.0), GRIPPER_OPEN))
             for name, (pos, quat) in saved.items():
                 self.set_pose(name, pos, quat)
             self.held, self.attachment = held, attachment

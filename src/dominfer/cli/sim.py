@@ -1,0 +1,107 @@
+"""``dominfer sim``: list the tasks, record simulated demonstrations."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.table import Table
+
+from dominfer.errors import DominferError
+
+app = typer.Typer(
+    help="Simulated worlds: list the tasks, record demonstrations to MCAP.",
+    no_args_is_help=True,
+)
+
+
+@app.command("tasks")
+def tasks() -> None:
+    """List the 12 tasks: 9 basic ones and 3 composed ones never seen in training."""
+    from dominfer.sim.tasks import MAX_OBJECTS, TASKS
+
+    table = Table(title="Tasks", title_justify="left")
+    table.add_column("task", style="bold")
+    table.add_column("kind")
+    table.add_column("objects")
+    table.add_column("reference domain")
+    table.add_column("what to do")
+    for t in TASKS.values():
+        kind = "composed" if t.composed else "basic"
+        table.add_row(t.name, kind, f"{t.min_objects}-{MAX_OBJECTS}", t.oracle, t.description)
+    Console(width=140).print(table)
+
+
+@app.command("demo")
+def demo(
+    task: str = typer.Option(..., "--task", "-t", help="Task name (see `dominfer sim tasks`)."),
+    objects: int = typer.Option(3, "--objects", "-n", help="Number of movable objects (2-9)."),
+    seed: int = typer.Option(0, "--seed", "-s", help="Problem seed; the same seed, the same demo."),
+    out: Path = typer.Option(
+        ..., "--out", "-o", help="Output .mcap file, or a folder when --count is above 1."
+    ),
+    count: int = typer.Option(1, "--count", "-k", min=1, help="Record K demos, seeds S..S+K-1."),
+    fidelity: str = typer.Option(
+        "kinematic", "--fidelity", help="kinematic (IK at key poses) or full (RRT-Connect paths)."
+    ),
+    labels: bool = typer.Option(
+        True,
+        "--labels/--no-labels",
+        help="Write action labels on /actions (off: like a human demo).",
+    ),
+    rate: float = typer.Option(30.0, "--rate", help="Recording rate, samples per sim second."),
+    noise_mm: float = typer.Option(0.0, "--noise-mm", help="Pose noise (std dev), millimetres."),
+    noise_deg: float = typer.Option(0.0, "--noise-deg", help="Orientation noise (std dev), deg."),
+    drop: float = typer.Option(0.0, "--drop", help="Fraction of /tf messages dropped, 0-1."),
+) -> None:
+    """Plan with the task's reference domain, execute with the skills, record an MCAP log."""
+    from dominfer.sim.demonstrator import DemoConfig, DemoResult, record_demo
+    from dominfer.sim.world import Fidelity
+
+    try:
+        mode = Fidelity(fidelity)
+    except ValueError:
+        raise typer.BadParameter("choose kinematic or full", param_hint="--fidelity") from None
+    config = DemoConfig(
+        fidelity=mode,
+        rate_hz=rate,
+        labels=labels,
+        pose_noise_m=noise_mm / 1000.0,
+        pose_noise_deg=noise_deg,
+        drop_rate=drop,
+    )
+    console = Console(stderr=True)
+    targets = [(seed, out)] if count == 1 else [
+        (s, out / f"{task}-{objects}-{s}.mcap") for s in range(seed, seed + count)
+    ]  # fmt: skip
+    results: list[DemoResult] = []
+    failed = 0
+    with Progress(
+        TextColumn("[bold]{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        console=console,
+        disable=count == 1,
+    ) as progress:
+        bar = progress.add_task(f"recording {task}", total=len(targets))
+        for s, path in targets:
+            try:
+                results.append(record_demo(task, objects, s, path, config))
+            except DominferError as exc:
+                if count == 1:
+                    raise
+                failed += 1
+                console.print(f"[red]seed {s}: {exc}")
+            progress.advance(bar)
+    for r in results:
+        typer.echo(
+            f"{r.path}: {r.problem.task}, {r.problem.n_objects} objects, seed {r.problem.seed}, "
+            f"{len(r.plan)} actions, {r.duration_ns / 1e9:.1f} s sim time, {r.frames} frames, "
+            f"{r.queries} motion-planner queries"
+        )
+    if failed:
+        typer.secho(f"{failed} of {len(targets)} demos failed", fg=typer.colors.RED, err=True)
+        raise typer.Exit(1)

@@ -1,0 +1,229 @@
+"""The scripted demonstrator: plan with a task's reference domain, execute with skills, record MCAP.
+
+A demonstration samples a problem, grounds its initial state with the vocabulary's classifiers,
+plans with Fast Downward on the task's hand-written reference domain, executes the plan step by
+step with the skills, and records the rollout at a fixed rate of sim time in the log format of
+:mod:`dominfer.log_format`. A rollout whose goal does not hold at the end, in the continuous state
+as the classifiers see it, is an error: no file is written for it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from dominfer.errors import SimError
+from dominfer.log_format import (
+    GRIPPER_FRAME,
+    GRIPPER_WIDTH,
+    ActionLabel,
+    PropertySample,
+    SceneInfo,
+    SceneObject,
+)
+from dominfer.logic.action import GroundAction, State
+from dominfer.logic.plan import Plan
+from dominfer.logic.vocabulary import Vocabulary
+from dominfer.planning import PlannerConfig, PlanStatus, solve
+from dominfer.sim.recorder import McapRecorder
+from dominfer.sim.skills import SkillResult, SkillRunner
+from dominfer.sim.tasks import TaskProblem, sample_problem, task
+from dominfer.sim.world import Fidelity, World
+
+
+@dataclass(frozen=True)
+class DemoConfig:
+    """How a demonstration is run and recorded."""
+
+    # Skill execution: KINEMATIC (IK at key poses) or FULL (RRT-Connect paths, physics settling).
+    fidelity: Fidelity = Fidelity.KINEMATIC
+    # Recording rate in samples per second of sim time.
+    rate_hz: float = 30.0
+    # Write action labels on /actions; False imitates a human demonstration.
+    labels: bool = True
+    # Standard deviation of the position noise added to recorded object poses, metres.
+    pose_noise_m: float = 0.0
+    # Standard deviation of the orientation noise added to recorded object poses, degrees.
+    pose_noise_deg: float = 0.0
+    # Probability that a /tf message is dropped, as a lossy tracker would.
+    drop_rate: float = 0.0
+    # Sim time recorded before the first and after the last action, seconds.
+    idle_s: float = 0.5
+    # Wall-clock limit of the task planner, seconds.
+    planner_timeout_s: float = 60.0
+
+    def __post_init__(self) -> None:
+        if not (self.rate_hz > 0 and math.isfinite(self.rate_hz)):
+            raise SimError(f"rate_hz must be a positive number, got {self.rate_hz}")
+        for name in ("pose_noise_m", "pose_noise_deg", "idle_s"):
+            value = getattr(self, name)
+            if not (value >= 0 and math.isfinite(value)):
+                raise SimError(f"{name} must be a number >= 0, got {value}")
+        if not 0.0 <= self.drop_rate < 1.0:
+            raise SimError(f"drop_rate must lie in [0, 1), got {self.drop_rate}")
+
+
+@dataclass(frozen=True)
+class Transition:
+    """One executed step: the logical state just before it started and just after it ended."""
+
+    action: GroundAction  # as the skill ran it (variant suffixes of the reference domain removed)
+    start_ns: int
+    end_ns: int
+    pre: State
+    post: State
+
+
+@dataclass(frozen=True)
+class DemoResult:
+    """What a recorded demonstration did: its problem, plan, steps and where the log is."""
+
+    path: Path
+    problem: TaskProblem
+    plan: Plan
+    transitions: tuple[Transition, ...]
+    final_state: State
+    duration_ns: int
+    frames: int
+    skill_results: tuple[SkillResult, ...] = field(repr=False)
+
+    @property
+    def queries(self) -> int:
+        """Motion-planner queries issued (one per skill call)."""
+        return len(self.skill_results)
+
+
+def scene_info(problem: TaskProblem, extra: dict[str, str] | None = None) -> SceneInfo:
+    """The ``dominfer.scene`` metadata of a problem."""
+    return SceneInfo(
+        tuple(SceneObject(o.name, o.type, o.size, o.color, o.fixture) for o in problem.objects),
+        task=problem.task,
+        seed=problem.seed,
+        extra=extra or {},
+    )
+
+
+def skill_action(step: GroundAction) -> GroundAction:
+    """The vocabulary action a reference-domain step executes: ``pick__from_sink`` is ``pick``."""
+    return GroundAction(step.name.split("__")[0], step.objects)
+
+
+def record_demo(
+    task_name: str,
+    n_objects: int,
+    seed: int,
+    out: str | Path,
+    config: DemoConfig | None = None,
+    vocabulary: Vocabulary | None = None,
+) -> DemoResult:
+    """Sample a problem, plan it with the reference domain, execute it and record it to ``out``."""
+    cfg = config or DemoConfig()
+    vocab = vocabulary or Vocabulary.default()
+    problem = sample_problem(task_name, n_objects, seed)
+    domain = task(task_name).reference_domain()
+    pddl_problem = problem.problem(domain, vocab)
+    planned = solve(domain, pddl_problem, PlannerConfig(timeout_s=cfg.planner_timeout_s))
+    if planned.status is not PlanStatus.SOLVED or planned.plan is None:
+        raise SimError(
+            f"the reference domain {domain.name} does not solve {pddl_problem.name}: "
+            f"{planned.status.name.lower()} {planned.message}".rstrip()
+        )
+    plan = planned.plan
+    rng = np.random.default_rng([seed, n_objects, 7])
+    extra = {"fidelity": cfg.fidelity.value, "rate_hz": f"{cfg.rate_hz:g}"}
+    path = Path(out)
+    with (
+        World(problem, cfg.fidelity) as world,
+        McapRecorder(path, scene_info(problem, extra)) as rec,
+    ):
+        recorder = _FrameWriter(rec, cfg, rng)
+        runner = SkillRunner(world, rng, on_frame=recorder, frame_hz=cfg.rate_hz)
+        runner.idle(cfg.idle_s)
+        transitions = []
+        for i, step in enumerate(plan):
+            pre = world.state(vocab)
+            result = runner.execute(skill_action(step))
+            if not result.success:
+                raise SimError(
+                    f"step {i} of the plan, {step}, failed in simulation: "
+                    f"{result.failure.value if result.failure else ''}: {result.message}"
+                )
+            post = world.state(vocab)
+            label_end = max(result.end_ns, result.start_ns + 1)
+            transitions.append(Transition(result.action, result.start_ns, label_end, pre, post))
+            if cfg.labels:
+                rec.write_action(ActionLabel.from_action(result.action, result.start_ns, label_end))
+        runner.idle(cfg.idle_s)
+        final = world.state(vocab)
+        unmet = problem.goal - final
+        if unmet:
+            raise SimError(
+                f"{task_name} demo (seed {seed}) ended with its goal unmet: "
+                + ", ".join(sorted(map(str, unmet)))
+            )
+        duration = world.clock_ns
+    return DemoResult(
+        path,
+        problem,
+        plan,
+        tuple(transitions),
+        final,
+        duration,
+        recorder.frames,
+        tuple(runner.results),
+    )
+
+
+class _FrameWriter:
+    """The runner's frame hook: writes poses (with tracker noise and drops) and properties."""
+
+    def __init__(self, recorder: McapRecorder, config: DemoConfig, rng: np.random.Generator):
+        self.recorder = recorder
+        self.config = config
+        self.rng = rng
+        self.frames = 0
+
+    def __call__(self, world: World) -> None:
+        t = world.clock_ns
+        cfg = self.config
+        self.frames += 1
+        poses = {}
+        for name, (pos, quat) in world.poses().items():
+            if name != GRIPPER_FRAME and not world.obj(name).fixture:
+                pos, quat = self._noisy(pos, quat)
+            poses[name] = (pos, quat)
+        if cfg.drop_rate == 0.0 or self.rng.random() >= cfg.drop_rate:
+            self.recorder.write_poses(t, poses)
+        values: dict[str, dict[str, float]] = {
+            name: dict(props) for name, props in world.properties.items() if props
+        }
+        values[GRIPPER_FRAME] = {GRIPPER_WIDTH: world.arm.gripper_width()}
+        self.recorder.write_properties(PropertySample(t, values))
+
+    def _noisy(self, pos: np.ndarray, quat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        cfg = self.config
+        if cfg.pose_noise_m > 0:
+            pos = pos + self.rng.normal(0.0, cfg.pose_noise_m, 3)
+        if cfg.pose_noise_deg > 0:
+            axis = self.rng.normal(size=3)
+            axis /= np.linalg.norm(axis)
+            angle = math.radians(float(self.rng.normal(0.0, cfg.pose_noise_deg)))
+            dq = np.concatenate([axis * math.sin(angle / 2), [math.cos(angle / 2)]])
+            quat = _quat_multiply(dq, quat)
+        return pos, quat
+
+
+def _quat_multiply(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    ax, ay, az, aw = a
+    bx, by, bz, bw = b
+    return np.array(
+        [
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+            aw * bw - ax * bx - ay * by - az * bz,
+        ]
+    )
