@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The main job, end to end, on bundled or generated data. It grows as the pipeline's stages land;
-# today it solves the bundled example problem with the real Fast Downward and lists the vocabulary.
+# The main job, end to end, on generated and bundled data. It grows as the pipeline's stages land;
+# today: list the vocabulary, record a simulated demonstration to MCAP, open it with Rerun's own
+# MCAP importer, and solve the bundled example problem with the real Fast Downward.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 OUT=${DOMINFER_DEMO_OUT:-out/demo}
@@ -8,7 +9,23 @@ BIN=.venv/bin
 mkdir -p "$OUT"
 
 echo "== vocabulary (full predicate set P and action set A) =="
-"$BIN/dominfer" vocab | tee "$OUT/vocabulary.txt"
+"$BIN/dominfer" vocab > "$OUT/vocabulary.txt"
+grep -E "^(Predicates|Actions|vocabulary fingerprint)" "$OUT/vocabulary.txt" | sed 's/ *$//'
+echo "(full list in $OUT/vocabulary.txt)"
+
+echo
+echo "== simulated demonstration: stacking, 3 cubes, Franka Panda in PyBullet =="
+"$BIN/dominfer" sim demo --task stacking --objects 3 --seed 0 --out "$OUT/stacking.mcap"
+
+echo
+echo "== the log opened by Rerun's own MCAP importer =="
+# Rerun's CLI keeps analytics settings under XDG folders: keep them out of the home folder.
+if ! XDG_CONFIG_HOME="$PWD/$OUT/.rerun" XDG_DATA_HOME="$PWD/$OUT/.rerun" \
+    "$BIN/rerun" mcap convert "$OUT/stacking.mcap" -o "$OUT/stacking.rrd" > "$OUT/rerun.log" 2>&1; then
+    cat "$OUT/rerun.log" >&2
+    exit 1
+fi
+echo "$OUT/stacking.rrd ($(du -k "$OUT/stacking.rrd" | cut -f1) KiB)"
 
 echo
 echo "== task planning: bundled 6-block blocksworld with Fast Downward (lama-first) =="
@@ -16,4 +33,7 @@ echo "== task planning: bundled 6-block blocksworld with Fast Downward (lama-fir
     | tee "$OUT/plan.txt"
 
 echo
-echo "demo output in $OUT/: vocabulary.txt, plan.txt"
+echo "demo output in $OUT/:"
+echo "  stacking.mcap   the recorded demonstration (Foxglove protobuf /tf, /properties, /actions)"
+echo "  stacking.rrd    the same, as a Rerun recording (open with: $BIN/rerun $OUT/stacking.rrd)"
+echo "  plan.txt        the example plan; vocabulary.txt the vocabulary"
