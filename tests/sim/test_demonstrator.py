@@ -163,3 +163,17 @@ def test_rerun_reads_a_recorded_demo_as_transforms(tmp_path: Path) -> None:
     for obj in result.problem.objects:
         assert counts[obj.name] == result.frames, obj.name
     assert counts[GRIPPER_FRAME] == result.frames
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", sorted(set(TASKS) - {"hanoi"}))
+def test_nine_object_demos(name: str, tmp_path: Path) -> None:
+    result = record_demo(name, 9, seed=2, out=tmp_path / "demo.mcap")
+    _goal_holds_in_log(result)
+
+
+@pytest.mark.slow
+def test_a_five_disk_hanoi_demo(tmp_path: Path) -> None:
+    result = record_demo("hanoi", 5, seed=0, out=tmp_path / "demo.mcap")
+    assert len(result.plan) >= 62  # at least 2 × (2^5 − 1) pick-and-place steps
+    _goal_holds_in_log(result)

@@ -52,13 +52,16 @@ class DemoConfig:
     drop_rate: float = 0.0
     # Sim time recorded before the first and after the last action, seconds.
     idle_s: float = 0.5
+    # Sim time the robot rests between two actions, seconds: the states around an action are
+    # then seen in whole frames, as a tracker would see a person pause.
+    pause_s: float = 0.2
     # Wall-clock limit of the task planner, seconds.
     planner_timeout_s: float = 60.0
 
     def __post_init__(self) -> None:
         if not (self.rate_hz > 0 and math.isfinite(self.rate_hz)):
             raise SimError(f"rate_hz must be a positive number, got {self.rate_hz}")
-        for name in ("pose_noise_m", "pose_noise_deg", "idle_s"):
+        for name in ("pose_noise_m", "pose_noise_deg", "idle_s", "pause_s"):
             value = getattr(self, name)
             if not (value >= 0 and math.isfinite(value)):
                 raise SimError(f"{name} must be a number >= 0, got {value}")
@@ -144,6 +147,8 @@ def record_demo(
         runner.idle(cfg.idle_s)
         transitions = []
         for i, step in enumerate(plan):
+            if i:
+                runner.idle(cfg.pause_s)
             pre = world.state(vocab)
             result = runner.execute(skill_action(step))
             if not result.success:
