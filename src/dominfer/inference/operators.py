@@ -1,0 +1,134 @@
+"""Preconditions and effects read off demonstrations: lifted intersections of pre- and post-images.
+
+For every action of a domain set ω and every demonstrated instance ``a(o₁, …, oₖ)`` with pre-image
+X and post-image X′, the atoms of X and X′ over predicates in ω whose objects are all among the
+instance's arguments are lifted by replacing each oᵢ with the i-th parameter (zero-arity atoms such
+as ``hand_empty()`` are lifted as they are). Then
+
+- the **positive precondition** is the intersection of the lifted pre-images: what held every time;
+- the **add effects** are the intersection of the lifted changes X′ ∖ X, the **delete effects** of
+  X ∖ X′: what changed every time;
+- the **negative precondition** keeps only what the observations support: an atom the action adds
+  was false before every instance, so ``not`` it is kept. Atoms that merely never happened to hold
+  are not turned into negative preconditions, which would make the domain brittle.
+
+Static relations true in every pre-image (``smaller`` in Towers of Hanoi) survive as preconditions.
+An action of ω that was never demonstrated keeps its bare signature (no precondition, no effect).
+The result is a :class:`~dominfer.logic.Domain` that Fast Downward accepts.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Protocol
+
+from dominfer.errors import InferenceError
+from dominfer.logic.action import Action, GroundAction, State
+from dominfer.logic.atoms import Atom, LiftedAtom
+from dominfer.logic.domain import Domain
+from dominfer.logic.vocabulary import Vocabulary
+
+
+class Transition(Protocol):
+    """One demonstrated step: an action with the logical states just before and after it."""
+
+    @property
+    def action(self) -> GroundAction: ...
+
+    @property
+    def pre(self) -> State: ...
+
+    @property
+    def post(self) -> State: ...
+
+
+@dataclass(frozen=True)
+class OperatorEvidence:
+    """What the demonstrations say about one action: its instances and the learned literals."""
+
+    action: str
+    instances: int  # demonstrated instances that could be lifted
+    skipped: int  # instances with a repeated argument, which cannot be lifted unambiguously
+    learned: Action
+
+
+def _lift(state: State, binding: Mapping[str, str], keep: frozenset[str]) -> frozenset[LiftedAtom]:
+    lifted = set()
+    for atom in state:
+        if atom.predicate not in keep:
+            continue
+        if all(o in binding for o in atom.objects):
+            lifted.add(LiftedAtom(atom.predicate, tuple(binding[o] for o in atom.objects)))
+    return frozenset(lifted)
+
+
+def learn_operator(
+    signature: Action, transitions: Iterable[Transition], predicates: Iterable[str]
+) -> OperatorEvidence:
+    """The action ``signature`` with preconditions and effects over ``predicates`` from its
+    demonstrated instances among ``transitions``."""
+    keep = frozenset(predicates)
+    pre_sets: list[frozenset[LiftedAtom]] = []
+    adds: list[frozenset[LiftedAtom]] = []
+    deletes: list[frozenset[LiftedAtom]] = []
+    skipped = 0
+    for step in transitions:
+        if step.action.name != signature.name:
+            continue
+        args = step.action.objects
+        if len(args) != signature.arity:
+            raise InferenceError(
+                f"{step.action} has {len(args)} arguments, {signature.name} takes {signature.arity}"
+            )
+        if len(set(args)) != len(args):
+            skipped += 1
+            continue
+        binding = {o: p.name for o, p in zip(args, signature.parameters, strict=True)}
+        pre = _lift(step.pre, binding, keep)
+        post = _lift(step.post, binding, keep)
+        pre_sets.append(pre)
+        adds.append(post - pre)
+        deletes.append(pre - post)
+    if not pre_sets:
+        return OperatorEvidence(signature.name, 0, skipped, signature.signature())
+    precondition = frozenset.intersection(*pre_sets)
+    add = frozenset.intersection(*adds)
+    delete = frozenset.intersection(*deletes)
+    learned = Action(
+        signature.name,
+        signature.parameters,
+        precondition,
+        add,  # an add effect was false before every instance: not it, as a precondition
+        add,
+        delete,
+    )
+    return OperatorEvidence(signature.name, len(pre_sets), skipped, learned)
+
+
+def learn_domain(
+    vocabulary: Vocabulary,
+    predicates: Iterable[str],
+    actions: Iterable[str],
+    transitions: Sequence[Transition],
+    name: str = "inferred",
+) -> tuple[Domain, dict[str, OperatorEvidence]]:
+    """The domain of ω = ``predicates`` ∪ ``actions`` with preconditions and effects learned from
+    ``transitions``, and the evidence behind each action."""
+    keep_p = frozenset(predicates)
+    evidence = {
+        a: learn_operator(vocabulary.action(a), transitions, keep_p) for a in sorted(set(actions))
+    }
+    domain = Domain(
+        name,
+        vocabulary.types,
+        (vocabulary.predicate(p) for p in sorted(keep_p)),
+        (e.learned for e in evidence.values()),
+    )
+    return domain, evidence
+
+
+def ground_state(state: State, predicates: Iterable[str]) -> frozenset[Atom]:
+    """The atoms of ``state`` over ``predicates``."""
+    keep = frozenset(predicates)
+    return frozenset(a for a in state if a.predicate in keep)

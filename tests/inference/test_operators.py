@@ -1,0 +1,122 @@
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import pytest
+
+from dominfer.errors import InferenceError
+from dominfer.inference.operators import learn_domain, learn_operator
+from dominfer.logic import Atom, GroundAction, LiftedAtom, State
+from dominfer.logic.pddl_io import domain_from_pddl, domain_to_pddl
+from dominfer.logic.vocabulary import Vocabulary
+from dominfer.planning import PlanStatus, solve
+from dominfer.sim.tasks import sample_problem, task
+
+VOCAB = Vocabulary.default()
+
+
+@dataclass(frozen=True)
+class Step:
+    action: GroundAction
+    pre: State
+    post: State
+
+
+def atoms(*texts: str) -> State:
+    return frozenset(Atom.parse(t) for t in texts)
+
+
+def lifted(text: str) -> LiftedAtom:
+    name, _, rest = text.partition("(")
+    return LiftedAtom(name, tuple(a.strip().lstrip("?") for a in rest.rstrip(")").split(",") if a))
+
+
+PICKS = [
+    Step(
+        GroundAction("pick", ("a",)),
+        atoms("clear(a)", "clear(b)", "on_table(a)", "on_table(b)", "hand_empty()"),
+        atoms("clear(a)", "clear(b)", "on_table(b)", "holding(a)"),
+    ),
+    Step(
+        GroundAction("pick", ("b",)),
+        atoms("clear(b)", "on_table(b)", "hand_empty()", "on(a,c)", "near(b,c)"),
+        atoms("clear(b)", "holding(b)", "on(a,c)", "near(b,c)"),
+    ),
+]
+
+
+def test_lifted_intersection_of_pre_and_post_images() -> None:
+    keep = {"clear", "on_table", "hand_empty", "holding", "on", "near"}
+    evidence = learn_operator(VOCAB.action("pick"), PICKS, keep)
+    pick = evidence.learned
+    assert evidence.instances == 2
+    assert pick.preconditions == {
+        lifted("clear(?o)"),
+        lifted("on_table(?o)"),
+        lifted("hand_empty()"),
+    }
+    assert pick.add_effects == {lifted("holding(?o)")}
+    assert pick.delete_effects == {lifted("on_table(?o)"), lifted("hand_empty()")}
+    assert pick.negative_preconditions == {lifted("holding(?o)")}  # supported: it was added
+
+
+def test_only_predicates_of_omega_are_kept() -> None:
+    pick = learn_operator(VOCAB.action("pick"), PICKS, {"holding", "on_table"}).learned
+    assert pick.preconditions == {lifted("on_table(?o)")}
+    assert pick.delete_effects == {lifted("on_table(?o)")}
+
+
+def test_undemonstrated_actions_keep_their_signature() -> None:
+    evidence = learn_operator(VOCAB.action("stack"), PICKS, {"on"})
+    assert evidence.instances == 0
+    assert evidence.learned == VOCAB.action("stack")
+
+
+def test_repeated_arguments_are_skipped_and_wrong_arity_refused() -> None:
+    bad = Step(GroundAction("stack", ("a", "a")), atoms("holding(a)"), atoms("on(a,a)"))
+    assert learn_operator(VOCAB.action("stack"), [bad], {"on"}).skipped == 1
+    wrong = Step(GroundAction("pick", ("a", "b")), atoms(), atoms())
+    with pytest.raises(InferenceError, match="takes 1"):
+        learn_operator(VOCAB.action("pick"), [wrong], {"on"})
+
+
+def test_static_relations_survive_as_preconditions() -> None:
+    step = Step(
+        GroundAction("stack", ("d0", "d1")),
+        atoms("holding(d0)", "clear(d1)", "smaller(d0,d1)"),
+        atoms("on(d0,d1)", "hand_empty()", "smaller(d0,d1)"),
+    )
+    stack = learn_operator(
+        VOCAB.action("stack"), [step], {"holding", "clear", "smaller", "on", "hand_empty"}
+    ).learned
+    assert lifted("smaller(?o,?u)") in stack.preconditions
+    assert lifted("smaller(?o,?u)") not in stack.add_effects | stack.delete_effects
+
+
+def test_a_demo_learns_a_domain_fast_downward_solves_fresh_problems_with(
+    tmp_path: object,
+) -> None:
+    """Learn blocksworld from a simulated stacking and an unstacking demo, then plan bigger ones."""
+    from pathlib import Path
+
+    from dominfer.sim.demonstrator import record_demo
+
+    out = Path(str(tmp_path))
+    steps = [
+        *record_demo("stacking", 3, 0, out / "s.mcap").transitions,
+        *record_demo("unstacking", 4, 1, out / "u.mcap").transitions,
+    ]
+    reference = task("stacking").reference_domain()
+    domain, evidence = learn_domain(VOCAB, reference.predicate_names, reference.action_names, steps)
+    assert all(e.instances > 0 for e in evidence.values())
+    assert domain_from_pddl(domain_to_pddl(domain)) == domain
+    for action in reference.actions:
+        learned = domain.action(action.name)
+        assert action.preconditions <= learned.preconditions
+        assert learned.add_effects == action.add_effects
+        assert learned.delete_effects == action.delete_effects
+    sample = sample_problem("stacking", 6, seed=11)
+    result = solve(domain, sample.problem(domain, VOCAB))
+    assert result.status is PlanStatus.SOLVED
+    assert result.plan is not None
+    result.plan.replay(reference, sample.problem(reference, VOCAB))
