@@ -42,6 +42,31 @@ class Fidelity(Enum):
     KINEMATIC = "kinematic"  # IK and collision checks at the key poses; objects moved directly
 
 
+@dataclass(frozen=True)
+class WorldState:
+    """A snapshot of what skills change in a world (see :meth:`World.snapshot`)."""
+
+    arm: np.ndarray
+    gripper_width: float
+    poses: Mapping[str, Pose]
+    held: str | None
+    attachment: Attachment | None
+    properties: Mapping[str, Mapping[str, float]]
+    clock_ns: int
+
+    def key(self, decimals: int = 5) -> tuple[object, ...]:
+        """A hashable digest, equal for snapshots that agree to ``decimals`` places."""
+        poses = tuple(
+            (name, tuple(np.round(pos, decimals)), tuple(np.round(quat, decimals)))
+            for name, (pos, quat) in sorted(self.poses.items())
+        )
+        props = tuple(
+            (name, tuple(sorted((k, round(v, decimals)) for k, v in p.items())))
+            for name, p in sorted(self.properties.items())
+        )
+        return (tuple(np.round(self.arm, 3)), round(self.gripper_width, 4), poses, self.held, props)
+
+
 @dataclass
 class SimObject:
     """An object of the world: its spec (name, type, size, colour) and PyBullet body."""
@@ -226,21 +251,36 @@ class World:
         out["gripper"] = self.arm.tcp_pose()
         return out
 
+    def snapshot(self) -> WorldState:
+        """Everything that skills change: arm, gripper, movables' poses, held object, properties."""
+        return WorldState(
+            self.arm.configuration(),
+            self.arm.gripper_width(),
+            {o.name: self.pose(o.name) for o in self.movables()},
+            self.held,
+            self.attachment,
+            {name: dict(props) for name, props in self.properties.items()},
+            self.clock_ns,
+        )
+
+    def restore(self, state: WorldState) -> None:
+        """Put the world back into a snapshot's state."""
+        self.arm.set_configuration(state.arm)
+        self.arm.set_gripper(min(max(state.gripper_width, 0.0), GRIPPER_OPEN))
+        for name, (pos, quat) in state.poses.items():
+            self.set_pose(name, pos, quat)
+        self.held, self.attachment = state.held, state.attachment
+        self.properties = {name: dict(props) for name, props in state.properties.items()}
+        self.clock_ns = state.clock_ns
+
     @contextmanager
     def preserved(self) -> Iterator[None]:
-        """Put the arm, gripper and every movable back where they were after the block."""
-        q = self.arm.configuration()
-        width = self.arm.gripper_width()
-        saved = {o.name: self.pose(o.name) for o in self.movables()}
-        held, attachment = self.held, self.attachment
+        """Put the world back as it was (see :meth:`snapshot`) after the block."""
+        saved = self.snapshot()
         try:
             yield
         finally:
-            self.arm.set_configuration(q)
-            self.arm.set_gripper(min(max(width, 0.0), GRIPPER_OPEN))
-            for name, (pos, quat) in saved.items():
-                self.set_pose(name, pos, quat)
-            self.held, self.attachment = held, attachment
+            self.restore(saved)
 
 
 # --- bodies ------------------------------------------------------------------------------------
