@@ -163,3 +163,14 @@ def test_both_fidelities_reach_the_same_logical_outcome(name: str) -> None:
             finals.append({a for a in world.state(VOCAB) if a.predicate in domain.predicate_names})
     assert finals[0] == finals[1]
     assert sample.goal <= finals[0]
+
+
+def test_a_disk_does_not_rest_on_a_smaller_one() -> None:
+    with World(sample_problem("hanoi", 3, seed=0)) as world:
+        runner = SkillRunner(world, np.random.default_rng(0))
+        for step in ("unstack(disk0,disk1)", "stack(disk0,peg_b)", "unstack(disk1,disk2)"):
+            assert runner.execute(act(step)).success, step
+        result = runner.execute(act("stack(disk1,disk0)"))
+        assert result.failure is SkillFailure.PRECONDITION
+        assert "would overhang disk0" in result.message
+        assert runner.execute(act("stack(disk1,peg_c)")).success

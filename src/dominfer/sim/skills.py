@@ -43,6 +43,7 @@ APPROACH = 0.12  # m above a grasp or a placement, where the straight descent st
 GRASP_MARGIN = 0.004  # m the fingers press into the object's width when closed on it
 PRESHAPE = 0.016  # m the fingers open beyond the object's width before a grasp
 MAX_GRASP_WIDTH = 0.075  # m: wider objects cannot be grasped
+OVERHANG = 0.001  # m an object stacked on another may be wider than it before it is unstable
 PROCESS_S = 2.0  # s a wash, a cook, a drawing or a label takes
 COOKED_C = 100.0
 ROOM_C = 20.0
@@ -475,7 +476,18 @@ def _stack(pl: _Planner, o: str, u: str) -> None:
     pl.require(not pl.world.obj(u).fixture or pl.world.obj(u).spec.type == "peg",
                f"{u} is a fixture to put things in, not on")  # fmt: skip
     pl.clear(u)
+    top, bottom = _footprint_extent(pl.world, o), _footprint_extent(pl.world, u)
+    pl.require(
+        top <= bottom + OVERHANG,
+        f"{o} ({top:.3f} m) would overhang {u} ({bottom:.3f} m): it only rests on something as wide",
+    )
     _place_at(pl, o, top_spot(pl.world, u), [u])
+
+
+def _footprint_extent(world: World, name: str) -> float:
+    """The larger horizontal side of an object's box."""
+    size = world.obj(name).spec.size
+    return max(size[0], size[1])
 
 
 def _place_on_peg(pl: _Planner, o: str, peg: str) -> None:

@@ -1,0 +1,361 @@
+"""Decoders of Foxglove pose messages, in protobuf and in JSON, into transform rows.
+
+Accepted schemas: ``foxglove.FrameTransforms``, ``foxglove.FrameTransform``,
+``foxglove.PoseInFrame`` and ``foxglove.PosesInFrame``, with message encoding ``protobuf``
+(schema encoding ``protobuf``: the file's own descriptors are used) or ``json`` (schema
+encoding ``jsonschema``). JSON messages use Foxglove's field names: ``timestamp {sec, nsec}``,
+``parent_frame_id``, ``child_frame_id``, ``translation {x, y, z}``, ``rotation {x, y, z, w}``
+(the older nesting under ``transform`` is read too); ``PoseInFrame`` has ``timestamp``,
+``frame_id`` and ``pose {position, orientation}``, ``PosesInFrame`` the same with ``poses``.
+
+A ``PoseInFrame`` is the pose of one object, named by the reader (the topic's last path element
+by default), in frame ``frame_id``; the i-th pose of a ``PosesInFrame`` is object ``names[i]``,
+or ``name_i`` when one name is given. A timestamp of zero means the message's log time.
+
+Each decoder appends to a :class:`~dominfer.ingest.transforms.TransformColumns` and raises a
+bare :class:`~dominfer.errors.IngestError` (the reader adds file, topic and time) when a message
+is not what its schema says.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from typing import Any
+
+from dominfer.errors import IngestError
+from dominfer.ingest.transforms import TransformColumns
+
+Decoder = Callable[[bytes, int], None]
+"""Decodes one message (its bytes and log time) and appends its transforms."""
+
+FRAME_TRANSFORMS = "foxglove.FrameTransforms"
+FRAME_TRANSFORM = "foxglove.FrameTransform"
+POSE_IN_FRAME = "foxglove.PoseInFrame"
+POSES_IN_FRAME = "foxglove.PosesInFrame"
+SCHEMAS = (FRAME_TRANSFORMS, FRAME_TRANSFORM, POSE_IN_FRAME, POSES_IN_FRAME)
+"""The Foxglove pose schemas the readers accept."""
+
+NAMED_SCHEMAS = (POSE_IN_FRAME, POSES_IN_FRAME)
+"""Schemas whose messages do not name the object they pose: the reader names it."""
+
+_NS = 1_000_000_000
+
+
+def decoder(
+    message_encoding: str,
+    schema: Any,
+    topic: int,
+    names: str | tuple[str, ...],
+    columns: TransformColumns,
+) -> Decoder | None:
+    """A decoder for messages of ``schema`` (an MCAP Schema record), or None if not accepted.
+
+    ``topic`` is the topic's code in ``columns``; ``names`` the object name(s) of a
+    ``PoseInFrame`` / ``PosesInFrame`` topic.
+    """
+    if schema is None or schema.name not in SCHEMAS:
+        return None
+    if message_encoding == "protobuf" and schema.encoding == "protobuf":
+        parse = _protobuf_parser(schema)
+        make = _PROTOBUF[schema.name]
+    elif message_encoding == "json" and schema.encoding in ("jsonschema", ""):
+        parse = _parse_json
+        make = _JSON[schema.name]
+    else:
+        return None
+    return make(parse, topic, names, columns)
+
+
+def _protobuf_parser(schema: Any) -> Callable[[bytes], Any]:
+    """Parses messages with the classes built from the file's own descriptors."""
+    from google.protobuf.message import DecodeError
+    from mcap_protobuf.decoder import DecoderFactory
+
+    try:
+        parse = DecoderFactory().decoder_for("protobuf", schema)
+    except Exception as exc:  # the descriptor set is the file's, and may be anything
+        raise IngestError(f"schema {schema.name!r} does not load: {exc}") from None
+    if parse is None:  # pragma: no cover - the encodings were checked above
+        raise IngestError(f"schema {schema.name!r} is not a protobuf schema")
+
+    def checked(data: bytes) -> Any:
+        try:
+            return parse(data)
+        except DecodeError as exc:
+            raise IngestError(f"message does not parse as {schema.name}: {exc}") from None
+
+    return checked
+
+
+# --- protobuf ----------------------------------------------------------------------------------
+
+
+def _pb_frame_transforms(
+    parse: Callable[[bytes], Any], topic: int, names: object, columns: TransformColumns
+) -> Decoder:
+    add = columns.add
+
+    def decode(data: bytes, log_time: int) -> None:
+        for tf in parse(data).transforms:
+            _pb_transform(tf, topic, log_time, add)
+
+    return decode
+
+
+def _pb_frame_transform(
+    parse: Callable[[bytes], Any], topic: int, names: object, columns: TransformColumns
+) -> Decoder:
+    add = columns.add
+
+    def decode(data: bytes, log_time: int) -> None:
+        _pb_transform(parse(data), topic, log_time, add)
+
+    return decode
+
+
+def _pb_transform(tf: Any, topic: int, log_time: int, add: Callable[..., None]) -> None:
+    parent, child = tf.parent_frame_id, tf.child_frame_id
+    if not parent or not child:
+        raise IngestError(_no_frame_id(parent, child))
+    stamp = tf.timestamp
+    tr, rot = tf.translation, tf.rotation
+    add(
+        topic,
+        stamp.seconds * _NS + stamp.nanos or log_time,
+        parent,
+        child,
+        (tr.x, tr.y, tr.z, rot.x, rot.y, rot.z, rot.w),
+    )
+
+
+def _pb_pose_in_frame(
+    parse: Callable[[bytes], Any],
+    topic: int,
+    names: str | tuple[str, ...],
+    columns: TransformColumns,
+) -> Decoder:
+    add = columns.add
+    name = names if isinstance(names, str) else names[0]
+
+    def decode(data: bytes, log_time: int) -> None:
+        msg = parse(data)
+        parent = _frame_id(msg.frame_id)
+        stamp = msg.timestamp
+        p, q = msg.pose.position, msg.pose.orientation
+        add(
+            topic,
+            stamp.seconds * _NS + stamp.nanos or log_time,
+            parent,
+            name,
+            (p.x, p.y, p.z, q.x, q.y, q.z, q.w),
+        )
+
+    return decode
+
+
+def _pb_poses_in_frame(
+    parse: Callable[[bytes], Any],
+    topic: int,
+    names: str | tuple[str, ...],
+    columns: TransformColumns,
+) -> Decoder:
+    add = columns.add
+
+    def decode(data: bytes, log_time: int) -> None:
+        msg = parse(data)
+        parent = _frame_id(msg.frame_id)
+        stamp = msg.timestamp
+        t = stamp.seconds * _NS + stamp.nanos or log_time
+        for i, pose in enumerate(msg.poses):
+            p, q = pose.position, pose.orientation
+            add(topic, t, parent, _nth(names, i), (p.x, p.y, p.z, q.x, q.y, q.z, q.w))
+
+    return decode
+
+
+# --- JSON --------------------------------------------------------------------------------------
+
+
+def _parse_json(data: bytes) -> Any:
+    try:
+        return json.loads(data)
+    except (UnicodeDecodeError, ValueError) as exc:
+        shown = bytes(data[:60])
+        raise IngestError(f"message is not valid JSON ({exc}): {shown!r}") from None
+
+
+def _js_frame_transforms(
+    parse: Callable[[bytes], Any], topic: int, names: object, columns: TransformColumns
+) -> Decoder:
+    add = columns.add
+
+    def decode(data: bytes, log_time: int) -> None:
+        transforms = _get(_object(parse(data), "message"), "transforms")
+        if not isinstance(transforms, list):
+            raise IngestError(f"'transforms' must be a JSON list, got {transforms!r}")
+        for i, tf in enumerate(transforms):
+            _js_transform(_object(tf, f"transforms[{i}]"), topic, log_time, add)
+
+    return decode
+
+
+def _js_frame_transform(
+    parse: Callable[[bytes], Any], topic: int, names: object, columns: TransformColumns
+) -> Decoder:
+    add = columns.add
+
+    def decode(data: bytes, log_time: int) -> None:
+        _js_transform(_object(parse(data), "message"), topic, log_time, add)
+
+    return decode
+
+
+def _js_transform(tf: dict[str, Any], topic: int, log_time: int, add: Callable[..., None]) -> None:
+    parent, child = tf.get("parent_frame_id"), tf.get("child_frame_id")
+    if not isinstance(parent, str) or not isinstance(child, str) or not parent or not child:
+        raise IngestError(_no_frame_id(parent, child))
+    body = (
+        tf
+        if "translation" in tf or "transform" not in tf
+        else _object(tf["transform"], "transform")
+    )
+    t = _js_time(tf.get("timestamp"), log_time)
+    add(topic, t, parent, child, _js_vector(body, "translation") + _js_quaternion(body, "rotation"))
+
+
+def _js_pose_in_frame(
+    parse: Callable[[bytes], Any],
+    topic: int,
+    names: str | tuple[str, ...],
+    columns: TransformColumns,
+) -> Decoder:
+    add = columns.add
+    name = names if isinstance(names, str) else names[0]
+
+    def decode(data: bytes, log_time: int) -> None:
+        msg = _object(parse(data), "message")
+        parent = _frame_id(msg.get("frame_id"))
+        pose = _object(_get(msg, "pose"), "pose")
+        t = _js_time(msg.get("timestamp"), log_time)
+        add(topic, t, parent, name, _js_pose(pose))
+
+    return decode
+
+
+def _js_poses_in_frame(
+    parse: Callable[[bytes], Any],
+    topic: int,
+    names: str | tuple[str, ...],
+    columns: TransformColumns,
+) -> Decoder:
+    add = columns.add
+
+    def decode(data: bytes, log_time: int) -> None:
+        msg = _object(parse(data), "message")
+        parent = _frame_id(msg.get("frame_id"))
+        poses = _get(msg, "poses")
+        if not isinstance(poses, list):
+            raise IngestError(f"'poses' must be a JSON list, got {poses!r}")
+        t = _js_time(msg.get("timestamp"), log_time)
+        for i, pose in enumerate(poses):
+            add(topic, t, parent, _nth(names, i), _js_pose(_object(pose, f"poses[{i}]")))
+
+    return decode
+
+
+def _js_pose(pose: dict[str, Any]) -> tuple[float, ...]:
+    return _js_vector(pose, "position") + _js_quaternion(pose, "orientation")
+
+
+def _js_time(stamp: object, log_time: int) -> int:
+    """A Foxglove JSON time ``{sec, nsec}`` in nanoseconds; absent or zero: ``log_time``."""
+    if stamp is None:
+        return log_time
+    stamp = _object(stamp, "timestamp")
+    sec, nsec = stamp.get("sec", 0), stamp.get("nsec", 0)
+    for key, value in (("sec", sec), ("nsec", nsec)):
+        if type(value) is not int:
+            raise IngestError(f"timestamp.{key} must be an integer, got {value!r}")
+    if not 0 <= nsec < _NS:
+        raise IngestError(f"timestamp.nsec must lie in [0, 1e9), got {nsec}")
+    return sec * _NS + nsec or log_time
+
+
+def _js_vector(obj: dict[str, Any], key: str) -> tuple[float, float, float]:
+    v = _object(_get(obj, key), key)
+    return (_number(v, key, "x"), _number(v, key, "y"), _number(v, key, "z"))
+
+
+def _js_quaternion(obj: dict[str, Any], key: str) -> tuple[float, float, float, float]:
+    q = _object(_get(obj, key), key)
+    return (_number(q, key, "x"), _number(q, key, "y"), _number(q, key, "z"), _number(q, key, "w"))
+
+
+def _number(obj: dict[str, Any], key: str, axis: str) -> float:
+    value = obj.get(axis)
+    kind = type(value)
+    if kind is float or kind is int:
+        return float(value)  # type: ignore[arg-type]
+    raise IngestError(f"{key}.{axis} must be a number, got {value!r}")
+
+
+def _get(obj: dict[str, Any], key: str) -> Any:
+    try:
+        return obj[key]
+    except KeyError:
+        known = ", ".join(sorted(map(str, obj))) or "none"
+        raise IngestError(f"message has no {key!r} (its keys: {known})") from None
+
+
+def _object(value: object, what: str) -> dict[str, Any]:
+    if not isinstance(value, dict):
+        raise IngestError(f"{what} must be a JSON object, got {value!r}")
+    return value
+
+
+# --- shared ------------------------------------------------------------------------------------
+
+
+def _frame_id(value: object) -> str:
+    if not isinstance(value, str) or not value:
+        raise IngestError(
+            f"frame_id is {value!r}: a pose must say which frame it is given in "
+            "(set frame_id when recording)"
+        )
+    return value
+
+
+def _no_frame_id(parent: object, child: object) -> str:
+    return (
+        f"a transform has parent_frame_id {parent!r} and child_frame_id {child!r}: both must be "
+        "non-empty frame names"
+    )
+
+
+def _nth(names: str | tuple[str, ...], i: int) -> str:
+    """The object name of the i-th pose of a PosesInFrame message."""
+    if isinstance(names, str):
+        return f"{names}_{i}"
+    if i >= len(names):
+        raise IngestError(
+            f"the message holds more than the {len(names)} poses named for this topic "
+            f"({', '.join(names)}); name them all in ReaderConfig.frame_names"
+        )
+    return names[i]
+
+
+_Maker = Callable[[Callable[[bytes], Any], int, "str | tuple[str, ...]", TransformColumns], Decoder]
+
+_PROTOBUF: dict[str, _Maker] = {
+    FRAME_TRANSFORMS: _pb_frame_transforms,
+    FRAME_TRANSFORM: _pb_frame_transform,
+    POSE_IN_FRAME: _pb_pose_in_frame,
+    POSES_IN_FRAME: _pb_poses_in_frame,
+}
+_JSON: dict[str, _Maker] = {
+    FRAME_TRANSFORMS: _js_frame_transforms,
+    FRAME_TRANSFORM: _js_frame_transform,
+    POSE_IN_FRAME: _js_pose_in_frame,
+    POSES_IN_FRAME: _js_poses_in_frame,
+}

@@ -1,0 +1,425 @@
+"""Predicate time series: every frame on one clock, every classifier evaluated, flickers removed.
+
+:func:`align` resamples an :class:`~dominfer.ingest.tables.IngestedLog` onto a common clock with
+as-of joins and returns the :class:`~dominfer.logic.scene.SceneArrays` the classifiers read;
+:func:`evaluate` runs every classifier of a vocabulary over it, drops changes that last less than
+a minimum duration (tracker jitter) and returns an :class:`AtomSeries`: the truth of every ground
+atom at every tick, with its intervals as a table in :data:`~dominfer.ingest.tables.ATOM_SCHEMA`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import polars as pl
+from numpy.typing import NDArray
+
+from dominfer.errors import IngestError, LogicError
+from dominfer.ingest.tables import ATOM_SCHEMA, IngestedLog
+from dominfer.log_format import GRIPPER_FRAME, GRIPPER_WIDTH
+from dominfer.logic.action import State
+from dominfer.logic.atoms import Atom
+from dominfer.logic.classifiers import BoolArray
+from dominfer.logic.scene import PROPERTIES, FloatArray, SceneArrays
+from dominfer.logic.vocabulary import Vocabulary
+
+IntArray = NDArray[np.int64]
+
+ABSENT_GRIPPER_POSITION = (0.0, 0.0, 10.0)
+"""Where the gripper is taken to be when a log tracks none (a human demonstration): far away."""
+OPEN_GRIPPER_WIDTH = 0.08
+"""The finger distance taken when a log has no gripper width: open, so nothing is held."""
+_DOWN = (1.0, 0.0, 0.0, 0.0)  # xyzw, tool pointing down
+
+_POSE_COLUMNS = ("x", "y", "z", "qx", "qy", "qz", "qw")
+
+
+@dataclass(frozen=True)
+class SeriesConfig:
+    """How a log is put on one clock and how its predicate series are filtered."""
+
+    # Rate of the common clock in ticks per second; ticks run from the first to the last pose.
+    rate_hz: float = 30.0
+    # A change of an atom's value that lasts less than this (seconds), on→off or off→on, is a
+    # flicker and is removed: the atom keeps its previous value. 0 keeps every change.
+    min_duration_s: float = 0.1
+    # Largest age (seconds) of a frame's newest pose at a tick. None: a frame whose tracker lost
+    # it keeps its last pose for as long as it is gone. A number: a longer gap is an IngestError.
+    max_gap_s: float | None = None
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.rate_hz, int | float) and math.isfinite(self.rate_hz)):
+            raise IngestError(f"rate_hz must be a finite number, got {self.rate_hz!r}")
+        if not 0 < self.rate_hz <= 1e6:
+            raise IngestError(f"rate_hz must lie in (0, 1e6] ticks per second, got {self.rate_hz}")
+        if not (math.isfinite(self.min_duration_s) and self.min_duration_s >= 0):
+            raise IngestError(f"min_duration_s must be a number >= 0, got {self.min_duration_s}")
+        if self.max_gap_s is not None and not (
+            math.isfinite(self.max_gap_s) and self.max_gap_s > 0
+        ):
+            raise IngestError(f"max_gap_s must be a positive number or None, got {self.max_gap_s}")
+
+    @property
+    def period_ns(self) -> int:
+        """The clock's tick period in whole nanoseconds."""
+        return max(1, round(1e9 / self.rate_hz))
+
+    @property
+    def min_ticks(self) -> int:
+        """The fewest consecutive ticks a value must hold to count as a change (at least 1)."""
+        return max(1, math.ceil(self.min_duration_s * self.rate_hz - 1e-9))
+
+
+# --- alignment ---------------------------------------------------------------------------------
+
+
+def clock(log: IngestedLog, config: SeriesConfig | None = None) -> IntArray:
+    """The clock ticks (int64 ns): from the first to the last pose time, at ``config.rate_hz``."""
+    cfg = config or SeriesConfig()
+    poses = _tracked_poses(log)
+    if poses.height == 0:
+        raise IngestError(f"{log.source}: the log has no poses of its scene's objects")
+    times = poses.get_column("t_ns")
+    start, end = int(times.min()), int(times.max())  # type: ignore[arg-type]
+    period = cfg.period_ns
+    count = (end - start) // period + 1
+    ticks: IntArray = start + np.arange(count, dtype=np.int64) * period
+    return ticks
+
+
+def align(log: IngestedLog, config: SeriesConfig | None = None) -> tuple[IntArray, SceneArrays]:
+    """The clock ticks and the scene at every tick: each frame's and property's latest sample.
+
+    Every object of ``log.scene`` needs at least one pose (else IngestError). At a tick, an object
+    takes its newest pose at or before the tick; before its first pose it takes its first pose
+    (back-filled), and after a gap it keeps its last pose (see ``SeriesConfig.max_gap_s``).
+    Properties are matched the same way per (object, property); an object without a property is
+    NaN there. Properties of objects outside the scene and names outside
+    :data:`~dominfer.logic.scene.PROPERTIES` are not classifier input and are left out.
+
+    The gripper is frame ``gripper`` with property ``gripper``/``width``. A log without a gripper
+    pose (a human demonstration) gets one far above the scene
+    (:data:`ABSENT_GRIPPER_POSITION`) and open, so ``holding`` is false and ``hand_empty`` true; a
+    log with gripper poses but no width gets an open gripper.
+    """
+    cfg = config or SeriesConfig()
+    ticks = clock(log, cfg)
+    names = log.scene.names
+    tracked = set(_tracked_poses(log).get_column("frame").unique().to_list())
+    missing = [n for n in names if n not in tracked]
+    if missing:
+        raise IngestError(
+            f"{log.source}: no pose at all for object(s) {', '.join(missing)} of the scene "
+            "(check the pose topic and the frame names, or leave them out of the scene)"
+        )
+    has_gripper = GRIPPER_FRAME in tracked
+    frames = (*names, GRIPPER_FRAME) if has_gripper else names
+    poses = _poses_at(log, ticks, frames, cfg)  # (F, T, 7)
+    steps = len(ticks)
+    if has_gripper:
+        gripper_position = poses[-1, :, :3]
+        gripper_quaternion = poses[-1, :, 3:]
+    else:
+        gripper_position = np.broadcast_to(ABSENT_GRIPPER_POSITION, (steps, 3))
+        gripper_quaternion = np.broadcast_to(_DOWN, (steps, 4))
+    properties = _properties_at(log, ticks, names)
+    width = properties.pop((GRIPPER_FRAME, GRIPPER_WIDTH), None)
+    if width is None or not has_gripper:
+        width = np.full(steps, OPEN_GRIPPER_WIDTH)
+    tables: dict[str, FloatArray] = {}
+    for (obj, prop), values in sorted(properties.items()):
+        if prop in PROPERTIES and obj in names:
+            table = tables.setdefault(prop, np.full((steps, len(names)), np.nan))
+            table[:, names.index(obj)] = values
+    objects = poses[: len(names)]
+    try:
+        scene = SceneArrays(
+            names=names,
+            types=tuple(o.type for o in log.scene.objects),
+            sizes=np.array([o.size for o in log.scene.objects], dtype=np.float64).reshape(-1, 3),
+            positions=objects[:, :, :3].transpose(1, 0, 2),
+            quaternions=objects[:, :, 3:].transpose(1, 0, 2),
+            gripper_position=gripper_position,
+            gripper_quaternion=gripper_quaternion,
+            gripper_width=width,
+            properties=tables,
+        )
+    except LogicError as exc:
+        raise IngestError(
+            f"{log.source}: the aligned scene is not valid classifier input: {exc}"
+        ) from None
+    return ticks, scene
+
+
+def _tracked_poses(log: IngestedLog) -> pl.DataFrame:
+    """The pose rows of the scene's objects and the gripper."""
+    wanted = [*log.scene.names, GRIPPER_FRAME]
+    return log.poses.filter(pl.col("frame").is_in(wanted))
+
+
+def _grid(ticks: IntArray, keys: pl.DataFrame) -> pl.DataFrame:
+    """Every tick for every row of ``keys``: column ``_key`` (the row index), the key columns and
+    ``t_ns``."""
+    times = pl.DataFrame({"t_ns": pl.Series(ticks, dtype=pl.Int64)})
+    return keys.with_row_index("_key").join(times, how="cross")
+
+
+def _asof(
+    grid: pl.DataFrame, samples: pl.DataFrame, by: list[str], values: tuple[str, ...]
+) -> pl.DataFrame:
+    """Each grid row joined with its key's newest sample at or before it (``_t_sample``), and
+    before the key's first sample with that first sample; sorted by ``_key``, ``t_ns``."""
+    right = samples.select([*by, pl.col("t_ns"), pl.col("t_ns").alias("_t_sample"), *values])
+    right = right.sort([*by, "t_ns"])
+    joined = grid.sort([*by, "t_ns"]).join_asof(
+        right, on="t_ns", by=by, strategy="backward", check_sortedness=False
+    )
+    filled = joined.sort(["_key", "t_ns"]).with_columns(
+        pl.col([*values, "_t_sample"]).fill_null(strategy="backward").over("_key")
+    )
+    return filled
+
+
+def _poses_at(
+    log: IngestedLog, ticks: IntArray, frames: tuple[str, ...], cfg: SeriesConfig
+) -> FloatArray:
+    """(F, T, 7) position and quaternion of every frame at every tick."""
+    grid = _grid(ticks, pl.DataFrame({"frame": list(frames)}, schema={"frame": pl.String}))
+    samples = log.poses.filter(pl.col("frame").is_in(list(frames)))
+    joined = _asof(grid, samples, ["frame"], _POSE_COLUMNS)
+    if cfg.max_gap_s is not None:
+        age = pl.col("t_ns") - pl.col("_t_sample")
+        stale = joined.filter(age > round(cfg.max_gap_s * 1e9))
+        if stale.height:
+            first = stale.row(0, named=True)
+            gap = (first["t_ns"] - first["_t_sample"]) / 1e9
+            raise IngestError(
+                f"{log.source}: frame {first['frame']!r} has no pose for {gap:.3f} s at "
+                f"t={first['t_ns']} ns (its last is at t={first['_t_sample']} ns), more than "
+                f"max_gap_s={cfg.max_gap_s} (raise max_gap_s, or set it to None to keep the "
+                "last pose)"
+            )
+    array = joined.select(_POSE_COLUMNS).to_numpy().astype(np.float64)
+    result: FloatArray = array.reshape(len(frames), len(ticks), len(_POSE_COLUMNS))
+    return result
+
+
+def _properties_at(
+    log: IngestedLog, ticks: IntArray, names: tuple[str, ...]
+) -> dict[tuple[str, str], FloatArray]:
+    """(T,) values at every tick of each (object, property) of the scene and of the gripper."""
+    keep = pl.col("object").is_in([*names, GRIPPER_FRAME]) & (
+        pl.col("property").is_in(list(PROPERTIES)) | (pl.col("property") == GRIPPER_WIDTH)
+    )
+    samples = log.properties.filter(keep)
+    if samples.height == 0:
+        return {}
+    pairs = samples.select("object", "property").unique().sort(["object", "property"])
+    joined = _asof(_grid(ticks, pairs), samples, ["object", "property"], ("value",))
+    values = joined.get_column("value").to_numpy().astype(np.float64)
+    table = values.reshape(pairs.height, len(ticks))
+    return {(obj, prop): table[i] for i, (obj, prop) in enumerate(pairs.iter_rows())}
+
+
+# --- evaluation --------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class AtomSeries:
+    """The truth of every ground atom of a vocabulary at every clock tick of one log, filtered.
+
+    ``ticks`` (T,) are int64 ns; ``atoms`` are sorted; ``values`` is (T, A) bool, ``values[t, a]``
+    the truth of ``atoms[a]`` at ``ticks[t]`` after the minimum-duration filter. Tick ``t`` stands
+    for the half-open window ``[ticks[t], ticks[t] + period)``; the series ends at
+    :attr:`end_ns`. Arrays are read-only; equality is identity.
+    """
+
+    source: str
+    ticks: IntArray
+    atoms: tuple[Atom, ...]
+    values: BoolArray
+    config: SeriesConfig
+
+    def __post_init__(self) -> None:
+        ticks = np.array(self.ticks, dtype=np.int64)
+        values = np.array(self.values, dtype=np.bool_)
+        atoms = tuple(self.atoms)
+        where = f"atom series of {self.source}"
+        if ticks.ndim != 1 or len(ticks) == 0:
+            raise IngestError(f"{where}: ticks must be a non-empty 1-d array")
+        if len(ticks) > 1 and (np.diff(ticks) <= 0).any():
+            raise IngestError(f"{where}: ticks must increase")
+        if values.shape != (len(ticks), len(atoms)):
+            raise IngestError(
+                f"{where}: values have shape {values.shape}, expected {(len(ticks), len(atoms))}"
+            )
+        if list(atoms) != sorted(set(atoms)):
+            raise IngestError(f"{where}: atoms must be sorted and unique")
+        ticks.flags.writeable = False
+        values.flags.writeable = False
+        object.__setattr__(self, "ticks", ticks)
+        object.__setattr__(self, "values", values)
+        object.__setattr__(self, "atoms", atoms)
+
+    @property
+    def num_steps(self) -> int:
+        """T, the number of ticks."""
+        return len(self.ticks)
+
+    @property
+    def start_ns(self) -> int:
+        """The first tick."""
+        return int(self.ticks[0])
+
+    @property
+    def end_ns(self) -> int:
+        """The end of the series: one tick period after the last tick."""
+        return int(self.ticks[-1]) + self.config.period_ns
+
+    @property
+    def predicates(self) -> frozenset[str]:
+        """Names of the predicates the series has atoms of."""
+        return frozenset(a.predicate for a in self.atoms)
+
+    def column(self, atom: Atom) -> BoolArray:
+        """The (T,) truth of ``atom``; IngestError if the series has no such atom."""
+        index = self._index(atom)
+        if index is None:
+            raise IngestError(f"atom series of {self.source} has no atom {atom}")
+        column: BoolArray = self.values[:, index]
+        return column
+
+    def _index(self, atom: Atom) -> int | None:
+        lookup = getattr(self, "_lookup", None)
+        if lookup is None:
+            lookup = {a: i for i, a in enumerate(self.atoms)}
+            object.__setattr__(self, "_lookup", lookup)
+        found: int | None = lookup.get(atom)
+        return found
+
+    def state_at(self, index: int) -> State:
+        """The atoms that hold at tick ``index`` (negative counts from the end)."""
+        if not -self.num_steps <= index < self.num_steps:
+            raise IngestError(
+                f"tick index {index} is outside the series of {self.source} "
+                f"({self.num_steps} ticks)"
+            )
+        row = self.values[index]
+        return frozenset(self.atoms[a] for a in np.flatnonzero(row))
+
+    def index_at_or_before(self, t_ns: int) -> int:
+        """The index of the last tick at or before ``t_ns``; IngestError before the first."""
+        index = int(np.searchsorted(self.ticks, t_ns, side="right")) - 1
+        if index < 0:
+            raise IngestError(
+                f"t={t_ns} ns is before the series of {self.source} starts (t={self.start_ns} ns)"
+            )
+        return index
+
+    def state_at_time(self, t_ns: int) -> State:
+        """The state at the last tick at or before ``t_ns``."""
+        return self.state_at(self.index_at_or_before(t_ns))
+
+    def state_before(self, t_ns: int) -> State:
+        """The state at the last tick strictly before ``t_ns`` (the first tick if there is none)."""
+        index = int(np.searchsorted(self.ticks, t_ns, side="left")) - 1
+        return self.state_at(max(index, 0))
+
+    def state_from(self, t_ns: int) -> State:
+        """The state at the first tick at or after ``t_ns`` (the last tick if there is none)."""
+        index = int(np.searchsorted(self.ticks, t_ns, side="left"))
+        return self.state_at(min(index, self.num_steps - 1))
+
+    def changed_atoms(self) -> tuple[Atom, ...]:
+        """The atoms whose value changes at least once, sorted."""
+        changed = (self.values != self.values[:1]).any(axis=0)
+        return tuple(self.atoms[a] for a in np.flatnonzero(changed))
+
+    def intervals(self) -> pl.DataFrame:
+        """Every maximal run of ticks where an atom holds, as rows of ``ATOM_SCHEMA``.
+
+        A run is the half-open ``[t_start_ns, t_end_ns)`` from its first tick to the tick after
+        its last (:attr:`end_ns` for a run that lasts to the end). Sorted by atom (in the order
+        of :attr:`atoms`), then start.
+        """
+        steps = self.num_steps
+        padded = np.zeros((steps + 2, len(self.atoms)), dtype=np.int8)
+        padded[1:-1] = self.values
+        edges = np.diff(padded, axis=0).T  # (A, T + 1): 1 where a run starts, -1 after it ends
+        start_a, start_t = np.nonzero(edges == 1)
+        _, end_t = np.nonzero(edges == -1)
+        bounds = np.append(self.ticks, self.end_ns)
+        names = [str(a) for a in self.atoms]
+        predicates = [a.predicate for a in self.atoms]
+        return pl.DataFrame(
+            {
+                "atom": [names[a] for a in start_a],
+                "predicate": [predicates[a] for a in start_a],
+                "t_start_ns": bounds[start_t],
+                "t_end_ns": bounds[end_t],
+            },
+            schema=ATOM_SCHEMA,
+        )
+
+
+def evaluate(
+    log: IngestedLog, vocabulary: Vocabulary | None = None, config: SeriesConfig | None = None
+) -> AtomSeries:
+    """Every ground atom of ``vocabulary`` (the default one when None) at every tick of the log.
+
+    The scene is :func:`align`'s; each classifier runs once over all ticks, and each atom's
+    changes shorter than ``config.min_duration_s`` are removed (:func:`remove_flickers`).
+    """
+    cfg = config or SeriesConfig()
+    vocab = vocabulary or Vocabulary.default()
+    ticks, scene = align(log, cfg)
+    evaluation = vocab.evaluate(scene)
+    atoms: list[Atom] = []
+    columns: list[BoolArray] = []
+    for series in evaluation.values():
+        atoms.extend(series.atoms)
+        columns.append(series.values)
+    order = sorted(range(len(atoms)), key=atoms.__getitem__)
+    if columns:
+        values = np.concatenate(columns, axis=1)[:, order]
+    else:
+        values = np.zeros((len(ticks), 0), dtype=np.bool_)
+    return AtomSeries(
+        str(log.source),
+        ticks,
+        tuple(atoms[i] for i in order),
+        remove_flickers(values, cfg.min_ticks),
+        cfg,
+    )
+
+
+def remove_flickers(values: BoolArray, min_ticks: int) -> BoolArray:
+    """``values`` (T, A) with every run of fewer than ``min_ticks`` equal ticks in a column
+    replaced by the value of the last long run before it.
+
+    A run is long when it holds at least ``min_ticks`` ticks. Short runs before a column's first
+    long run take that run's value (a glitch as the tracker starts); a column with no long run
+    at all is left as it is.
+    """
+    values = np.asarray(values, dtype=np.bool_)
+    steps, count = values.shape
+    if min_ticks <= 1 or steps == 0 or count == 0:
+        return values.copy()
+    by_atom = np.ascontiguousarray(values.T)  # (A, T): runs never cross a column start
+    change = np.ones((count, steps), dtype=np.bool_)
+    change[:, 1:] = by_atom[:, 1:] != by_atom[:, :-1]
+    starts = np.flatnonzero(change)
+    lengths = np.diff(np.append(starts, count * steps))
+    column = starts // steps
+    runs = np.arange(len(starts))
+    long = lengths >= min_ticks
+    last_long = np.maximum.accumulate(np.where(long, runs, -1))
+    has_last = (last_long >= 0) & (column[np.maximum(last_long, 0)] == column)
+    next_long = np.minimum.accumulate(np.where(long, runs, len(runs))[::-1])[::-1]
+    has_next = (next_long < len(runs)) & (column[np.minimum(next_long, len(runs) - 1)] == column)
+    source = np.where(has_last, last_long, np.where(has_next, next_long, runs))
+    run_values = by_atom.ravel()[starts][source]
+    filtered: BoolArray = np.repeat(run_values, lengths).reshape(count, steps).T.copy()
+    return filtered
