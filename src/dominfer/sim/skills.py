@@ -479,7 +479,7 @@ def _stack(pl: _Planner, o: str, u: str) -> None:
     top, bottom = _footprint_extent(pl.world, o), _footprint_extent(pl.world, u)
     pl.require(
         top <= bottom + OVERHANG,
-        f"{o} ({top:.3f} m) would overhang {u} ({bottom:.3f} m): it only rests on something as wide",
+        f"{o} ({top:.3f} m) would overhang {u} ({bottom:.3f} m): it rests only on one as wide",
     )
     _place_at(pl, o, top_spot(pl.world, u), [u])
 

@@ -1,0 +1,90 @@
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from dominfer.errors import InferenceError, UnknownNameError
+from dominfer.inference.priors import OraclePrior, UniformPrior, make_prior
+from dominfer.inference.scoring import action, predicate
+from dominfer.inference.search import run_search
+from dominfer.inference.validation import (
+    problem_from_json,
+    problem_to_json,
+    read_problems,
+    sample_validation,
+    write_problem,
+)
+from dominfer.logic.vocabulary import Vocabulary
+from dominfer.planning.tamp import TampValidator
+from dominfer.sim.demonstrator import record_demo
+from dominfer.sim.tasks import sample_problem, task
+
+VOCAB = Vocabulary.default()
+
+
+def test_priors() -> None:
+    uniform = UniformPrior().scores(VOCAB, "stacking")
+    assert set(uniform.values()) == {0.5}
+    assert len(uniform) == len(VOCAB.predicate_names) + len(VOCAB.action_names)
+    oracle = OraclePrior().scores(VOCAB, "cooking")
+    assert oracle[action("pick")] == 0.9  # pick__from_sink counts as pick
+    assert oracle[predicate("cleaned")] == 0.9
+    assert oracle[predicate("near")] == 0.1
+    assert make_prior("oracle").name == "oracle"
+    with pytest.raises(UnknownNameError, match="known priors: oracle, uniform"):
+        make_prior("gat")
+
+
+@pytest.mark.parametrize("name", ["stacking", "hanoi"])
+def test_ours_with_the_oracle_prior_finds_a_small_domain_that_solves_q_v(
+    name: str, tmp_path: Path
+) -> None:
+    demo = record_demo(name, 3, 0, tmp_path / "demo.mcap")
+    problems = sample_validation(name, 3, objects=(3,))
+    scores = OraclePrior().scores(VOCAB, name)
+    with TampValidator(problems, VOCAB) as validator:
+        result = run_search("ours", VOCAB, demo.transitions, validator, scores)
+    assert result.success
+    reference = task(name).reference_domain()
+    assert result.omega.actions <= {a.split("__")[0] for a in reference.action_names}
+    assert result.omega.predicates <= reference.predicate_names
+    assert result.trace[0].phase == "start"
+    assert result.trace[0].omega.predicates == reference.predicate_names
+    assert any(c.phase == "contract" for c in result.trace)
+    assert result.queries > 0
+    assert result.task_planner_calls >= len(problems)
+    # the result generalises: it solves fresh, bigger problems in simulation
+    fresh = [sample_problem(name, 4, 5000 + i) for i in range(2)]
+    with TampValidator(fresh, VOCAB) as validator:
+        assert validator.validate(result.domain).success
+
+
+def test_unknown_method_lists_the_known_ones() -> None:
+    with pytest.raises(UnknownNameError, match="contraction, hill-climbing, ours, rib"):
+        run_search("magic", VOCAB, [], None, {})  # type: ignore[arg-type]
+
+
+def test_validation_problems_round_trip_through_json(tmp_path: Path) -> None:
+    sample = sample_problem("cooking", 3, 9)
+    path = tmp_path / "p.json"
+    write_problem(path, sample)
+    (back,) = read_problems([path])
+    assert back.objects == sample.objects
+    assert back.goal == sample.goal
+    assert back.initial_state(VOCAB) == sample.initial_state(VOCAB)
+
+
+def test_problem_files_get_a_table_and_checked_goals() -> None:
+    text = """{"objects": [
+        {"name": "a", "type": "block", "position": [0.45, 0.0, 0.02]},
+        {"name": "b", "type": "block", "position": [0.45, 0.2, 0.02]}],
+      "goal": ["on(a,b)"]}"""
+    problem = problem_from_json(text)
+    assert problem.object("table").type == "table"
+    assert problem.n_objects == 2
+    with pytest.raises(InferenceError, match="unknown objects"):
+        problem_from_json(text.replace("on(a,b)", "on(a,c)"))
+    with pytest.raises(InferenceError, match=r"p\.json:1: not JSON"):
+        problem_from_json("{", "p.json")
+    assert problem_from_json(problem_to_json(problem)).goal == problem.goal

@@ -1,0 +1,92 @@
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+import pytest
+
+from dominfer.errors import PlannerError
+from dominfer.logic import Action, Domain, LiftedAtom
+from dominfer.logic.vocabulary import Vocabulary
+from dominfer.planning import PlanStatus, solve
+from dominfer.planning.tamp import TampConfig, TampValidator
+from dominfer.sim.tasks import sample_problem, task
+
+VOCAB = Vocabulary.default()
+
+
+def without_precondition(domain: Domain, action: str, atom: LiftedAtom) -> Domain:
+    a = domain.action(action)
+    assert atom in a.preconditions
+    weaker = Action(
+        a.name,
+        a.parameters,
+        a.preconditions - {atom},
+        a.negative_preconditions,
+        a.add_effects,
+        a.delete_effects,
+    )
+    return domain.with_actions([weaker])
+
+
+@pytest.fixture(scope="module")
+def hanoi() -> Iterator[TampValidator]:
+    problems = [sample_problem("hanoi", n, 0) for n in (3, 4)]
+    with TampValidator(problems, VOCAB) as validator:
+        yield validator
+
+
+def test_the_reference_domain_solves_its_problems_in_simulation(hanoi: TampValidator) -> None:
+    outcome = hanoi.validate(task("hanoi").reference_domain())
+    assert outcome.success
+    assert outcome.solved == 2
+    assert outcome.queries == sum(len(p.plan) for p in outcome.problems) > 0
+    assert all(p.task_planner_calls == 1 and p.reason == "solved" for p in outcome.problems)
+
+
+def test_identical_queries_are_answered_from_the_cache(hanoi: TampValidator) -> None:
+    domain = task("hanoi").reference_domain()
+    hanoi.validate(domain)
+    again = hanoi.validate(domain)
+    assert again.success
+    assert again.queries == 0
+    assert again.cached_queries == sum(len(p.plan) for p in again.problems)
+
+
+def test_a_missing_precondition_fails_in_simulation_though_fast_downward_plans(
+    hanoi: TampValidator,
+) -> None:
+    reference = task("hanoi").reference_domain()
+    broken = without_precondition(reference, "stack", LiftedAtom("clear", ("u",)))
+    sample = sample_problem("hanoi", 3, 0)
+    symbolic = solve(broken, sample.problem(broken, VOCAB))
+    assert symbolic.status is PlanStatus.SOLVED  # on paper the weaker domain is fine
+    outcome = hanoi.validate(broken)
+    assert not outcome.success
+    failed = [p for p in outcome.problems if not p.success]
+    assert failed and all(p.task_planner_calls > 1 for p in failed)  # it replanned after failures
+
+
+def test_stacking_without_clear_fails_when_a_covered_cube_must_be_picked() -> None:
+    reference = task("stacking").reference_domain()
+    broken = without_precondition(reference, "unstack", LiftedAtom("clear", ("o",)))
+    problems = [sample_problem("unstacking", 4, seed) for seed in (1, 2, 3)]
+    with TampValidator(problems, VOCAB, TampConfig(max_replans=2)) as validator:
+        assert validator.validate(reference).success
+        outcome = validator.validate(broken)
+    assert not outcome.success
+    assert any(p.reason == "replanning budget spent" for p in outcome.problems)
+
+
+def test_a_goal_outside_the_domain_fails_without_planning(hanoi: TampValidator) -> None:
+    small = task("hanoi").reference_domain().restrict({"clear", "holding"}, {"stack"})
+    outcome = hanoi.validate(small)
+    assert not outcome.success
+    assert all(p.task_planner_calls == 0 for p in outcome.problems)
+    assert "outside D" in outcome.problems[0].reason
+
+
+def test_config_is_checked() -> None:
+    with pytest.raises(PlannerError):
+        TampConfig(timeout_s=0)
+    with pytest.raises(PlannerError):
+        TampConfig(max_replans=-1)
