@@ -154,11 +154,10 @@ class SkillRunner:
             raise SimError(f"no skill for action {action.name!r} (known: {', '.join(SKILLS)})")
         self.queries += 1
         started = time.perf_counter()
-        checks_before = _Planner.checks
         start_ns = self.world.clock_ns
+        planner = _Planner(self.world, self.rng)
         try:
             with self.world.preserved():
-                planner = _Planner(self.world, self.rng)
                 skill(planner, *action.objects)
             segments = planner.segments
         except _FailedError as failed:
@@ -169,7 +168,7 @@ class SkillRunner:
                 start_ns,
                 start_ns,
                 time.perf_counter() - started,
-                _Planner.checks - checks_before,
+                planner.checks,
             )
             self.results.append(result)
             return result
@@ -184,7 +183,7 @@ class SkillRunner:
             start_ns,
             self.world.clock_ns,
             planning_time,
-            _Planner.checks - checks_before,
+            planner.checks,
         )
         self.results.append(result)
         return result
@@ -246,12 +245,11 @@ class SkillRunner:
 class _Planner:
     """Plans one skill on the world (whose state is put back afterwards) into segments."""
 
-    checks = 0  # collision checks by every planner, for the runner's statistics
-
     def __init__(self, world: World, rng: np.random.Generator) -> None:
         self.world = world
         self.rng = rng
         self.segments: list[_Segment] = []
+        self.checks = 0  # collision checks made while planning, for the skill's statistics
 
     # --- primitives ----------------------------------------------------------------------------
 
@@ -272,7 +270,7 @@ class _Planner:
             raise _FailedError(failure, f"{failure.value} at TCP {where}")
         if w.fidelity is Fidelity.FULL:
             result = plan_path(checker, q_now, q_goal, rng=self.rng, max_iterations=1500)
-            _Planner.checks += result.stats.collision_checks
+            self.checks += result.stats.collision_checks
             if result.path is None:
                 failure = (
                     SkillFailure.COLLISION
@@ -283,7 +281,7 @@ class _Planner:
                 raise _FailedError(failure, f"{failure.value} to TCP {where}")
             path = result.path
         else:
-            _Planner.checks += checker.num_checks
+            self.checks += checker.num_checks
             path = np.stack([q_now, q_goal])
         w.set_arm(q_goal)
         self.segments.append(_Move(path))
