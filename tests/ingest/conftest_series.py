@@ -1,9 +1,8 @@
 """Factories for the series, trajectory and segmentation tests: hand-made logs and sim demos.
 
 ``make_log`` builds an :class:`IngestedLog` from per-frame pose samples; ``two_cubes_log`` is the
-small scene most tests use. ``standin_ingest`` is a test stand-in for the MCAP reader: it turns a
-recorded sim demo into an ``IngestedLog`` with ``tests.sim.conftest.read_log`` (the mcap library
-alone), so these tests do not wait on, or depend on, ``dominfer.ingest.mcap_reader``.
+small scene most tests use. ``ingest_file`` reads a recorded sim demo into an ``IngestedLog`` with
+the real MCAP reader, :func:`dominfer.ingest.mcap_reader.read_log`.
 """
 
 from __future__ import annotations
@@ -13,9 +12,9 @@ from pathlib import Path
 
 import polars as pl
 
+from dominfer.ingest.mcap_reader import read_log as read_mcap
 from dominfer.ingest.tables import POSE_SCHEMA, PROPERTY_SCHEMA, IngestedLog
 from dominfer.log_format import GRIPPER_FRAME, ActionLabel, SceneInfo, SceneObject
-from tests.sim.conftest import read_log
 
 SECOND = 1_000_000_000
 CUBE = (0.04, 0.04, 0.04)
@@ -68,7 +67,7 @@ def cube_track(
 ) -> list[Sample]:
     """Samples of one frame at ``rate_hz`` for ``duration_s``; ``position_at(t_s)`` gives xyz."""
     period = round(SECOND / rate_hz)
-    count = int(round(duration_s * rate_hz)) + 1
+    count = round(duration_s * rate_hz) + 1
     return [
         (start_ns + k * period, position_at((k * period) / SECOND), IDENTITY) for k in range(count)
     ]
@@ -99,23 +98,9 @@ def two_cubes_log(
     return make_log(objects, poses)
 
 
-def standin_ingest(path: Path) -> IngestedLog:
-    """Test stand-in for the MCAP reader: a recorded dominfer demo as an ``IngestedLog``."""
-    log = read_log(path)
-    poses = {frame: samples for frame, samples in log.poses.items()}
-    rows = [
-        (sample.t_ns, obj, prop, value)
-        for sample in log.properties
-        for obj, props in sample.values.items()
-        for prop, value in props.items()
-    ]
-    return IngestedLog(
-        path,
-        log.scene,
-        pose_table(poses),
-        property_table(rows),
-        tuple(log.actions),
-    )
+def ingest_file(path: Path) -> IngestedLog:
+    """A recorded log read with dominfer's MCAP reader, as the rest of ingest sees it."""
+    return read_mcap(path)
 
 
 __all__ = [
@@ -126,9 +111,9 @@ __all__ = [
     "TABLE",
     "TABLE_POSE",
     "cube_track",
+    "ingest_file",
     "make_log",
     "pose_table",
     "property_table",
-    "standin_ingest",
     "two_cubes_log",
 ]

@@ -10,7 +10,7 @@ import sys
 import typer
 
 from dominfer import __version__
-from dominfer.cli import plan, sim, vocab
+from dominfer.cli import ingest, plan, sim, vocab
 from dominfer.errors import DominferError
 
 app = typer.Typer(
@@ -23,6 +23,7 @@ app = typer.Typer(
 app.command("plan")(plan.plan)
 app.command("vocab")(vocab.vocab)
 app.add_typer(sim.app, name="sim")
+app.command("ingest")(ingest.ingest)
 
 
 def _version(value: bool) -> None:

@@ -19,12 +19,13 @@ is not what its schema says.
 
 from __future__ import annotations
 
+import importlib
 import json
 from collections.abc import Callable
 from typing import Any
 
 from dominfer.errors import IngestError
-from dominfer.ingest.transforms import TransformColumns
+from dominfer.ingest.transforms import Pose7, TransformColumns
 
 Decoder = Callable[[bytes, int], None]
 """Decodes one message (its bytes and log time) and appends its transforms."""
@@ -69,8 +70,10 @@ def decoder(
 
 def _protobuf_parser(schema: Any) -> Callable[[bytes], Any]:
     """Parses messages with the classes built from the file's own descriptors."""
-    from google.protobuf.message import DecodeError
     from mcap_protobuf.decoder import DecoderFactory
+
+    # imported by name so that the type checker needs no protobuf stubs
+    decode_error: type[Exception] = importlib.import_module("google.protobuf.message").DecodeError
 
     try:
         parse = DecoderFactory().decoder_for("protobuf", schema)
@@ -82,7 +85,7 @@ def _protobuf_parser(schema: Any) -> Callable[[bytes], Any]:
     def checked(data: bytes) -> Any:
         try:
             return parse(data)
-        except DecodeError as exc:
+        except decode_error as exc:
             raise IngestError(f"message does not parse as {schema.name}: {exc}") from None
 
     return checked
@@ -94,11 +97,22 @@ def _protobuf_parser(schema: Any) -> Callable[[bytes], Any]:
 def _pb_frame_transforms(
     parse: Callable[[bytes], Any], topic: int, names: object, columns: TransformColumns
 ) -> Decoder:
-    add = columns.add
+    # the hot loop of reading a dominfer log: appends inlined, attributes read once
+    topics, times = columns.topic.append, columns.t_ns.append
+    parents, children = columns.parents.append, columns.children.append
+    values = columns.values.extend
 
     def decode(data: bytes, log_time: int) -> None:
         for tf in parse(data).transforms:
-            _pb_transform(tf, topic, log_time, add)
+            parent, child = tf.parent_frame_id, tf.child_frame_id
+            if not parent or not child:
+                raise IngestError(_no_frame_id(parent, child))
+            stamp, tr, rot = tf.timestamp, tf.translation, tf.rotation
+            topics(topic)
+            times(stamp.seconds * _NS + stamp.nanos or log_time)
+            parents(parent)
+            children(child)
+            values((tr.x, tr.y, tr.z, rot.x, rot.y, rot.z, rot.w))
 
     return decode
 
@@ -264,7 +278,7 @@ def _js_poses_in_frame(
     return decode
 
 
-def _js_pose(pose: dict[str, Any]) -> tuple[float, ...]:
+def _js_pose(pose: dict[str, Any]) -> Pose7:
     return _js_vector(pose, "position") + _js_quaternion(pose, "orientation")
 
 

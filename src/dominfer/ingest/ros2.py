@@ -4,8 +4,7 @@ Accepted: ``tf2_msgs/msg/TFMessage`` (``/tf``, ``/tf_static``) and
 ``geometry_msgs/msg/PoseStamped``, message encoding ``cdr``, schema encoding ``ros2msg`` or
 ``ros2idl``. Both types are frozen in ROS 2, so their CDR layout is known from the type name and
 is read directly (plain CDR, little- or big-endian, as ROS 2 writes it): the generic decoder of
-``mcap_ros2`` builds a Python object per field and reads these messages about twenty times
-slower.
+``mcap_ros2`` builds a Python object per field and reads these messages several times slower.
 
 A ``PoseStamped`` is the pose of one object, named by the reader (the topic's last path element
 by default), in frame ``header.frame_id``. A stamp of zero means the message's log time. Errors
@@ -38,8 +37,7 @@ _ALIASES = {
     "geometry_msgs/PoseStamped": POSE_STAMPED,
 }
 _NS = 1_000_000_000
-_BASE = 4  # CDR alignment counts from the end of the 4-byte encapsulation header
-_ENDIAN = {b"\x00\x00": ">", b"\x00\x01": "<"}  # CDR_BE, CDR_LE
+_BASE = 4  # the encapsulation header: 2 bytes of kind, 2 of options
 
 
 def canonical(schema_name: str) -> str | None:
@@ -59,87 +57,96 @@ def decoder(
     kind = canonical(schema.name)
     if kind is None or schema.encoding not in ("ros2msg", "ros2idl"):
         return None
-    add = columns.add
-    if kind == TF_MESSAGE:
+    read = (
+        _tf_message(topic, columns) if kind == TF_MESSAGE else _pose_stamped(topic, name, columns)
+    )
 
-        def decode_tf(data: bytes, log_time: int) -> None:
-            try:
-                _tf_message(data, topic, log_time, add)
-            except (struct.error, UnicodeDecodeError) as exc:
-                raise IngestError(f"message is not a CDR {TF_MESSAGE} ({exc})") from None
-
-        return decode_tf
-
-    def decode_pose(data: bytes, log_time: int) -> None:
+    def decode(data: bytes, log_time: int) -> None:
         try:
-            _pose_stamped(data, topic, name, log_time, add)
+            read(data, log_time)
         except (struct.error, UnicodeDecodeError) as exc:
-            raise IngestError(f"message is not a CDR {POSE_STAMPED} ({exc})") from None
+            raise IngestError(f"message is not a CDR {kind} ({exc})") from None
 
-    return decode_pose
+    return decode
 
 
-def _endian(data: bytes) -> str:
-    kind = _ENDIAN.get(bytes(data[:2]))
-    if kind is None:
+class _Layout:
+    """The fixed-size pieces of the two messages, in one byte order."""
+
+    def __init__(self, order: str) -> None:
+        self.u32 = struct.Struct(order + "I")
+        self.stamp = struct.Struct(order + "iII")  # sec, nanosec, then frame_id's length
+        self.pose = struct.Struct(order + "7d")
+
+
+_LAYOUTS = {b"\x00\x00": _Layout(">"), b"\x00\x01": _Layout("<")}  # CDR_BE, CDR_LE
+
+
+def _layout(data: bytes) -> _Layout:
+    layout = _LAYOUTS.get(data[:2])
+    if layout is None:
         raise IngestError(
-            f"CDR encapsulation {bytes(data[:2]).hex()} is not plain CDR (0000 or 0001); "
+            f"CDR encapsulation {data[:2].hex()} is not plain CDR (0000 or 0001); "
             "XCDR2 and other encapsulations are not read"
         )
-    return kind
+    return layout
 
 
-def _align(pos: int, size: int) -> int:
-    return _BASE + (pos - _BASE + size - 1) // size * size
+# CDR aligns a field of n bytes to a multiple of n counted from the end of the 4-byte
+# encapsulation header: 4-byte fields sit at 4-aligned offsets, 8-byte ones at offsets ≡ 4 mod 8.
 
 
-def _string(data: bytes, pos: int, fmt: str) -> tuple[str, int]:
-    """A CDR string at ``pos`` (4-aligned): its text and the position after it."""
-    pos = _align(pos, 4)
-    (length,) = struct.unpack_from(fmt, data, pos)
-    pos += 4
-    end = pos + length
-    if end > len(data):
-        raise struct.error(f"string of {length} bytes runs past the end of the message")
-    text = bytes(data[pos : end - 1]).decode("utf-8") if length else ""
-    return text, end
+def _tf_message(topic: int, columns: TransformColumns) -> Callable[[bytes, int], None]:
+    topics, times = columns.topic.append, columns.t_ns.append
+    parents, children = columns.parents.append, columns.children.append
+    values = columns.values.extend
+
+    def read(data: bytes, log_time: int) -> None:
+        layout = _layout(data)
+        stamp, u32, pose = layout.stamp.unpack_from, layout.u32.unpack_from, layout.pose.unpack_from
+        (count,) = u32(data, _BASE)
+        pos = _BASE + 4
+        for _ in range(count):
+            pos = (pos + 3) & ~3
+            sec, nanosec, n = stamp(data, pos)
+            pos += 12
+            parent = str(data[pos : pos + n - 1], "utf-8")
+            pos = (pos + n + 3) & ~3
+            (n,) = u32(data, pos)
+            pos += 4
+            child = str(data[pos : pos + n - 1], "utf-8")
+            pos += n
+            pos += (4 - pos) % 8
+            if not parent or not child:
+                raise IngestError(
+                    f"a transform has header.frame_id {parent!r} and child_frame_id {child!r}: "
+                    "both must be non-empty frame names"
+                )
+            topics(topic)
+            times(sec * _NS + nanosec or log_time)
+            parents(parent)
+            children(child)
+            values(pose(data, pos))
+            pos += 56
+
+    return read
 
 
-def _header(data: bytes, pos: int, e: str) -> tuple[int, str, int]:
-    """A std_msgs/Header at ``pos``: stamp (ns), frame_id, and the position after it."""
-    pos = _align(pos, 4)
-    sec, nanosec = struct.unpack_from(e + "iI", data, pos)
-    frame, pos = _string(data, pos + 8, e + "I")
-    return sec * _NS + nanosec, frame, pos
-
-
-def _tf_message(data: bytes, topic: int, log_time: int, add: Callable[..., None]) -> None:
-    e = _endian(data)
-    (count,) = struct.unpack_from(e + "I", data, _BASE)
-    pose_format = e + "7d"
-    pos = _BASE + 4
-    for _ in range(count):
-        t, parent, pos = _header(data, pos, e)
-        child, pos = _string(data, pos, e + "I")
-        if not parent or not child:
+def _pose_stamped(topic: int, name: str, columns: TransformColumns) -> Callable[[bytes, int], None]:
+    def read(data: bytes, log_time: int) -> None:
+        layout = _layout(data)
+        sec, nanosec, n = layout.stamp.unpack_from(data, _BASE)
+        pos = _BASE + 12
+        parent = str(data[pos : pos + n - 1], "utf-8")
+        if not parent:
             raise IngestError(
-                f"a transform has header.frame_id {parent!r} and child_frame_id {child!r}: "
-                "both must be non-empty frame names"
+                "header.frame_id is empty: a pose must say which frame it is given in "
+                "(set header.frame_id when recording)"
             )
-        pos = _align(pos, 8)
-        add(topic, t or log_time, parent, child, struct.unpack_from(pose_format, data, pos))
-        pos += 56
-
-
-def _pose_stamped(
-    data: bytes, topic: int, name: str, log_time: int, add: Callable[..., None]
-) -> None:
-    e = _endian(data)
-    t, parent, pos = _header(data, _BASE, e)
-    if not parent:
-        raise IngestError(
-            "header.frame_id is empty: a pose must say which frame it is given in "
-            "(set header.frame_id when recording)"
+        pos += n
+        pos += (4 - pos) % 8
+        columns.add(
+            topic, sec * _NS + nanosec or log_time, parent, name, layout.pose.unpack_from(data, pos)
         )
-    pos = _align(pos, 8)
-    add(topic, t or log_time, parent, name, struct.unpack_from(e + "7d", data, pos))
+
+    return read

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 import polars as pl
@@ -45,8 +46,10 @@ class SeriesConfig:
     # A change of an atom's value that lasts less than this (seconds), on→off or off→on, is a
     # flicker and is removed: the atom keeps its previous value. 0 keeps every change.
     min_duration_s: float = 0.1
-    # Largest age (seconds) of a frame's newest pose at a tick. None: a frame whose tracker lost
-    # it keeps its last pose for as long as it is gone. A number: a longer gap is an IngestError.
+    # Longest time (seconds) a frame may go without a pose, between two of its poses or from
+    # its last one to the end of the log. None: a frame the tracker lost keeps its last pose
+    # for as long as it is gone. A number: a longer gap is an IngestError (fixtures and frames
+    # with a single pose are static and exempt).
     max_gap_s: float | None = None
 
     def __post_init__(self) -> None:
@@ -169,17 +172,15 @@ def _grid(ticks: IntArray, keys: pl.DataFrame) -> pl.DataFrame:
 def _asof(
     grid: pl.DataFrame, samples: pl.DataFrame, by: list[str], values: tuple[str, ...]
 ) -> pl.DataFrame:
-    """Each grid row joined with its key's newest sample at or before it (``_t_sample``), and
-    before the key's first sample with that first sample; sorted by ``_key``, ``t_ns``."""
-    right = samples.select([*by, pl.col("t_ns"), pl.col("t_ns").alias("_t_sample"), *values])
-    right = right.sort([*by, "t_ns"])
+    """Each grid row joined with its key's newest sample at or before it, and before the key's
+    first sample with that first sample (back-filled); sorted by ``_key``, ``t_ns``."""
+    right = samples.select([*by, "t_ns", *values]).sort([*by, "t_ns"], maintain_order=True)
     joined = grid.sort([*by, "t_ns"]).join_asof(
         right, on="t_ns", by=by, strategy="backward", check_sortedness=False
     )
-    filled = joined.sort(["_key", "t_ns"]).with_columns(
-        pl.col([*values, "_t_sample"]).fill_null(strategy="backward").over("_key")
+    return joined.sort(["_key", "t_ns"]).with_columns(
+        pl.col(list(values)).fill_null(strategy="backward").over("_key")
     )
-    return filled
 
 
 def _poses_at(
@@ -190,20 +191,35 @@ def _poses_at(
     samples = log.poses.filter(pl.col("frame").is_in(list(frames)))
     joined = _asof(grid, samples, ["frame"], _POSE_COLUMNS)
     if cfg.max_gap_s is not None:
-        age = pl.col("t_ns") - pl.col("_t_sample")
-        stale = joined.filter(age > round(cfg.max_gap_s * 1e9))
-        if stale.height:
-            first = stale.row(0, named=True)
-            gap = (first["t_ns"] - first["_t_sample"]) / 1e9
-            raise IngestError(
-                f"{log.source}: frame {first['frame']!r} has no pose for {gap:.3f} s at "
-                f"t={first['t_ns']} ns (its last is at t={first['_t_sample']} ns), more than "
-                f"max_gap_s={cfg.max_gap_s} (raise max_gap_s, or set it to None to keep the "
-                "last pose)"
-            )
+        _check_gaps(log, samples, int(ticks[-1]), cfg.max_gap_s)
     array = joined.select(_POSE_COLUMNS).to_numpy().astype(np.float64)
     result: FloatArray = array.reshape(len(frames), len(ticks), len(_POSE_COLUMNS))
     return result
+
+
+def _check_gaps(log: IngestedLog, samples: pl.DataFrame, end_ns: int, max_gap_s: float) -> None:
+    """IngestError when a moving frame has no pose for longer than ``max_gap_s``: between two
+    of its poses, or from its last pose to ``end_ns``. Fixtures and frames with a single pose
+    never move and are exempt."""
+    fixtures = [o.name for o in log.scene.objects if o.fixture]
+    times = samples.select("frame", "t_ns").filter(
+        ~pl.col("frame").is_in(fixtures) & (pl.len().over("frame") > 1)
+    )
+    ends = times.select("frame").unique().with_columns(pl.lit(end_ns, dtype=pl.Int64).alias("t_ns"))
+    gaps = (
+        pl.concat([times, ends])
+        .sort(["frame", "t_ns"])
+        .with_columns(pl.col("t_ns").shift(1).over("frame").alias("last"))
+        .filter(pl.col("t_ns") - pl.col("last") > round(max_gap_s * 1e9))
+        .sort("last")
+    )
+    if gaps.height:
+        frame, until, since = gaps.row(0)
+        raise IngestError(
+            f"{log.source}: frame {frame!r} has no pose for {(until - since) / 1e9:.3f} s, from "
+            f"t={since} ns to t={until} ns, more than max_gap_s={max_gap_s} (raise max_gap_s, or "
+            "set it to None to keep the last pose while a frame is lost)"
+        )
 
 
 def _properties_at(
@@ -285,19 +301,15 @@ class AtomSeries:
 
     def column(self, atom: Atom) -> BoolArray:
         """The (T,) truth of ``atom``; IngestError if the series has no such atom."""
-        index = self._index(atom)
+        index = self._columns.get(atom)
         if index is None:
             raise IngestError(f"atom series of {self.source} has no atom {atom}")
         column: BoolArray = self.values[:, index]
         return column
 
-    def _index(self, atom: Atom) -> int | None:
-        lookup = getattr(self, "_lookup", None)
-        if lookup is None:
-            lookup = {a: i for i, a in enumerate(self.atoms)}
-            object.__setattr__(self, "_lookup", lookup)
-        found: int | None = lookup.get(atom)
-        return found
+    @cached_property
+    def _columns(self) -> dict[Atom, int]:
+        return {a: i for i, a in enumerate(self.atoms)}
 
     def state_at(self, index: int) -> State:
         """The atoms that hold at tick ``index`` (negative counts from the end)."""

@@ -21,6 +21,8 @@ from numpy.typing import NDArray
 ALWAYS = int(np.iinfo(np.int64).min)
 """The time of a static transform's only sample: it holds from the beginning of time."""
 
+Pose7 = tuple[float, float, float, float, float, float, float]
+"""A pose as decoded: position x, y, z then quaternion x, y, z, w."""
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
@@ -31,20 +33,19 @@ IntArray = NDArray[np.int64]
 class TransformColumns:
     """Transforms as decoded, one row each, kept as columns of plain lists until :meth:`arrays`.
 
-    Frame and topic names are stored once and referred to by code. Decoders append through
-    :meth:`add`; rows keep the order they were read in.
+    Decoders append to the lists directly (``topic`` code, ``t_ns``, ``parents``, ``children``
+    and 7 ``values`` per row: x, y, z, qx, qy, qz, qw) or through :meth:`add`; rows keep the
+    order they were read in. Frame names are coded when the columns become arrays.
     """
 
     def __init__(self) -> None:
-        self.frame_names: list[str] = []
         self.topic_names: list[str] = []
-        self._frame_codes: dict[str, int] = {}
         self._topic_codes: dict[str, int] = {}
         self.topic: list[int] = []
         self.t_ns: list[int] = []
-        self.parent: list[int] = []
-        self.child: list[int] = []
-        self.values: list[float] = []  # x, y, z, qx, qy, qz, qw per row
+        self.parents: list[str] = []
+        self.children: list[str] = []
+        self.values: list[float] = []
 
     def __len__(self) -> int:
         return len(self.t_ns)
@@ -57,45 +58,28 @@ class TransformColumns:
             self.topic_names.append(topic)
         return code
 
-    def frame_code(self, frame: str) -> int:
-        """The code of ``frame``, assigned on first use."""
-        code = self._frame_codes.get(frame)
-        if code is None:
-            code = self._frame_codes[frame] = len(self.frame_names)
-            self.frame_names.append(frame)
-        return code
-
-    def add(
-        self,
-        topic: int,
-        t_ns: int,
-        parent: str,
-        child: str,
-        pose: tuple[float, float, float, float, float, float, float],
-    ) -> None:
-        """One transform: ``child``'s pose ``(x, y, z, qx, qy, qz, qw)`` in ``parent`` at ``t_ns``."""
-        codes = self._frame_codes
-        p = codes.get(parent)
-        if p is None:
-            p = self.frame_code(parent)
-        c = codes.get(child)
-        if c is None:
-            c = self.frame_code(child)
+    def add(self, topic: int, t_ns: int, parent: str, child: str, pose: Pose7) -> None:
+        """One transform: ``child``'s pose (x, y, z, qx, qy, qz, qw) in ``parent`` at ``t_ns``."""
         self.topic.append(topic)
         self.t_ns.append(t_ns)
-        self.parent.append(p)
-        self.child.append(c)
+        self.parents.append(parent)
+        self.children.append(child)
         self.values.extend(pose)
 
     def arrays(self) -> RawTransforms:
-        """The rows as numpy columns."""
+        """The rows as numpy columns, frames coded in the order they first appear."""
+        n = len(self.t_ns)
+        codes: dict[str, int] = {}
+        parent = np.fromiter((codes.setdefault(f, len(codes)) for f in self.parents), np.int64, n)
+        child = np.fromiter((codes.setdefault(f, len(codes)) for f in self.children), np.int64, n)
+        values = np.asarray(self.values, dtype=np.float64).reshape(n, 7)
         return RawTransforms(
             topic=np.asarray(self.topic, dtype=np.int64),
             t_ns=np.asarray(self.t_ns, dtype=np.int64),
-            parent=np.asarray(self.parent, dtype=np.int64),
-            child=np.asarray(self.child, dtype=np.int64),
-            values=np.asarray(self.values, dtype=np.float64).reshape(-1, 7),
-            frame_names=tuple(self.frame_names),
+            parent=parent,
+            child=child,
+            values=values,
+            frame_names=tuple(codes),
             topic_names=tuple(self.topic_names),
         )
 
@@ -154,7 +138,7 @@ def rotate(q: FloatArray, v: FloatArray) -> FloatArray:
     """The vectors ``v (n, 3)`` rotated by the unit quaternions ``q (n, 4)``."""
     u = q[:, :3]
     t = 2.0 * np.cross(u, v)
-    return v + q[:, 3:4] * t + np.cross(u, t)  # type: ignore[no-any-return]
+    return v + q[:, 3:4] * t + np.cross(u, t)
 
 
 def compose(
@@ -212,7 +196,8 @@ class Orphaned:
     parent: str
     count: int
     first_t_ns: int
-    reason: str  # "no pose of the parent yet" or "the parent does not connect to the world"
+    reason: str  # what is wrong with the parent: "has no pose yet", "does not connect …"
+    connected: bool  # whether the parent connects to the world (just not at these times)
 
 
 @dataclass(frozen=True)
@@ -260,13 +245,15 @@ def resolve_world(samples: Mapping[str, FrameSamples], world: str) -> ResolvedTr
         found = resolve(frame)
         if found is not None and len(found):
             trajectories[frame] = found
+    # a frame lost whole through parents that never connect is reported as unconnected instead
+    kept = tuple(o for o in orphaned if o.frame in trajectories or o.connected)
     unconnected = {}
     for frame in samples:
         if frame != world and frame not in trajectories:
             root = _root(frame, samples, world)
             if root != world:  # else its samples were all orphaned, and are reported so
                 unconnected[frame] = root
-    return ResolvedTree(trajectories, unconnected, tuple(orphaned))
+    return ResolvedTree(trajectories, unconnected, kept)
 
 
 def _resolve_samples(
@@ -307,15 +294,18 @@ def _resolve_samples(
             continue
         above = resolve(parent)
         if above is None:
-            reason = "the parent does not connect to the world frame"
-            orphaned.append(Orphaned(frame, parent, len(rows), int(own.t_ns[rows[0]]), reason))
+            reason = f"does not connect to the world frame {world!r}"
+            first = int(own.t_ns[rows[0]])
+            orphaned.append(Orphaned(frame, parent, len(rows), first, reason, connected=False))
             continue
         index = np.searchsorted(above.t_ns, own.t_ns[rows], side="right") - 1
         early = index < 0
         if early.any():
             first = int(own.t_ns[rows[early][0]])
-            reason = "the parent has no pose yet"
-            orphaned.append(Orphaned(frame, parent, int(early.sum()), first, reason))
+            reason = "has no pose yet"
+            orphaned.append(
+                Orphaned(frame, parent, int(early.sum()), first, reason, connected=True)
+            )
         rows, index = rows[~early], index[~early]
         keep[rows] = True
         position[rows], quaternion[rows] = compose(

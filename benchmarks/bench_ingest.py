@@ -1,0 +1,111 @@
+"""Ingest time of a long log next to the time the mcap library alone needs to read and decode it.
+
+    .venv/bin/python benchmarks/bench_ingest.py [--objects 10] [--minutes 10] [--rate 30]
+
+Builds a dominfer log (protobuf FrameTransforms on /tf, properties on /properties) with
+``--objects`` cubes walking over the table and the gripper, at ``--rate`` Hz for ``--minutes``
+minutes, then prints the best of three times of: the mcap library decoding every message (the
+baseline), ``read_log``, the predicate series (every classifier of the vocabulary, flicker filter),
+the atom intervals, and the whole ingest; each as a ratio to the baseline, measured in this run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import tempfile
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+from mcap.reader import make_reader
+from mcap_protobuf.decoder import DecoderFactory
+
+from dominfer.ingest import evaluate, ingest, read_log
+from dominfer.log_format import PropertySample, SceneInfo, SceneObject
+from dominfer.sim.recorder import McapRecorder
+
+SECOND = 1_000_000_000
+
+
+def build(path: Path, objects: int, minutes: float, rate: float) -> int:
+    """Write the benchmark log; the number of pose samples."""
+    names = [f"block{i}" for i in range(objects)]
+    scene = SceneInfo(
+        (
+            SceneObject("table", "table", (0.9, 1.2, 0.05), fixture=True),
+            *(SceneObject(n, "block", (0.04, 0.04, 0.04)) for n in names),
+        ),
+        task="benchmark",
+        seed=0,
+    )
+    samples = int(minutes * 60 * rate)
+    with McapRecorder(path, scene) as rec:
+        for k in range(samples):
+            t = round(k * SECOND / rate)
+            s = k / rate
+            poses = {"table": ((0.6, 0.0, -0.025), (0.0, 0.0, 0.0, 1.0))}
+            for i, n in enumerate(names):
+                lift = 0.05 * max(0.0, math.sin(0.5 * s + i))  # each cube rises and lands
+                poses[n] = (
+                    (0.4 + 0.02 * i, -0.3 + 0.06 * i + 0.02 * math.sin(0.1 * s), 0.02 + lift),
+                    (0.0, 0.0, 0.0, 1.0),
+                )
+            poses["gripper"] = ((0.4, 0.0, 0.3), (1.0, 0.0, 0.0, 0.0))
+            rec.write_poses(t, poses)
+            rec.write_properties(PropertySample(t, {"gripper": {"width": 0.08}}))
+    return samples
+
+
+def decode_all(path: Path) -> None:
+    """The baseline: the mcap library reading and decoding every message."""
+    with path.open("rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        for _ in reader.iter_decoded_messages(topics=["/tf"]):
+            pass
+        for _ in reader.iter_messages(topics=["/properties"]):
+            pass
+
+
+def best(fn: Callable[[], object], repeats: int = 3) -> float:
+    times = []
+    for _ in range(repeats):
+        started = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - started)
+    return min(times)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--objects", type=int, default=10)
+    parser.add_argument("--minutes", type=float, default=10.0)
+    parser.add_argument("--rate", type=float, default=30.0)
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "bench.mcap"
+        started = time.perf_counter()
+        samples = build(path, args.objects, args.minutes, args.rate)
+        print(
+            f"log: {args.objects} objects + gripper, {args.rate:g} Hz, {args.minutes:g} min, "
+            f"{samples} samples, {path.stat().st_size / 2**20:.1f} MiB "
+            f"(written in {time.perf_counter() - started:.1f} s)"
+        )
+        log = read_log(path)
+        series = evaluate(log)
+        rows = [
+            ("mcap library: read + decode (baseline)", best(lambda: decode_all(path))),
+            ("read_log: pose and property tables", best(lambda: read_log(path))),
+            ("evaluate: predicate series", best(lambda: evaluate(log))),
+            ("intervals: atoms.parquet table", best(lambda: series.intervals())),
+            ("ingest: the whole pipeline", best(lambda: ingest(path))),
+        ]
+    base = rows[0][1]
+    print(f"{'step':44s} {'best of 3 s':>11s} {'× baseline':>10s}")
+    for name, seconds in rows:
+        print(f"{name:44s} {seconds:11.2f} {seconds / base:10.2f}")
+    print(f"atoms evaluated: {len(series.atoms)}, ticks: {len(series.ticks)}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,539 @@
+"""Read an MCAP log into an :class:`~dominfer.ingest.tables.IngestedLog`.
+
+:func:`read_log` gives the poses of every frame in the world frame, the continuous properties,
+the action labels (when the log has them), the scene and what was repaired on the way.
+
+Accepted pose messages, on the topics of :class:`ReaderConfig` and on any other topic whose
+schema is one of them:
+
+- Foxglove ``foxglove.FrameTransforms``, ``FrameTransform``, ``PoseInFrame`` and
+  ``PosesInFrame``, in protobuf or JSON (:mod:`dominfer.ingest.foxglove`);
+- ROS 2 ``tf2_msgs/msg/TFMessage`` and ``geometry_msgs/msg/PoseStamped`` in CDR
+  (:mod:`dominfer.ingest.ros2`).
+
+Each sample is stamped with the message's own timestamp (the log time when that is zero) and
+chained up the transform tree to the world frame (:mod:`dominfer.ingest.transforms`).
+
+Bad input stops with an :class:`~dominfer.errors.IngestError` naming the file, the topic, the
+frame and the time, and saying what to do; where the data can still be used it is repaired and
+reported as an :class:`~dominfer.ingest.tables.IngestWarning` (see
+:mod:`dominfer.ingest.pose_checks`). A file that is not MCAP, or damaged inside, is an error. A
+file cut short (a recording that crashed: no closing magic) is read as far as it is intact,
+with a warning saying where it ends, unless ``ReaderConfig(truncated="error")``
+(:mod:`dominfer.ingest.mcap_records`). Nothing is ever written.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import MappingProxyType
+from typing import Literal
+
+import numpy as np
+import polars as pl
+from mcap.records import Channel, Message, Metadata, Schema
+
+from dominfer.errors import IngestError
+from dominfer.ingest import foxglove, ros2
+from dominfer.ingest.mcap_records import scan
+from dominfer.ingest.pose_checks import (
+    check_time_order,
+    drop_nonfinite,
+    frame_samples,
+    gap_warnings,
+    normalize_quaternions,
+)
+from dominfer.ingest.problems import Place
+from dominfer.ingest.tables import POSE_SCHEMA, PROPERTY_SCHEMA, IngestedLog, IngestWarning
+from dominfer.ingest.transforms import (
+    ALWAYS,
+    RawTransforms,
+    Trajectory,
+    TransformColumns,
+    resolve_world,
+)
+from dominfer.log_format import (
+    ACTIONS_SCHEMA_NAME,
+    ACTIONS_TOPIC,
+    GRIPPER_FRAME,
+    PROPERTIES_SCHEMA_NAME,
+    PROPERTIES_TOPIC,
+    SCENE_METADATA,
+    TF_STATIC_TOPIC,
+    TF_TOPIC,
+    WORLD_FRAME,
+    ActionLabel,
+    PropertySample,
+    SceneInfo,
+)
+
+ACCEPTED = (
+    ", ".join(foxglove.SCHEMAS) + " (protobuf or json); " + ", ".join(ros2.SCHEMAS) + " (cdr)"
+)
+"""The pose messages the reader accepts, in words."""
+
+
+@dataclass(frozen=True)
+class ReaderConfig:
+    """Where :func:`read_log` finds poses, properties and labels, and how strict it is."""
+
+    # Topics read as poses, in any accepted format; those not in a file are skipped.
+    pose_topics: tuple[str, ...] = (TF_TOPIC, TF_STATIC_TOPIC)
+    # Also read every other topic whose schema is an accepted pose message.
+    discover_pose_topics: bool = True
+    # Pose topics whose transforms hold for all time, as ROS 2's /tf_static.
+    static_topics: tuple[str, ...] = (TF_STATIC_TOPIC,)
+    # Object name of each PoseInFrame / PoseStamped topic (default: the topic's last path
+    # element); a tuple names a PosesInFrame topic's poses in order (default: "<name>_<i>").
+    frame_names: Mapping[str, str | tuple[str, ...]] = field(default_factory=dict)
+    # Topic of the continuous properties (dominfer.PropertySample JSON).
+    properties_topic: str = PROPERTIES_TOPIC
+    # Topic of the action labels (dominfer.ActionLabel JSON).
+    actions_topic: str = ACTIONS_TOPIC
+    # The frame poses are given in; frames whose parents never lead to it are left out (warned).
+    world_frame: str = WORLD_FRAME
+    # The gripper's frame in the log; the pose and property tables call it "gripper".
+    gripper_frame: str = GRIPPER_FRAME
+    # A quaternion whose norm is off 1 by at most this is normalized (counted); beyond: error.
+    quaternion_tolerance: float = 0.05
+    # ... by at most this is normalized without a warning (float rounding in the recorder).
+    quaternion_silent_tolerance: float = 1e-6
+    # A frame missing for longer than this many seconds is warned about.
+    max_gap_s: float = 1.0
+    # A pose holding NaN or inf: "drop" the sample (counted) or stop with an "error".
+    nonfinite: Literal["drop", "error"] = "drop"
+    # A file cut short: "recover" what is intact (warned) or stop with an "error".
+    truncated: Literal["recover", "error"] = "recover"
+    # The scene, for logs without a dominfer.scene metadata record; it wins over the record.
+    scene: SceneInfo | None = None
+
+    def __post_init__(self) -> None:
+        for name in ("pose_topics", "static_topics"):
+            value: object = getattr(self, name)
+            if isinstance(value, str) or not isinstance(value, tuple | list):
+                raise _config(f"{name} must be a tuple of topic names, got {value!r}")
+            for topic in value:
+                _name(topic, name)
+            object.__setattr__(self, name, tuple(value))
+        for name in ("properties_topic", "actions_topic", "world_frame", "gripper_frame"):
+            _name(getattr(self, name), name)
+        special = {self.properties_topic, self.actions_topic}
+        clash = sorted(special & set(self.pose_topics)) + (
+            [self.actions_topic] if self.properties_topic == self.actions_topic else []
+        )
+        if clash:
+            raise _config(f"topic(s) {', '.join(clash)} cannot serve two roles")
+        if self.world_frame == self.gripper_frame:
+            raise _config(f"world_frame and gripper_frame are both {self.world_frame!r}")
+        if not isinstance(self.frame_names, Mapping):
+            raise _config(f"frame_names must map topics to names, got {self.frame_names!r}")
+        names: dict[str, str | tuple[str, ...]] = {}
+        for topic, given in self.frame_names.items():
+            _name(topic, "frame_names topic")
+            if isinstance(given, str):
+                names[topic] = _name(given, f"frame_names[{topic!r}]")
+            elif isinstance(given, tuple | list) and given:
+                names[topic] = tuple(_name(n, f"frame_names[{topic!r}]") for n in given)
+            else:
+                raise _config(f"frame_names[{topic!r}] must be a name or names, got {given!r}")
+        object.__setattr__(self, "frame_names", MappingProxyType(names))
+        tol, silent = self.quaternion_tolerance, self.quaternion_silent_tolerance
+        if not (isinstance(tol, float | int) and 0 <= tol < 1):
+            raise _config(f"quaternion_tolerance must lie in [0, 1), got {tol!r}")
+        if not (isinstance(silent, float | int) and 0 <= silent <= tol):
+            raise _config(
+                f"quaternion_silent_tolerance must lie in [0, quaternion_tolerance], got {silent!r}"
+            )
+        gap = self.max_gap_s
+        if not (isinstance(gap, float | int) and gap > 0 and math.isfinite(gap)):
+            raise _config(f"max_gap_s must be a positive number of seconds, got {gap!r}")
+        for name, known in (("nonfinite", ("drop", "error")), ("truncated", ("recover", "error"))):
+            if getattr(self, name) not in known:
+                raise _config(
+                    f"{name} must be one of {', '.join(known)}, got {getattr(self, name)!r}"
+                )
+        if self.scene is not None and not isinstance(self.scene, SceneInfo):
+            raise _config(f"scene must be a SceneInfo or None, got {type(self.scene).__name__}")
+
+    def __hash__(self) -> int:
+        fields = [getattr(self, f) for f in self.__dataclass_fields__ if f != "frame_names"]
+        return hash((*fields, tuple(self.frame_names.items())))
+
+
+def _config(what: str) -> IngestError:
+    return IngestError(f"ReaderConfig: {what}")
+
+
+def _name(value: object, what: str) -> str:
+    if not isinstance(value, str) or not value or value != value.strip():
+        raise _config(f"{what} must be a non-empty name without outer spaces, got {value!r}")
+    return value
+
+
+def read_log(path: str | Path, config: ReaderConfig | None = None) -> IngestedLog:
+    """The log at ``path`` read with ``config`` (default :class:`ReaderConfig`).
+
+    The pose table holds every frame whose chain of parents reaches the world frame (scene
+    objects, the gripper, cameras, …), in the world frame, sorted by frame then time; a frame
+    posed only by static transforms gets one row, at the log's first pose time.
+
+    IngestError for a file that is not a readable MCAP log, has no usable pose topic, no scene
+    (neither the ``dominfer.scene`` record nor ``config.scene``), or poses that cannot be
+    trusted (see the module docstring).
+    """
+    cfg = ReaderConfig() if config is None else config
+    source = Path(path)
+    place = Place(source)
+    if not source.is_file():
+        what = "is not a file" if source.exists() else "no such file"
+        raise place.error(what, hint="pass the path of one .mcap log")
+    log = _LogReader(place, cfg)
+    with source.open("rb") as stream:
+        scan(stream, place, log)
+    return log.finish()
+
+
+# --- the records -------------------------------------------------------------------------------
+
+
+class _LogReader:
+    """Takes the records of one file and turns them into an IngestedLog."""
+
+    def __init__(self, place: Place, config: ReaderConfig) -> None:
+        self.place = place
+        self.cfg = config
+        self.columns = TransformColumns()
+        self.handlers: dict[int, Callable[[Message], None] | None] = {}
+        self.found: dict[str, str] = {}  # topic → "schema (encoding)", every topic seen
+        self.pose_topics: set[str] = set()
+        self.unsupported: dict[str, str] = {}  # pose topics whose schema is not accepted
+        self.metadata_records: dict[str, dict[str, str]] = {}
+        self.property_rows: tuple[list[int], list[str], list[str], list[float]] = ([], [], [], [])
+        self.actions: list[ActionLabel] = []
+        self.read = 0
+        self.last_time: int | None = None
+        self.truncated_at: int | None = None  # the size of a file cut short
+        self.warnings: list[IngestWarning] = []
+
+    def topics_to_read(self) -> list[str]:
+        """The topics of the channels that have a handler."""
+        return sorted({t for t in self.found if t in self.pose_topics or self._special(t)})
+
+    def _special(self, topic: str) -> bool:
+        return topic in (self.cfg.properties_topic, self.cfg.actions_topic)
+
+    def metadata(self, record: Metadata) -> None:
+        """A metadata record; of several with one name the last counts."""
+        self.metadata_records[record.name] = dict(record.metadata)
+
+    def message(self, message: Message) -> None:
+        """A message of any channel; those without a handler are skipped."""
+        self.last_time = message.log_time
+        handler = self.handlers.get(message.channel_id)
+        if handler is not None:
+            handler(message)
+            self.read += 1
+
+    def truncated(self, size: int) -> None:
+        """The file ends before its closing records."""
+        place = self.place
+        if self.cfg.truncated == "error":
+            raise place.error(
+                f"the file is truncated: it ends at byte {size} without MCAP's closing records "
+                f"(last intact message at log time {self.last_time} ns)",
+                hint="read what is intact with ReaderConfig(truncated='recover'), or "
+                "`mcap recover FILE -o FIXED.mcap`",
+            )
+        self.truncated_at = size
+        self.warnings.append(
+            place.warning(
+                f"the file is truncated at byte {size}: read the {self.read} intact messages, "
+                f"up to log time {self.last_time} ns; the rest of the recording is lost"
+            )
+        )
+
+    def channel(self, channel: Channel, schema: Schema | None) -> None:
+        """A channel record: decide what to do with its messages."""
+        if channel.id in self.handlers:
+            return
+        topic = channel.topic
+        described = (
+            f"{schema.name if schema is not None else 'no schema'} ({channel.message_encoding})"
+        )
+        self.found.setdefault(topic, described)
+        here = self.place.at(topic=topic)
+        cfg = self.cfg
+        handler: Callable[[Message], None] | None
+        if topic == cfg.properties_topic:
+            handler = self._json_handler(channel, schema, PROPERTIES_SCHEMA_NAME, self._property)
+        elif topic == cfg.actions_topic:
+            handler = self._json_handler(channel, schema, ACTIONS_SCHEMA_NAME, self._action)
+        elif topic in cfg.pose_topics or cfg.discover_pose_topics:
+            handler = self._pose_handler(channel, schema, here)
+            if handler is not None:
+                self.pose_topics.add(topic)
+            elif topic in cfg.pose_topics:
+                self.unsupported[topic] = described
+        else:
+            handler = None
+        self.handlers[channel.id] = handler
+
+    def _pose_handler(
+        self, channel: Channel, schema: Schema | None, here: Place
+    ) -> Callable[[Message], None] | None:
+        topic = channel.topic
+        names = self.cfg.frame_names.get(topic) or topic.strip("/").rsplit("/", 1)[-1]
+        named = schema is not None and (
+            schema.name in foxglove.NAMED_SCHEMAS
+            or ros2.canonical(schema.name) in ros2.NAMED_SCHEMAS
+        )
+        if named and not names:
+            raise here.error(
+                f"cannot name the object posed on topic {topic!r}",
+                hint="name it with ReaderConfig(frame_names={topic: NAME})",
+            )
+        code = self.columns.topic_code(topic)
+        encoding = channel.message_encoding
+        try:
+            decode = foxglove.decoder(encoding, schema, code, names, self.columns)
+            if decode is None:
+                name = names if isinstance(names, str) else names[0]
+                decode = ros2.decoder(encoding, schema, code, name, self.columns)
+        except IngestError as exc:
+            raise here.error(str(exc)) from None
+        if decode is None:
+            return None
+        schema_name = "" if schema is None else schema.name
+
+        def handle(message: Message) -> None:
+            try:
+                decode(message.data, message.log_time)
+            except IngestError as exc:
+                raise here.error(f"bad {schema_name} message: {exc}", message.log_time) from None
+            except (AttributeError, TypeError) as exc:  # a protobuf schema without our fields
+                raise here.error(
+                    f"the {schema_name} message lacks a field this reader needs ({exc})",
+                    message.log_time,
+                    "the file's schema differs from Foxglove's",
+                ) from None
+
+        return handle
+
+    def _json_handler(
+        self,
+        channel: Channel,
+        schema: Schema | None,
+        expected: str,
+        take: Callable[[bytes, Place, int], None],
+    ) -> Callable[[Message], None] | None:
+        here = self.place.at(topic=channel.topic)
+        if channel.message_encoding != "json" or (schema is not None and schema.name != expected):
+            self.warnings.append(
+                here.warning(f"carries {self.found[channel.topic]}, not {expected} (json): skipped")
+            )
+            return None
+        return lambda message: take(message.data, here, message.log_time)
+
+    def _property(self, data: bytes, here: Place, log_time: int) -> None:
+        try:
+            sample = PropertySample.from_json(data, "message")
+        except IngestError as exc:
+            raise here.error(str(exc), log_time) from None
+        times, objects, properties, values = self.property_rows
+        for obj, props in sample.values.items():
+            for prop, value in props.items():
+                times.append(sample.t_ns)
+                objects.append(obj)
+                properties.append(prop)
+                values.append(value)
+
+    def _action(self, data: bytes, here: Place, log_time: int) -> None:
+        try:
+            self.actions.append(ActionLabel.from_json(data, "message"))
+        except IngestError as exc:
+            raise here.error(str(exc), log_time) from None
+
+    # --- the result ----------------------------------------------------------------------------
+
+    def finish(self) -> IngestedLog:
+        """The log read so far, checked and resolved into the world frame."""
+        cfg, place = self.cfg, self.place
+        self._check_topics()
+        scene = self._scene()
+        raw = self.columns.arrays()
+        topics = ", ".join(sorted(self.pose_topics))
+        if not len(raw):
+            raise place.at(topic=topics).error(
+                "the pose topics hold no transforms", hint="is this the right log?"
+            )
+        static = np.array([t in cfg.static_topics for t in raw.topic_names], dtype=bool)
+        raw = drop_nonfinite(raw, place, cfg.nonfinite == "drop", self.warnings)
+        if not len(raw):
+            raise place.at(topic=topics).error("every pose holds NaN or inf")
+        raw = normalize_quaternions(
+            raw, place, cfg.quaternion_tolerance, cfg.quaternion_silent_tolerance, self.warnings
+        )
+        check_time_order(raw, place, static)
+        tree = resolve_world(frame_samples(raw, place, static, self.warnings), cfg.world_frame)
+        places = _frame_places(raw, place)
+        for lost in tree.orphaned:
+            self.warnings.append(
+                places[lost.frame].warning(
+                    f"sample dropped: its parent {lost.parent!r} {lost.reason}",
+                    lost.count,
+                    lost.first_t_ns,
+                )
+            )
+        unconnected = ", ".join(f"{f} (ends at {r!r})" for f, r in sorted(tree.unconnected.items()))
+        if not tree.trajectories:
+            raise place.at(topic=topics).error(
+                f"no frame connects to the world frame {cfg.world_frame!r}: {unconnected}",
+                hint="add the missing transform to the log, or name the root frame with "
+                "ReaderConfig(world_frame=...)",
+            )
+        if unconnected:
+            self.warnings.append(
+                place.at(topic=topics).warning(
+                    f"frames left out, their parents never lead to the world frame "
+                    f"{cfg.world_frame!r}: {unconnected}"
+                )
+            )
+        trajectories = self._renamed(tree.trajectories)
+        gap_warnings(
+            trajectories,
+            {f: places[self._log_name(f)] for f in trajectories},
+            round(cfg.max_gap_s * 1e9),
+            self.warnings,
+        )
+        missing = [n for n in scene.names if n not in trajectories]
+        if missing:
+            self.warnings.append(
+                place.at(topic=topics).warning(
+                    f"scene object(s) without a pose in the world frame: {', '.join(missing)}"
+                )
+            )
+        return IngestedLog(
+            source=place.source,
+            scene=scene,
+            poses=_pose_table(trajectories, int(raw.t_ns.min())),
+            properties=self._property_table(),
+            actions=tuple(sorted(self.actions, key=lambda a: (a.start_ns, a.end_ns, a.name))),
+            warnings=tuple(self.warnings),
+        )
+
+    def _check_topics(self) -> None:
+        place = self.place
+        if self.truncated_at is not None and not len(self.columns):
+            raise place.error(
+                f"the file is truncated at byte {self.truncated_at}, before its first intact "
+                "pose message",
+                hint="the recording stopped before it wrote a whole chunk of poses; re-record it",
+            )
+        if self.pose_topics:
+            for topic, described in sorted(self.unsupported.items()):
+                self.warnings.append(
+                    place.at(topic=topic).warning(
+                        f"{described} is not an accepted pose message: topic skipped "
+                        f"(accepted: {ACCEPTED})"
+                    )
+                )
+            return
+        if self.unsupported:
+            listed = "; ".join(f"{t} carries {d}" for t, d in sorted(self.unsupported.items()))
+            raise place.at(topic=", ".join(sorted(self.unsupported))).error(
+                f"no pose topic can be read: {listed}",
+                hint=f"convert the poses to an accepted message: {ACCEPTED}",
+            )
+        found = "; ".join(f"{t} ({d})" for t, d in sorted(self.found.items())) or "none"
+        nor = (
+            ", nor any topic with an accepted pose message" if self.cfg.discover_pose_topics else ""
+        )
+        raise place.error(
+            f"no pose topic: none of {', '.join(self.cfg.pose_topics)} is in the file{nor}; "
+            f"the file's topics: {found}",
+            hint="name the pose topic with ReaderConfig(pose_topics=(...))",
+        )
+
+    def _scene(self) -> SceneInfo:
+        if self.cfg.scene is not None:
+            return self.cfg.scene
+        record = self.metadata_records.get(SCENE_METADATA)
+        if record is None:
+            raise self.place.error(
+                f"no {SCENE_METADATA!r} metadata record: the log does not say which objects "
+                "it shows (their types and sizes)",
+                hint="pass the scene with ReaderConfig(scene=SceneInfo(...))",
+            )
+        try:
+            return SceneInfo.from_metadata(record)
+        except IngestError as exc:
+            raise self.place.error(
+                str(exc), hint="or pass another scene with ReaderConfig(scene=SceneInfo(...))"
+            ) from None
+
+    def _log_name(self, frame: str) -> str:
+        return self.cfg.gripper_frame if frame == GRIPPER_FRAME else frame
+
+    def _renamed(self, trajectories: dict[str, Trajectory]) -> dict[str, Trajectory]:
+        """``trajectories`` with the gripper's frame called ``gripper``."""
+        given = self.cfg.gripper_frame
+        if given == GRIPPER_FRAME or given not in trajectories:
+            return trajectories
+        if GRIPPER_FRAME in trajectories:
+            raise self.place.error(
+                f"the log has both a frame {GRIPPER_FRAME!r} and the gripper frame {given!r}",
+                hint="set ReaderConfig(gripper_frame=...) to the one that is the gripper",
+            )
+        return {(GRIPPER_FRAME if f == given else f): tr for f, tr in trajectories.items()}
+
+    def _property_table(self) -> pl.DataFrame:
+        times, objects, properties, values = self.property_rows
+        given = self.cfg.gripper_frame
+        if given != GRIPPER_FRAME:
+            objects = [GRIPPER_FRAME if o == given else o for o in objects]
+        table = pl.DataFrame(
+            {"t_ns": times, "object": objects, "property": properties, "value": values},
+            schema=PROPERTY_SCHEMA,
+        )
+        return table.sort("object", "property", "t_ns", maintain_order=True)
+
+
+def _frame_places(raw: RawTransforms, place: Place) -> dict[str, Place]:
+    """For each frame, where its transforms came from: the file and its topics."""
+    n_topics = len(raw.topic_names)
+    pairs = np.unique(raw.child * n_topics + raw.topic)
+    topics: dict[str, list[str]] = {}
+    for child, topic in zip((pairs // n_topics).tolist(), (pairs % n_topics).tolist(), strict=True):
+        topics.setdefault(raw.frame_names[child], []).append(raw.topic_names[topic])
+    return {
+        frame: place.at(topic=", ".join(sorted(names)), frame=frame)
+        for frame, names in topics.items()
+    }
+
+
+def _pose_table(trajectories: Mapping[str, Trajectory], first_ns: int) -> pl.DataFrame:
+    """The pose table of ``trajectories``; a static pose is placed at the first moving pose's
+    time, or at ``first_ns`` (the first transform's) when nothing moves."""
+    moving = [int(tr.t_ns[0]) for tr in trajectories.values() if not tr.static]
+    start = min(moving) if moving else first_ns
+    frames = sorted(trajectories)
+    parts = [trajectories[f] for f in frames]
+    t_ns = np.concatenate([np.where(tr.t_ns == ALWAYS, start, tr.t_ns) for tr in parts])
+    position = np.concatenate([tr.position for tr in parts])
+    quaternion = np.concatenate([tr.quaternion for tr in parts])
+    index = np.repeat(np.arange(len(frames)), [len(tr) for tr in parts])
+    columns = {
+        "t_ns": t_ns,
+        "frame": pl.Series(frames, dtype=pl.String).gather(index),
+        "x": position[:, 0],
+        "y": position[:, 1],
+        "z": position[:, 2],
+        "qx": quaternion[:, 0],
+        "qy": quaternion[:, 1],
+        "qz": quaternion[:, 2],
+        "qw": quaternion[:, 3],
+    }
+    return pl.DataFrame(columns, schema=POSE_SCHEMA)

@@ -1,0 +1,106 @@
+"""One log, end to end: read it, evaluate the predicate series, extract the logical trajectory.
+
+``ingest(path)`` runs the three steps; ``write_outputs`` stores what they produced in a folder:
+``poses.parquet`` (the pose table), ``atoms.parquet`` (atom intervals) and ``trajectory.json``
+(the logical trajectory, human-readable). Each file is written to a temporary name and moved into
+place, so a failure never leaves a half-written file where a good one was.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import polars as pl
+
+from dominfer.atomic import atomic_path, atomic_write_text
+from dominfer.ingest.mcap_reader import ReaderConfig, read_log
+from dominfer.ingest.segmentation import SegmentationConfig, segment
+from dominfer.ingest.series import AtomSeries, SeriesConfig, evaluate
+from dominfer.ingest.tables import IngestedLog
+from dominfer.ingest.trajectory import LogicalTrajectory, from_labels
+from dominfer.logic.vocabulary import Vocabulary
+
+OUTPUT_FILES = ("poses.parquet", "atoms.parquet", "trajectory.json")
+
+
+@dataclass(frozen=True)
+class IngestConfig:
+    """How a log is ingested: reading, the predicate series, and segmentation without labels."""
+
+    reader: ReaderConfig = field(default_factory=ReaderConfig)
+    series: SeriesConfig = field(default_factory=SeriesConfig)
+    segmentation: SegmentationConfig = field(default_factory=SegmentationConfig)
+    # Segment the log from its data even when it carries action labels.
+    ignore_labels: bool = False
+
+
+@dataclass(frozen=True)
+class IngestResult:
+    """What ingesting one log produced."""
+
+    log: IngestedLog
+    series: AtomSeries
+    trajectory: LogicalTrajectory
+
+    @property
+    def method(self) -> str:
+        """How the actions were obtained: ``labels`` or ``segmented``."""
+        return "labels" if self.trajectory.steps and all(
+            s.source == "label" for s in self.trajectory.steps
+        ) else "segmented"  # fmt: skip
+
+    def summary(self) -> str:
+        """A few lines about the log: duration, objects, changing atoms, actions, repairs."""
+        log = self.log
+        duration = (log.end_ns - log.start_ns) / 1e9
+        movables = [o.name for o in log.scene.objects if not o.fixture]
+        changed = self.series.changed_atoms()
+        steps = self.trajectory.steps
+        how = {"labels": "from the labels", "segmented": "segmented from the data"}[self.method]
+        how = how if steps else "none found"
+        lines = [
+            f"{log.source}: {duration:.1f} s, {len(log.scene.objects)} objects "
+            f"({len(movables)} movable: {', '.join(movables)})",
+            f"  atoms that changed: {len(changed)} of {len(self.series.atoms)}",
+            f"  actions: {len(steps)} ({how}): "
+            + ", ".join(str(s.action) for s in steps[:8])
+            + (" …" if len(steps) > 8 else ""),
+        ]
+        for warning in log.warnings:
+            lines.append(f"  warning: {warning}")
+        return "\n".join(lines)
+
+
+def ingest(
+    path: str | Path,
+    config: IngestConfig | None = None,
+    vocabulary: Vocabulary | None = None,
+) -> IngestResult:
+    """Read ``path``, evaluate every classifier on it, and extract its logical trajectory
+    (from the action labels when the log has them, else by segmentation)."""
+    cfg = config or IngestConfig()
+    vocab = vocabulary or Vocabulary.default()
+    log = read_log(path, cfg.reader)
+    series = evaluate(log, vocab, cfg.series)
+    if log.labelled and not cfg.ignore_labels:
+        trajectory = from_labels(series, log.actions)
+    else:
+        trajectory = segment(log, series, vocab, cfg.segmentation)
+    return IngestResult(log, series, trajectory)
+
+
+def write_outputs(result: IngestResult, out_dir: str | Path) -> tuple[Path, ...]:
+    """Write ``poses.parquet``, ``atoms.parquet`` and ``trajectory.json`` into ``out_dir``."""
+    folder = Path(out_dir)
+    folder.mkdir(parents=True, exist_ok=True)
+    poses, atoms, trajectory = (folder / name for name in OUTPUT_FILES)
+    _write_parquet(result.log.poses, poses)
+    _write_parquet(result.series.intervals(), atoms)
+    atomic_write_text(trajectory, result.trajectory.to_json())
+    return poses, atoms, trajectory
+
+
+def _write_parquet(table: pl.DataFrame, path: Path) -> None:
+    with atomic_path(path) as tmp:
+        table.write_parquet(tmp)

@@ -1,0 +1,74 @@
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from dominfer.cli.main import app
+from dominfer.sim.demonstrator import DemoConfig, record_demo
+
+runner = CliRunner()
+
+
+@pytest.fixture(scope="module")
+def logs(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    folder = tmp_path_factory.mktemp("logs")
+    record_demo("stacking", 2, 0, folder / "stacking.mcap")
+    record_demo("sorting", 2, 0, folder / "sorting.mcap", DemoConfig(labels=False))
+    return folder
+
+
+def test_ingest_writes_the_three_outputs_and_a_summary(logs: Path, tmp_path: Path) -> None:
+    result = runner.invoke(app, ["ingest", str(logs / "stacking.mcap"), "--out", str(tmp_path)])
+    assert result.exit_code == 0, result.output
+    assert "actions: 2 (from the labels): pick(block" in result.output
+    assert "atoms that changed" in result.output
+    for name in ("poses.parquet", "atoms.parquet", "trajectory.json"):
+        assert (tmp_path / name).stat().st_size > 0
+    trajectory = json.loads((tmp_path / "trajectory.json").read_text())
+    assert [s["action"].split("(")[0] for s in trajectory["steps"]] == ["pick", "stack"]
+
+
+def test_ingest_print_writes_nothing(
+    logs: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.chdir(tmp_path)
+    result = runner.invoke(app, ["ingest", "--print", str(logs / "sorting.mcap")])
+    assert result.exit_code == 0, result.output
+    assert "place(block" in result.output and "[segmented" in result.output
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_ingest_a_folder_keeps_going_past_a_bad_file(logs: Path, tmp_path: Path) -> None:
+    folder = tmp_path / "in"
+    folder.mkdir()
+    for name in ("stacking.mcap", "sorting.mcap"):
+        (folder / name).write_bytes((logs / name).read_bytes())
+    (folder / "broken.mcap").write_bytes((logs / "stacking.mcap").read_bytes()[:300])
+    out = tmp_path / "out"
+    result = runner.invoke(app, ["ingest", str(folder), "--out", str(out)])
+    assert result.exit_code == 1
+    assert "broken.mcap" in result.output
+    assert "1 of 3 logs failed" in result.output
+    assert sorted(p.name for p in out.iterdir()) == ["sorting", "stacking"]
+
+
+def test_ingest_needs_out_or_print(logs: Path) -> None:
+    result = runner.invoke(app, ["ingest", str(logs / "stacking.mcap")])
+    assert result.exit_code == 2
+    assert "--print" in result.output
+
+
+def test_ingest_options_change_the_result(logs: Path, tmp_path: Path) -> None:
+    slow = runner.invoke(app, ["ingest", str(logs / "stacking.mcap"), "-o", str(tmp_path / "a")])
+    fast = runner.invoke(
+        app, ["ingest", str(logs / "stacking.mcap"), "-o", str(tmp_path / "b"), "--rate", "10"]
+    )
+    assert slow.exit_code == fast.exit_code == 0
+    import polars as pl
+
+    a = pl.read_parquet(tmp_path / "a" / "atoms.parquet")
+    b = pl.read_parquet(tmp_path / "b" / "atoms.parquet")
+    assert a.get_column("t_start_ns").to_list() != b.get_column("t_start_ns").to_list()
