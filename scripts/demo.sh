@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The main job, end to end, on generated and bundled data. It grows as the pipeline's stages land;
 # today: list the vocabulary, record a simulated demonstration to MCAP, open it with Rerun's own
-# MCAP importer, and solve the bundled example problem with the real Fast Downward.
+# MCAP importer, ingest it into a logical trajectory, infer and validate a domain from it, and
+# solve the bundled example problem with the real Fast Downward.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 OUT=${DOMINFER_DEMO_OUT:-out/demo}
@@ -28,6 +29,20 @@ fi
 echo "$OUT/stacking.rrd ($(du -k "$OUT/stacking.rrd" | cut -f1) KiB)"
 
 echo
+echo "== ingest: poses -> predicate time series -> logical trajectory =="
+"$BIN/dominfer" ingest "$OUT/stacking.mcap" --out "$OUT/ingest"
+
+echo
+echo "== infer: the smallest domain that solves 3 validation problems in simulation =="
+echo "   (oracle prior: scores from the reference domain; the learned estimator comes later)"
+if ! "$BIN/dominfer" infer "$OUT/stacking.mcap" --prior oracle --validation 3 \
+    --out "$OUT/infer" 2> "$OUT/infer.log"; then
+    cat "$OUT/infer.log" >&2
+    exit 1
+fi
+echo "   search trace in $OUT/infer.log"
+
+echo
 echo "== task planning: bundled 6-block blocksworld with Fast Downward (lama-first) =="
 "$BIN/dominfer" plan examples/blocksworld/domain.pddl examples/blocksworld/problem.pddl \
     | tee "$OUT/plan.txt"
@@ -36,4 +51,6 @@ echo
 echo "demo output in $OUT/:"
 echo "  stacking.mcap   the recorded demonstration (Foxglove protobuf /tf, /properties, /actions)"
 echo "  stacking.rrd    the same, as a Rerun recording (open with: $BIN/rerun $OUT/stacking.rrd)"
+echo "  ingest/         poses.parquet, atoms.parquet (atom intervals), trajectory.json"
+echo "  infer/          domain.pddl (the inferred domain), report.json (search trace and costs)"
 echo "  plan.txt        the example plan; vocabulary.txt the vocabulary"

@@ -10,7 +10,7 @@ import sys
 import typer
 
 from dominfer import __version__
-from dominfer.cli import ingest, plan, sim, vocab
+from dominfer.cli import infer, ingest, plan, sim, vocab
 from dominfer.errors import DominferError
 
 app = typer.Typer(
@@ -24,6 +24,7 @@ app.command("plan")(plan.plan)
 app.command("vocab")(vocab.vocab)
 app.add_typer(sim.app, name="sim")
 app.command("ingest")(ingest.ingest)
+app.command("infer")(infer.infer)
 
 
 def _version(value: bool) -> None:

@@ -88,6 +88,7 @@ class Evaluator:
     vocabulary: Vocabulary
     transitions: Sequence[Transition]
     validator: TampValidator
+    on_candidate: Callable[[Candidate], None] | None = None  # progress display, reports
     trace: list[Candidate] = field(default_factory=list)
     _memo: dict[DomainSet, ValidationOutcome] = field(default_factory=dict)
 
@@ -116,6 +117,8 @@ class Evaluator:
                     known.time_s,
                 )
             )
+            if self.on_candidate is not None:
+                self.on_candidate(self.trace[-1])
         return known.success
 
     def solved_count(self, omega: DomainSet, phase: str, change: str) -> int:
@@ -217,6 +220,7 @@ def run_search(
     validator: TampValidator,
     scores: Mapping[Element, float],
     seed: int = 0,
+    on_candidate: Callable[[Candidate], None] | None = None,
 ) -> SearchResult:
     """Search a domain with ``method``; the result's domain is D_ω of the final ω (or of the
     last ω tried, with ``success`` False, when nothing solved Q_v)."""
@@ -225,7 +229,7 @@ def run_search(
     except KeyError:
         raise UnknownNameError("search method", method, SEARCHES) from None
     started = time.perf_counter()
-    evaluator = Evaluator(vocabulary, transitions, validator)
+    evaluator = Evaluator(vocabulary, transitions, validator, on_candidate)
     found = search(evaluator, scores, np.random.default_rng(seed))
     omega = found if found is not None else evaluator.trace[-1].omega
     domain, evidence = evaluator.domain(omega)

@@ -1,0 +1,67 @@
+"""The cost of the domain search: our Algorithm 1 next to the three blind baselines.
+
+    .venv/bin/python benchmarks/bench_search.py [--tasks stacking hanoi] [--prior oracle]
+        [--methods ours rib contraction hill-climbing] [--validation 3]
+
+For each task: one labelled demo with 3 objects, 3 validation problems with 3 objects; then each
+search method, with its own query cache, in the same run. Prints, per task and method, whether
+Q_v was solved, |ω|, candidates tried, motion-planner queries issued and answered from the cache,
+task-planner (Fast Downward) calls and wall time, and each method's queries as a ratio to ours.
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+from pathlib import Path
+
+from dominfer.inference.priors import make_prior
+from dominfer.inference.search import SEARCHES, run_search
+from dominfer.inference.validation import sample_validation
+from dominfer.logic.vocabulary import Vocabulary
+from dominfer.planning.tamp import TampValidator
+from dominfer.sim.demonstrator import record_demo
+
+BASIC = [
+    "stacking", "unstacking", "sorting", "washing", "grilling", "cooking", "table_cleaning",
+    "painting", "hanoi",
+]  # fmt: skip
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--tasks", nargs="+", default=BASIC)
+    parser.add_argument("--methods", nargs="+", default=list(SEARCHES))
+    parser.add_argument("--prior", default="oracle")
+    parser.add_argument("--validation", type=int, default=3)
+    args = parser.parse_args()
+    vocabulary = Vocabulary.default()
+    header = (
+        f"{'task':15s} {'method':14s} {'solved':>6s} {'|ω|':>4s} {'cands':>5s} {'queries':>7s} "
+        f"{'cached':>7s} {'FD calls':>8s} {'time s':>7s} {'q/ours':>7s}"
+    )
+    print(f"prior: {args.prior}")
+    print(header)
+    print("-" * len(header))
+    with tempfile.TemporaryDirectory() as tmp:
+        for name in args.tasks:
+            demo = record_demo(name, 3, 0, Path(tmp) / f"{name}.mcap")
+            problems = sample_validation(name, args.validation, (3,))
+            scores = make_prior(args.prior).scores(vocabulary, name)
+            ours_queries = None
+            for method in args.methods:
+                with TampValidator(problems, vocabulary) as validator:
+                    r = run_search(method, vocabulary, demo.transitions, validator, scores)
+                if method == "ours":
+                    ours_queries = r.queries
+                ratio = f"{r.queries / ours_queries:7.2f}" if ours_queries else "      -"
+                print(
+                    f"{name:15s} {method:14s} {'yes' if r.success else 'no':>6s} "
+                    f"{len(r.omega):4d} {len(r.trace):5d} {r.queries:7d} {r.cached_queries:7d} "
+                    f"{r.task_planner_calls:8d} {r.time_s:7.1f} {ratio}",
+                    flush=True,
+                )
+
+
+if __name__ == "__main__":
+    main()

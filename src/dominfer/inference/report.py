@@ -1,0 +1,80 @@
+"""``report.json`` of an inference run: what was searched, what was found, and what it cost."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+from dominfer.inference.scoring import Element, priority_list, top_domain_set
+from dominfer.inference.search import SearchResult
+from dominfer.logic.pddl_io import domain_to_pddl
+
+REPORT_SCHEMA = "dominfer.inference-report/1"
+
+
+def report(
+    result: SearchResult,
+    *,
+    task: str | None,
+    prior: str,
+    scores: Mapping[Element, float],
+    demos: Sequence[str],
+    validation: Sequence[str],
+) -> dict[str, Any]:
+    """The JSON value of ``report.json``: ω_top, L, every candidate with its outcome and costs,
+    the final ω and domain (PDDL), the evidence per action, and the totals."""
+    start = top_domain_set(scores)
+    return {
+        "schema": REPORT_SCHEMA,
+        "task": task,
+        "prior": prior,
+        "method": result.method,
+        "demos": list(demos),
+        "validation_problems": list(validation),
+        "scores": {str(e): round(u, 6) for e, u in sorted(scores.items())},
+        "omega_top": [str(e) for e in start.sorted()],
+        "priority_list": [str(e) for e in priority_list(scores, start)],
+        "success": result.success,
+        "omega": [str(e) for e in result.omega.sorted()],
+        "domain_pddl": domain_to_pddl(result.domain),
+        "evidence": {
+            name: {
+                "instances": ev.instances,
+                "skipped": ev.skipped,
+                "preconditions": sorted(map(str, ev.learned.preconditions)),
+                "negative_preconditions": sorted(map(str, ev.learned.negative_preconditions)),
+                "add_effects": sorted(map(str, ev.learned.add_effects)),
+                "delete_effects": sorted(map(str, ev.learned.delete_effects)),
+            }
+            for name, ev in sorted(result.evidence.items())
+        },
+        "candidates": [
+            {
+                "index": c.index,
+                "phase": c.phase,
+                "change": c.change,
+                "omega": [str(e) for e in c.omega.sorted()],
+                "solved": c.solved,
+                "total": c.total,
+                "success": c.success,
+                "queries": c.queries,
+                "cached_queries": c.cached_queries,
+                "task_planner_calls": c.task_planner_calls,
+                "time_s": round(c.time_s, 4),
+            }
+            for c in result.trace
+        ],
+        "totals": {
+            "candidates": len(result.trace),
+            "queries": result.queries,
+            "cached_queries": result.cached_queries,
+            "task_planner_calls": result.task_planner_calls,
+            "time_s": round(result.time_s, 4),
+        },
+    }
+
+
+def report_json(value: Mapping[str, Any]) -> str:
+    """``report`` as indented JSON text."""
+    return json.dumps(value, indent=2, allow_nan=False) + "\n"

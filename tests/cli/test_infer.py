@@ -1,0 +1,62 @@
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from dominfer.cli.main import app
+from dominfer.inference.report import REPORT_SCHEMA
+from dominfer.inference.validation import write_problem
+from dominfer.logic.pddl_io import read_domain
+from dominfer.sim.demonstrator import record_demo
+from dominfer.sim.tasks import sample_problem
+
+runner = CliRunner()
+
+
+@pytest.fixture(scope="module")
+def demo(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    path = tmp_path_factory.mktemp("demo") / "stacking.mcap"
+    record_demo("stacking", 3, 0, path)
+    return path
+
+
+def test_infer_writes_a_domain_and_a_report(demo: Path, tmp_path: Path) -> None:
+    args = ["infer", str(demo), "--prior", "oracle", "-k", "2", "--out", str(tmp_path)]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.output
+    domain = read_domain(tmp_path / "domain.pddl")
+    assert {"pick", "stack"} <= domain.action_names
+    report = json.loads((tmp_path / "report.json").read_text())
+    assert report["schema"] == REPORT_SCHEMA
+    assert report["task"] == "stacking"  # read from the demo's scene metadata
+    assert report["success"] is True
+    assert report["omega_top"][0] == "action:pick"
+    assert report["candidates"][0]["phase"] == "start"
+    assert report["totals"]["queries"] == sum(c["queries"] for c in report["candidates"])
+    assert report["evidence"]["stack"]["instances"] == 2
+    assert sorted(report["omega"]) == sorted(
+        [f"action:{a}" for a in domain.action_names]
+        + [f"predicate:{p}" for p in domain.predicate_names]
+    )
+
+
+def test_infer_takes_problem_files(demo: Path, tmp_path: Path) -> None:
+    problem = tmp_path / "p.json"
+    write_problem(problem, sample_problem("stacking", 2, 77))
+    out = tmp_path / "out"
+    args = ["infer", str(demo), "--prior", "oracle", "--problem", str(problem), "-o", str(out)]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.output
+    report = json.loads((out / "report.json").read_text())
+    assert report["validation_problems"] == ["stacking-2-0"]
+
+
+def test_infer_usage_errors(demo: Path, tmp_path: Path) -> None:
+    bad = runner.invoke(app, ["infer", str(demo), "--search", "magic", "-o", str(tmp_path)])
+    assert bad.exit_code == 2
+    bad = runner.invoke(app, ["infer", str(demo), "--prior", "gat", "-o", str(tmp_path)])
+    assert bad.exit_code == 2
+    assert not (tmp_path / "report.json").exists()
