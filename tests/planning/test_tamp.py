@@ -90,3 +90,20 @@ def test_config_is_checked() -> None:
         TampConfig(timeout_s=0)
     with pytest.raises(PlannerError):
         TampConfig(max_replans=-1)
+
+
+def test_a_forbidden_first_step_keeps_the_domains_own_action_names() -> None:
+    from dominfer.logic import GroundAction
+    from dominfer.planning.tamp import _forbidding, _problem, _symbolic, _unsplit
+
+    domain = task("cooking").reference_domain()
+    sample = sample_problem("cooking", 2, 0)
+    state = _symbolic(sample.initial_state(VOCAB), domain)
+    blocked = {GroundAction("pick", ("food0",))}
+    result = solve(_forbidding(domain, blocked), _problem(domain, sample, state, blocked))
+    assert result.status is PlanStatus.SOLVED and result.plan is not None
+    first = _unsplit(result.plan[0])
+    assert first != GroundAction("pick", ("food0",))
+    assert first.name in domain.action_names  # pick, not pick__first
+    back = _unsplit(GroundAction("pick__from_sink__later", ("food0",)))
+    assert back == GroundAction("pick__from_sink", ("food0",))  # the variant survives

@@ -25,7 +25,7 @@ from typing import Protocol
 
 from dominfer.errors import InferenceError
 from dominfer.logic.action import Action, GroundAction, State
-from dominfer.logic.atoms import Atom, LiftedAtom
+from dominfer.logic.atoms import LiftedAtom
 from dominfer.logic.domain import Domain
 from dominfer.logic.vocabulary import Vocabulary
 
@@ -126,9 +126,3 @@ def learn_domain(
         (e.learned for e in evidence.values()),
     )
     return domain, evidence
-
-
-def ground_state(state: State, predicates: Iterable[str]) -> frozenset[Atom]:
-    """The atoms of ``state`` over ``predicates``."""
-    keep = frozenset(predicates)
-    return frozenset(a for a in state if a.predicate in keep)

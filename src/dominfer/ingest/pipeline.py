@@ -46,9 +46,9 @@ class IngestResult:
     @property
     def method(self) -> str:
         """How the actions were obtained: ``labels`` or ``segmented``."""
-        return "labels" if self.trajectory.steps and all(
-            s.source == "label" for s in self.trajectory.steps
-        ) else "segmented"  # fmt: skip
+        steps = self.trajectory.steps
+        labelled = bool(steps) and all(s.source == "label" for s in steps)
+        return "labels" if labelled else "segmented"
 
     def summary(self) -> str:
         """A few lines about the log: duration, objects, changing atoms, actions, repairs."""

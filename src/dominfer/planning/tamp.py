@@ -33,6 +33,7 @@ from dominfer.sim.tasks import TaskProblem
 from dominfer.sim.world import Fidelity, World, WorldState
 
 _AT_START = "dominfer_at_start"  # true until the first action: scopes a forbidden first step
+_SPLITS = ("__first", "__later")  # the copies of an action with a forbidden first grounding
 
 
 @dataclass(frozen=True)
@@ -186,10 +187,9 @@ class TampValidator:
             remaining = deadline - time.perf_counter()
             if remaining <= 0:
                 return outcome(False, "timeout")
-            state = world.state(self.vocabulary)
-            key = frozenset(a for a in state if a.predicate in domain.predicate_names)
-            blocked = forbidden.get(key, set())
-            problem = _problem(domain, episode.problem, state, blocked)
+            here = _symbolic(world.state(self.vocabulary), domain)
+            blocked = forbidden.get(here, set())
+            problem = _problem(domain, episode.problem, here, blocked)
             planning_domain = _forbidding(domain, blocked) if blocked else domain
             calls += 1
             result = solve(
@@ -203,8 +203,8 @@ class TampValidator:
                 return outcome(False, "no plan" if result.status is PlanStatus.UNSOLVABLE else
                                f"planner error: {result.message[:200]}")  # fmt: skip
             failed = False
-            for step in result.plan:
-                step = GroundAction(step.name.split("__")[0], step.objects)
+            for planned in result.plan:
+                step = _unsplit(planned)
                 if time.perf_counter() > deadline:
                     return outcome(False, "timeout")
                 before = world.snapshot()
@@ -220,9 +220,8 @@ class TampValidator:
                     skill = runner.execute(step)
                     self._cache[cache_key] = (skill, world.snapshot())
                 if not skill.success:
-                    here = world.state(self.vocabulary)
-                    here_key = frozenset(a for a in here if a.predicate in domain.predicate_names)
-                    forbidden.setdefault(here_key, set()).add(step)
+                    where = _symbolic(world.state(self.vocabulary), domain)
+                    forbidden.setdefault(where, set()).add(step)
                     failed = True
                     break
                 executed.append(step)
@@ -235,10 +234,23 @@ class TampValidator:
         return outcome(False, "replanning budget spent")
 
 
+def _symbolic(state: State, domain: Domain) -> State:
+    """The atoms of ``state`` that ``domain`` can speak of."""
+    return frozenset(a for a in state if a.predicate in domain.predicate_names)
+
+
+def _unsplit(step: GroundAction) -> GroundAction:
+    """A step of a :func:`_forbidding` domain as the step of the domain it was made from."""
+    for suffix in _SPLITS:
+        if step.name.endswith(suffix):
+            return GroundAction(step.name[: -len(suffix)], step.objects)
+    return step
+
+
 def _problem(
     domain: Domain, sample: TaskProblem, state: State, blocked: Iterable[GroundAction]
 ) -> Problem:
-    init = {a for a in state if a.predicate in domain.predicate_names}
+    init = set(state)
     blocked = tuple(blocked)
     if blocked:
         init.add(Atom(_AT_START))
@@ -283,7 +295,7 @@ def _forbidding(domain: Domain, blocked: Iterable[GroundAction]) -> Domain:
         predicates.append(Predicate(_forbid_name(a.name), a.parameters))
         actions.append(
             Action(
-                f"{a.name}__first",
+                f"{a.name}{_SPLITS[0]}",
                 a.parameters,
                 a.preconditions | {start},
                 a.negative_preconditions | {forbid},
@@ -293,7 +305,7 @@ def _forbidding(domain: Domain, blocked: Iterable[GroundAction]) -> Domain:
         )
         actions.append(
             Action(
-                f"{a.name}__later",
+                f"{a.name}{_SPLITS[1]}",
                 a.parameters,
                 a.preconditions,
                 a.negative_preconditions | {start},

@@ -553,7 +553,7 @@ def _with_pen(pl: _Planner, pen: str, target: str, key: str) -> None:
     tcp, quat = w.arm.tcp_pose()
     lift = tcp[2] - w.bottom(pen)  # TCP height over the pen's lower side
     centre = _above(pl, target, float(lift) + 0.003)
-    q0 = pl.move_to(centre + np.array([0.0, 0.0, APPROACH]), quat)
+    pl.move_to(centre + np.array([0.0, 0.0, APPROACH]), quat)
     q1 = pl.move_to(centre, quat, ignore=[target])
     strokes = [
         pl.move_to(centre + np.array([0.02 * s, 0.015 * s, 0.0]), quat, ignore=[target])
@@ -562,7 +562,6 @@ def _with_pen(pl: _Planner, pen: str, target: str, key: str) -> None:
     pl.segments[-2:] = []
     pl.ramp(target, key, value, 1.0, np.stack([q1, *strokes, q1]))
     pl.move_to(centre + np.array([0.0, 0.0, APPROACH]), quat, ignore=[target])
-    del q0
 
 
 def _draw(pl: _Planner, pen: str, paper: str) -> None:
