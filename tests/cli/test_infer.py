@@ -8,7 +8,7 @@ from typer.testing import CliRunner
 
 from dominfer.cli.main import app
 from dominfer.inference.report import REPORT_SCHEMA
-from dominfer.inference.validation import write_problem
+from dominfer.inference.validation import problem_from_json, write_problem
 from dominfer.logic.pddl_io import read_domain
 from dominfer.sim.demonstrator import record_demo
 from dominfer.sim.tasks import sample_problem
@@ -52,6 +52,12 @@ def test_infer_takes_problem_files(demo: Path, tmp_path: Path) -> None:
     assert result.exit_code == 0, result.output
     report = json.loads((out / "report.json").read_text())
     assert report["validation_problems"] == ["stacking-2-0"]
+    (entry,) = report["validation"]
+    assert entry["success"] is True and entry["reason"] == "solved"
+    # the problem is stated in full, so a viewer can rebuild and replay it
+    again = problem_from_json(json.dumps(entry["problem"]))
+    assert again.goal == sample_problem("stacking", 2, 77).goal
+    assert entry["plan"] and entry["plan"][0].startswith("pick(")
 
 
 def test_infer_usage_errors(demo: Path, tmp_path: Path) -> None:

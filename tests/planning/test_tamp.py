@@ -9,6 +9,7 @@ from dominfer.logic import Action, Domain, LiftedAtom
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.planning import PlanStatus, solve
 from dominfer.planning.tamp import TampConfig, TampValidator
+from dominfer.sim.skills import SkillFailure
 from dominfer.sim.tasks import sample_problem, task
 
 VOCAB = Vocabulary.default()
@@ -63,14 +64,26 @@ def test_a_missing_precondition_fails_in_simulation_though_fast_downward_plans(
     outcome = hanoi.validate(broken)
     assert not outcome.success
     failed = [p for p in outcome.problems if not p.success]
-    assert failed and all(p.task_planner_calls > 1 for p in failed)  # it replanned after failures
+    # a violated physical precondition shows the domain is wrong: no replanning around it
+    assert failed and all(p.task_planner_calls == 1 for p in failed)
+    assert all("precondition physically violated" in p.reason for p in failed)
+
+
+def test_replanning_after_precondition_failures_is_an_option() -> None:
+    reference = task("hanoi").reference_domain()
+    broken = without_precondition(reference, "stack", LiftedAtom("clear", ("u",)))
+    lenient = TampConfig(replan_after=frozenset(SkillFailure))
+    with TampValidator([sample_problem("hanoi", 3, 0)], VOCAB, lenient) as validator:
+        outcome = validator.validate(broken)
+    assert outcome.problems[0].task_planner_calls > 1  # it replanned after the failure
 
 
 def test_stacking_without_clear_fails_when_a_covered_cube_must_be_picked() -> None:
     reference = task("stacking").reference_domain()
     broken = without_precondition(reference, "unstack", LiftedAtom("clear", ("o",)))
     problems = [sample_problem("unstacking", 4, seed) for seed in (1, 2, 3)]
-    with TampValidator(problems, VOCAB, TampConfig(max_replans=2)) as validator:
+    lenient = TampConfig(max_replans=2, replan_after=frozenset(SkillFailure))
+    with TampValidator(problems, VOCAB, lenient) as validator:
         assert validator.validate(reference).success
         outcome = validator.validate(broken)
     assert not outcome.success

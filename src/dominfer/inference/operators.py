@@ -15,6 +15,16 @@ as ``hand_empty()`` are lifted as they are). Then
 Static relations true in every pre-image (``smaller`` in Towers of Hanoi) survive as preconditions.
 An action of ω that was never demonstrated keeps its bare signature (no precondition, no effect).
 The result is a :class:`~dominfer.logic.Domain` that Fast Downward accepts.
+
+One or two demonstrations leave literals that held every time by coincidence: the held cube
+happened to be ``left_of`` its target both times it was stacked. :func:`learn_domain` drops a
+precondition over an **incidental** predicate — one whose atoms change in the demonstrations
+(so it is not a static relation like ``smaller``) while no action of the domain changes it (so
+the domain neither achieves nor consumes it). The planner could never make such a literal true;
+requiring it would only make the domain fail on problems where it does not happen to hold. A
+negative precondition over a predicate that no action deletes is dropped for the same reason.
+The demonstrations, not the candidate domain, decide what is static, so a literal's fate depends
+only on ω and the data.
 """
 
 from __future__ import annotations
@@ -51,6 +61,9 @@ class OperatorEvidence:
     instances: int  # demonstrated instances that could be lifted
     skipped: int  # instances with a repeated argument, which cannot be lifted unambiguously
     learned: Action
+    # preconditions of the intersection dropped as incidental (see :func:`drop_incidental`)
+    dropped: frozenset[LiftedAtom] = frozenset()
+    dropped_negative: frozenset[LiftedAtom] = frozenset()
 
 
 def _lift(state: State, binding: Mapping[str, str], keep: frozenset[str]) -> frozenset[LiftedAtom]:
@@ -106,6 +119,30 @@ def learn_operator(
     return OperatorEvidence(signature.name, len(pre_sets), skipped, learned)
 
 
+def changing_predicates(transitions: Iterable[Transition]) -> frozenset[str]:
+    """The predicates some atom of which changes across a demonstrated step."""
+    changed: set[str] = set()
+    for step in transitions:
+        changed.update(a.predicate for a in step.pre ^ step.post)
+    return frozenset(changed)
+
+
+def drop_incidental(actions: Sequence[Action], changing: frozenset[str]) -> tuple[Action, ...]:
+    """``actions`` without the literals the domain cannot act on (see the module docstring):
+    positive preconditions over predicates in ``changing`` that no action adds or deletes, and
+    negative preconditions over predicates that no action deletes."""
+    added = {a.predicate for act in actions for a in act.add_effects}
+    deleted = {a.predicate for act in actions for a in act.delete_effects}
+    incidental = changing - added - deleted
+    out = []
+    for act in actions:
+        positive = frozenset(a for a in act.preconditions if a.predicate not in incidental)
+        negative = frozenset(a for a in act.negative_preconditions if a.predicate in deleted)
+        effects = (act.add_effects, act.delete_effects)
+        out.append(Action(act.name, act.parameters, positive, negative, *effects))
+    return tuple(out)
+
+
 def learn_domain(
     vocabulary: Vocabulary,
     predicates: Iterable[str],
@@ -119,10 +156,24 @@ def learn_domain(
     evidence = {
         a: learn_operator(vocabulary.action(a), transitions, keep_p) for a in sorted(set(actions))
     }
+    learned = drop_incidental(
+        [e.learned for e in evidence.values()], changing_predicates(transitions)
+    )
+    evidence = {
+        a.name: OperatorEvidence(
+            a.name,
+            e.instances,
+            e.skipped,
+            a,
+            e.learned.preconditions - a.preconditions,
+            e.learned.negative_preconditions - a.negative_preconditions,
+        )
+        for a, e in zip(learned, evidence.values(), strict=True)
+    }
     domain = Domain(
         name,
         vocabulary.types,
         (vocabulary.predicate(p) for p in sorted(keep_p)),
-        (e.learned for e in evidence.values()),
+        learned,
     )
     return domain, evidence

@@ -8,7 +8,10 @@ from typing import Any
 
 from dominfer.inference.scoring import Element, priority_list, top_domain_set
 from dominfer.inference.search import SearchResult
+from dominfer.inference.validation import problem_to_json
 from dominfer.logic.pddl_io import domain_to_pddl
+from dominfer.planning.tamp import ProblemOutcome
+from dominfer.sim.tasks import TaskProblem
 
 REPORT_SCHEMA = "dominfer.inference-report/1"
 
@@ -21,10 +24,14 @@ def report(
     scores: Mapping[Element, float],
     demos: Sequence[str],
     validation: Sequence[str],
+    problems: Sequence[TaskProblem] = (),
 ) -> dict[str, Any]:
     """The JSON value of ``report.json``: ω_top, L, every candidate with its outcome and costs,
-    the final ω and domain (PDDL), the evidence per action, and the totals."""
+    the final ω and domain (PDDL), the evidence per action, the totals, and per validation
+    problem (``problems``, in the order validated) the problem itself and the final domain's
+    executed plan."""
     start = top_domain_set(scores)
+    outcomes = result.outcome.problems if result.outcome is not None else ()
     return {
         "schema": REPORT_SCHEMA,
         "task": task,
@@ -46,6 +53,8 @@ def report(
                 "negative_preconditions": sorted(map(str, ev.learned.negative_preconditions)),
                 "add_effects": sorted(map(str, ev.learned.add_effects)),
                 "delete_effects": sorted(map(str, ev.learned.delete_effects)),
+                "dropped_as_incidental": sorted(map(str, ev.dropped)),
+                "dropped_negative_as_incidental": sorted(map(str, ev.dropped_negative)),
             }
             for name, ev in sorted(result.evidence.items())
         },
@@ -65,6 +74,10 @@ def report(
             }
             for c in result.trace
         ],
+        "validation": [
+            _validation_entry(name, problem, outcomes[i] if i < len(outcomes) else None)
+            for i, (name, problem) in enumerate(zip(validation, problems, strict=False))
+        ],
         "totals": {
             "candidates": len(result.trace),
             "queries": result.queries,
@@ -72,6 +85,18 @@ def report(
             "task_planner_calls": result.task_planner_calls,
             "time_s": round(result.time_s, 4),
         },
+    }
+
+
+def _validation_entry(
+    name: str, problem: TaskProblem, outcome: ProblemOutcome | None
+) -> dict[str, Any]:
+    return {
+        "name": name,
+        "problem": json.loads(problem_to_json(problem)),
+        "success": outcome is not None and outcome.success,
+        "reason": outcome.reason if outcome is not None else "not validated",
+        "plan": [str(step) for step in outcome.plan] if outcome is not None else [],
     }
 
 

@@ -121,8 +121,14 @@ def top_domain_set(scores: Mapping[Element, float]) -> DomainSet:
     return DomainSet(e for e, u in _checked(scores).items() if u > 0.5)
 
 
-def priority_list(scores: Mapping[Element, float], omega: DomainSet) -> tuple[Element, ...]:
-    """L: the scored elements outside ω by descending score; ties by kind, then name."""
+def priority_list(
+    scores: Mapping[Element, float],
+    omega: DomainSet,
+    ranks: Mapping[Element, int] | None = None,
+) -> tuple[Element, ...]:
+    """L: the scored elements outside ω by descending score; ties by ``ranks`` (lower first, see
+    :mod:`dominfer.inference.evidence`), then by kind, then name."""
     checked = _checked(scores)
+    rank = ranks or {}
     rest = [e for e in checked if e not in omega]
-    return tuple(sorted(rest, key=lambda e: (-checked[e], e)))
+    return tuple(sorted(rest, key=lambda e: (-checked[e], rank.get(e, 0), e)))

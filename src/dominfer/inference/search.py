@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from dominfer.errors import UnknownNameError
+from dominfer.inference.evidence import evidence_ranks
 from dominfer.inference.operators import OperatorEvidence, Transition, learn_domain
 from dominfer.inference.scoring import DomainSet, Element, priority_list, top_domain_set
 from dominfer.logic.domain import Domain
@@ -64,6 +65,7 @@ class SearchResult:
     trace: tuple[Candidate, ...]
     evidence: Mapping[str, OperatorEvidence] = field(repr=False)
     time_s: float = 0.0
+    outcome: ValidationOutcome | None = field(default=None, repr=False)  # plan(D_ω, Q_v) of ω
 
     @property
     def queries(self) -> int:
@@ -121,6 +123,10 @@ class Evaluator:
                 self.on_candidate(self.trace[-1])
         return known.success
 
+    def outcome(self, omega: DomainSet) -> ValidationOutcome | None:
+        """plan(D_ω, Q_v) of an ω already checked, or None."""
+        return self._memo.get(omega)
+
     def solved_count(self, omega: DomainSet, phase: str, change: str) -> int:
         """How many validation problems D_ω solves (checked once per ω)."""
         self.solves(omega, phase, change)
@@ -149,12 +155,15 @@ def _expand(evaluator: Evaluator, omega: DomainSet, queue: Sequence[Element]) ->
 def search_ours(
     evaluator: Evaluator, scores: Mapping[Element, float], rng: np.random.Generator
 ) -> DomainSet | None:
-    """Algorithm 1: ω_top, expansion along L, contraction lowest score first."""
+    """Algorithm 1: ω_top, expansion along L, contraction lowest score first (ties in both broken
+    by the demonstrations' evidence, :mod:`dominfer.inference.evidence`)."""
+    goals = [p.goal for p in evaluator.validator.problems]
+    ranks = evidence_ranks(evaluator.vocabulary, evaluator.transitions, goals)
     start = top_domain_set(scores)
-    found = _expand(evaluator, start, priority_list(scores, start))
+    found = _expand(evaluator, start, priority_list(scores, start, ranks))
     if found is None:
         return None
-    order = sorted(found.elements, key=lambda e: (scores.get(e, 0.5), e))
+    order = sorted(found.elements, key=lambda e: (scores.get(e, 0.5), -ranks.get(e, 0), e))
     return _contract(evaluator, found, order)
 
 
@@ -241,6 +250,7 @@ def run_search(
         tuple(evaluator.trace),
         evidence,
         time.perf_counter() - started,
+        evaluator.outcome(omega),
     )
 
 

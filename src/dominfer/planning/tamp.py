@@ -28,12 +28,15 @@ from dominfer.logic.problem import Problem
 from dominfer.logic.terms import Object
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.planning.fast_downward import PlannerConfig, PlanStatus, solve
-from dominfer.sim.skills import SkillResult, SkillRunner
+from dominfer.sim.skills import SkillFailure, SkillResult, SkillRunner
 from dominfer.sim.tasks import TaskProblem
 from dominfer.sim.world import Fidelity, World, WorldState
 
 _AT_START = "dominfer_at_start"  # true until the first action: scopes a forbidden first step
 _SPLITS = ("__first", "__later")  # the copies of an action with a forbidden first grounding
+
+# Failures of the geometry that a symbolic domain cannot see: a replan may route around them.
+MOTION_FAILURES = frozenset(f for f in SkillFailure if f is not SkillFailure.PRECONDITION)
 
 
 @dataclass(frozen=True)
@@ -46,6 +49,10 @@ class TampConfig:
     timeout_s: float = 30.0
     # Replans allowed per problem after physical failures.
     max_replans: int = 5
+    # Which skill failures are replanned around. By default only motion failures: a step whose
+    # physical precondition is violated (drawing without holding the pen) shows that the domain
+    # is wrong, and replanning around it would let an under-specified domain pass validation.
+    replan_after: frozenset[SkillFailure] = MOTION_FAILURES
     # Wall-clock limit of one Fast Downward call, seconds (never beyond what the problem has left).
     planner_timeout_s: float = 10.0
     # Seed of the skills' random choices (IK restarts, placements).
@@ -220,6 +227,9 @@ class TampValidator:
                     skill = runner.execute(step)
                     self._cache[cache_key] = (skill, world.snapshot())
                 if not skill.success:
+                    if skill.failure not in cfg.replan_after:
+                        kind = skill.failure.value if skill.failure else "failed"
+                        return outcome(False, f"{step}: {kind}")
                     where = _symbolic(world.state(self.vocabulary), domain)
                     forbidden.setdefault(where, set()).add(step)
                     failed = True
