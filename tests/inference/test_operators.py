@@ -120,3 +120,47 @@ def test_a_demo_learns_a_domain_fast_downward_solves_fresh_problems_with(
     assert result.status is PlanStatus.SOLVED
     assert result.plan is not None
     result.plan.replay(reference, sample.problem(reference, VOCAB))
+
+
+STACKS = [  # two stacks in which the held cube happened to be left of its target both times
+    Step(
+        GroundAction("stack", ("a", "b")),
+        atoms("holding(a)", "clear(a)", "clear(b)", "left_of(a,b)", "touching(a,b)"),
+        atoms("hand_empty()", "clear(a)", "on(a,b)", "left_of(a,b)", "touching(a,b)"),
+    ),
+    Step(
+        GroundAction("stack", ("c", "a")),
+        atoms("holding(c)", "clear(c)", "clear(a)", "left_of(c,a)", "left_of(b,c)"),
+        atoms("hand_empty()", "clear(c)", "on(c,a)", "left_of(c,a)", "touching(c,a)"),
+    ),
+]
+
+
+def test_incidental_preconditions_are_dropped_and_static_ones_kept() -> None:
+    keep = ["holding", "clear", "hand_empty", "on", "left_of", "touching"]
+    plain = learn_operator(VOCAB.action("stack"), STACKS, keep).learned
+    assert lifted("left_of(?o,?u)") in plain.preconditions  # the coincidence, before pruning
+    domain, evidence = learn_domain(VOCAB, keep, ["stack"], STACKS)
+    stack = domain.action("stack")
+    # left_of changes in the demos (b moved from right to left of c) but no action changes it
+    assert lifted("left_of(?o,?u)") not in stack.preconditions
+    assert evidence["stack"].dropped == {lifted("left_of(?o,?u)")}
+    assert {lifted("holding(?o)"), lifted("clear(?u)")} <= stack.preconditions
+    # on(?o,?u) is added but nothing deletes it: `not on` cannot be planned for, so it goes
+    assert lifted("on(?o,?u)") not in stack.negative_preconditions
+    assert lifted("on(?o,?u)") in evidence["stack"].dropped_negative
+    assert lifted("holding(?o)") in stack.delete_effects
+
+
+def test_preconditions_over_predicates_that_never_change_survive_pruning() -> None:
+    steps = [
+        Step(
+            GroundAction("stack", (o, u)),
+            atoms("holding(" + o + ")", f"smaller({o},{u})"),
+            atoms(f"on({o},{u})", f"smaller({o},{u})"),
+        )
+        for o, u in (("a", "b"), ("b", "c"))
+    ]
+    domain, evidence = learn_domain(VOCAB, ["holding", "on", "smaller"], ["stack"], steps)
+    assert lifted("smaller(?o,?u)") in domain.action("stack").preconditions
+    assert not evidence["stack"].dropped

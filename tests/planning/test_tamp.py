@@ -120,3 +120,27 @@ def test_a_forbidden_first_step_keeps_the_domains_own_action_names() -> None:
     assert first.name in domain.action_names  # pick, not pick__first
     back = _unsplit(GroundAction("pick__from_sink__later", ("food0",)))
     assert back == GroundAction("pick__from_sink", ("food0",))  # the variant survives
+
+
+def test_probes_refute_a_looser_domain_that_only_luck_validated() -> None:
+    reference = task("stacking").reference_domain()
+    looser = without_precondition(reference, "unstack", LiftedAtom("clear", ("o",)))
+    problems = [sample_problem("unstacking", 3, seed) for seed in (1, 2)]
+    with TampValidator(problems, VOCAB) as validator:
+        validated = validator.validate(reference)
+        assert validated.success
+        probe = validator.probe(looser, reference, validated)
+        assert validator.probe(reference, reference, validated).probes == 0  # nothing new
+    assert not probe.success
+    assert probe.refuted is not None and probe.refuted.name == "unstack"
+    assert probe.probes >= 1 and probe.queries + probe.cached_queries >= probe.probes
+
+
+def test_probes_pass_a_looser_domain_whose_new_claims_hold_physically() -> None:
+    reference = task("stacking").reference_domain()
+    looser = without_precondition(reference, "pick", LiftedAtom("on_table", ("o",)))
+    with TampValidator([sample_problem("stacking", 3, 4)], VOCAB) as validator:
+        validated = validator.validate(reference)
+        probe = validator.probe(looser, reference, validated)
+    assert probe.success
+    assert probe.probes >= 1  # picking a stacked cube was tried, and it works

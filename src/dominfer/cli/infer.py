@@ -90,6 +90,7 @@ def infer(
         scores=scores,
         demos=[str(d) for d in demos],
         validation=[f"{p.task}-{p.n_objects}-{p.seed}" for p in q_v],
+        problems=q_v,
     )
     atomic_write_text(out / "report.json", report_json(value))
     table = Table(title=f"dominfer infer: {name or 'custom'}", title_justify="left")

@@ -10,7 +10,10 @@ uniform prior every element scores 1/2 — L breaks the tie by the evidence at h
 3. **precondition predicates**: held before every instance of some demonstrated action;
 4. everything else.
 
-The ranks use the demonstrations and the goals only, never the reference domains.
+Within a tier, the sparser predicate comes first: one true of fewer of its groundings in the
+demonstrated states says more (``on`` before ``near``, which holds of every cube beside another as
+much as of a cube on another). The ranks use the demonstrations and the goals only, never the
+reference domains.
 """
 
 from __future__ import annotations
@@ -18,22 +21,42 @@ from __future__ import annotations
 from collections.abc import Iterable, Sequence
 
 from dominfer.inference.operators import Transition, learn_operator
-from dominfer.inference.scoring import Element, action, predicate
+from dominfer.inference.scoring import Element, Kind, action, predicate
 from dominfer.logic.action import State
 from dominfer.logic.vocabulary import Vocabulary
 
 GOAL, DEMONSTRATED, EFFECT, PRECONDITION, NONE = range(5)
 
+Rank = tuple[int, float]
+"""An element's evidence: (tier, density), compared as a tuple, lower first."""
+
+
+def _density(transitions: Sequence[Transition]) -> dict[str, float]:
+    """Per predicate, the mean fraction of its groundings over the demonstrated objects that
+    hold in a demonstrated state."""
+    states = [s for step in transitions for s in (step.pre, step.post)]
+    objects = {o for state in states for a in state for o in a.objects}
+    objects.update(o for step in transitions for o in step.action.objects)
+    true: dict[str, int] = {}
+    arity: dict[str, int] = {}
+    for state in states:
+        for fact in state:
+            true[fact.predicate] = true.get(fact.predicate, 0) + 1
+            arity[fact.predicate] = len(fact.objects)
+    n = max(1, len(objects))
+    return {p: k / (len(states) * n ** arity[p]) for p, k in true.items()}
+
 
 def evidence_ranks(
     vocabulary: Vocabulary, transitions: Sequence[Transition], goals: Iterable[State]
-) -> dict[Element, int]:
-    """The evidence rank (0 strongest … 4 none) of every predicate and action of ``vocabulary``."""
-    ranks: dict[Element, int] = {predicate(p.name): NONE for p in vocabulary.predicates}
-    ranks.update({action(a.name): NONE for a in vocabulary.actions})
+) -> dict[Element, Rank]:
+    """The evidence of every predicate and action of ``vocabulary``: its tier (0 strongest …
+    4 none) and, for predicates, its density in the demonstrated states."""
+    tiers: dict[Element, int] = {predicate(p.name): NONE for p in vocabulary.predicates}
+    tiers.update({action(a.name): NONE for a in vocabulary.actions})
 
     def note(element: Element, rank: int) -> None:
-        ranks[element] = min(ranks[element], rank)
+        tiers[element] = min(tiers[element], rank)
 
     everything = [p.name for p in vocabulary.predicates]
     for name in sorted({step.action.name for step in transitions}):
@@ -46,4 +69,8 @@ def evidence_ranks(
     for goal in goals:
         for fact in goal:
             note(predicate(fact.predicate), GOAL)
-    return ranks
+    density = _density(transitions)
+    return {
+        e: (tier, density.get(e.name, 0.0) if e.kind is Kind.PREDICATE else 0.0)
+        for e, tier in tiers.items()
+    }

@@ -81,6 +81,10 @@ class DomainSet:
         """ω ∪ {element}."""
         return DomainSet(self.elements | {element})
 
+    def with_all(self, predicates: Iterable[str]) -> DomainSet:
+        """ω with every predicate of ``predicates`` added."""
+        return DomainSet(self.elements | {Element(Kind.PREDICATE, p) for p in predicates})
+
     def without(self, element: Element) -> DomainSet:
         """ω ∖ {element}."""
         return DomainSet(self.elements - {element})
@@ -124,11 +128,11 @@ def top_domain_set(scores: Mapping[Element, float]) -> DomainSet:
 def priority_list(
     scores: Mapping[Element, float],
     omega: DomainSet,
-    ranks: Mapping[Element, int] | None = None,
+    ranks: Mapping[Element, tuple[int, float]] | None = None,
 ) -> tuple[Element, ...]:
     """L: the scored elements outside ω by descending score; ties by ``ranks`` (lower first, see
     :mod:`dominfer.inference.evidence`), then by kind, then name."""
     checked = _checked(scores)
     rank = ranks or {}
     rest = [e for e in checked if e not in omega]
-    return tuple(sorted(rest, key=lambda e: (-checked[e], rank.get(e, 0), e)))
+    return tuple(sorted(rest, key=lambda e: (-checked[e], rank.get(e, (0, 0.0)), e)))

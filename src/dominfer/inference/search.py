@@ -5,9 +5,17 @@ for ω from the demonstrations solve the validation problems in simulation, plan
 them go through one :class:`Evaluator`, which learns D_ω, runs the TAMP check, remembers the
 answer per ω, and keeps the trace and the costs, so the methods compare one to one.
 
+Every contraction, in every method, keeps a removal only when the smaller domain still solves Q_v
+*and* survives the probes (:meth:`~dominfer.planning.tamp.TampValidator.probe`): a few of the
+ground actions it newly allows along the validated plans are run in simulation, and one whose
+physical precondition is violated refutes the removal. Without them a few small validation
+problems cannot tell ``clear`` from luck: the planner happened to unstack from the top.
+
 - ``ours`` (Algorithm 1): start at ω_top; expansion adds the head of the priority list L until
-  Q_v is solved; contraction then tries to remove each element, lowest score first, and keeps a
-  removal when Q_v is still solved.
+  Q_v is solved, setting aside (until the rest of L is used up) an addition after which the
+  task planner finds fewer plans;
+  contraction then tries to remove each element, lowest score first, and keeps a removal when
+  Q_v is still solved.
 - ``rib`` (random initial and blind): a random ω, blind expansion in a random order, then
   contraction in a random order.
 - ``contraction``: from the full sets P and A, contraction in name order.
@@ -38,7 +46,7 @@ class Candidate:
     """One plan(D_ω, Q_v) call made by a search."""
 
     index: int
-    phase: str  # "start", "expand", "contract", "climb"
+    phase: str  # "start", "expand", "contract", "climb"; "probe" for a contraction's probes
     change: str  # what changed from the candidate it came from: "+predicate:on", "-action:push"
     omega: DomainSet
     solved: int  # validation problems solved
@@ -91,8 +99,12 @@ class Evaluator:
     transitions: Sequence[Transition]
     validator: TampValidator
     on_candidate: Callable[[Candidate], None] | None = None  # progress display, reports
+    # Claims a contraction adds that are probed in simulation per validation problem (0: none,
+    # as in the paper's Algorithm 1); see TampValidator.probe.
+    probes: int = 3
     trace: list[Candidate] = field(default_factory=list)
     _memo: dict[DomainSet, ValidationOutcome] = field(default_factory=dict)
+    _probed: dict[tuple[DomainSet, DomainSet], bool] = field(default_factory=dict)
 
     def domain(self, omega: DomainSet) -> tuple[Domain, dict[str, OperatorEvidence]]:
         """D_ω: the domain of ω with preconditions and effects learned from the transitions."""
@@ -105,7 +117,7 @@ class Evaluator:
             domain, _ = self.domain(omega)
             known = self.validator.validate(domain)
             self._memo[omega] = known
-            self.trace.append(
+            self._record(
                 Candidate(
                     len(self.trace),
                     phase,
@@ -119,9 +131,56 @@ class Evaluator:
                     known.time_s,
                 )
             )
-            if self.on_candidate is not None:
-                self.on_candidate(self.trace[-1])
         return known.success
+
+    def accepts(
+        self, omega: DomainSet, phase: str, change: str, tighter: DomainSet | None = None
+    ) -> bool:
+        """Whether D_ω solves Q_v and survives the probes of what it allows beyond D_tighter:
+        the candidate it was contracted from, or (``None``) the domain of ω's actions learned
+        over the whole predicate set, which keeps every literal the demonstrations showed."""
+        if not self.solves(omega, phase, change):
+            return False
+        if self.probes <= 0:
+            return True
+        reference = (
+            tighter if tighter is not None else omega.with_all(self.vocabulary.predicate_names)
+        )
+        if reference == omega:
+            return True
+        known = self._probed.get((omega, reference))
+        if known is None:
+            outcome = self._memo[reference] if tighter is not None else self._memo[omega]
+            probe = self.validator.probe(
+                self.domain(omega)[0], self.domain(reference)[0], outcome, self.probes
+            )
+            known = probe.success
+            self._probed[(omega, reference)] = known
+            note = f" refuted by {probe.refuted}" if probe.refuted else f" {probe.probes} passed"
+            self._record(
+                Candidate(
+                    len(self.trace),
+                    "probe",
+                    change + note,
+                    omega,
+                    int(known),
+                    1,
+                    probe.queries,
+                    probe.cached_queries,
+                    0,
+                    probe.time_s,
+                )
+            )
+        return known
+
+    def _record(self, candidate: Candidate) -> None:
+        self.trace.append(candidate)
+        if self.on_candidate is not None:
+            self.on_candidate(candidate)
+
+    def planned(self, omega: DomainSet) -> int:
+        """:attr:`ValidationOutcome.planned` of an ω already checked."""
+        return self._memo[omega].planned
 
     def outcome(self, omega: DomainSet) -> ValidationOutcome | None:
         """plan(D_ω, Q_v) of an ω already checked, or None."""
@@ -135,19 +194,41 @@ class Evaluator:
 
 def _contract(evaluator: Evaluator, omega: DomainSet, order: Sequence[Element]) -> DomainSet:
     for element in order:
-        if element in omega:
-            smaller = omega.without(element)
-            if evaluator.solves(smaller, "contract", f"-{element}"):
-                omega = smaller
+        if element in omega and evaluator.accepts(
+            omega.without(element), "contract", f"-{element}", tighter=omega
+        ):
+            omega = omega.without(element)
     return omega
 
 
-def _expand(evaluator: Evaluator, omega: DomainSet, queue: Sequence[Element]) -> DomainSet | None:
-    if evaluator.solves(omega, "start", "start"):
+def _expand(
+    evaluator: Evaluator, omega: DomainSet, queue: Sequence[Element], keep_losses: bool = True
+) -> DomainSet | None:
+    """Add the elements of ``queue`` in order until Q_v is solved.
+
+    With ``keep_losses`` False an addition after which the task planner finds plans for fewer
+    validation problems (:attr:`ValidationOutcome.planned`) is set aside and tried again, in
+    order, only after the rest of the queue: a distractor whose coincidental preconditions block
+    the planner does not stay in ω while the elements the task needs are still to come. Failures
+    in simulation do not count as a loss: a needed element often makes the plans of an
+    incomplete ω fail before the rest of the task's elements arrive.
+    """
+    if evaluator.accepts(omega, "start", "start"):
         return omega
+    best = evaluator.planned(omega)
+    deferred: list[Element] = []
     for element in queue:
+        trial = omega.with_(element)
+        if evaluator.accepts(trial, "expand", f"+{element}"):
+            return trial
+        score = evaluator.planned(trial)
+        if not keep_losses and score < best:
+            deferred.append(element)
+            continue
+        omega, best = trial, max(best, score)
+    for element in deferred:
         omega = omega.with_(element)
-        if evaluator.solves(omega, "expand", f"+{element}"):
+        if evaluator.accepts(omega, "expand", f"+{element}"):
             return omega
     return None
 
@@ -160,10 +241,13 @@ def search_ours(
     goals = [p.goal for p in evaluator.validator.problems]
     ranks = evidence_ranks(evaluator.vocabulary, evaluator.transitions, goals)
     start = top_domain_set(scores)
-    found = _expand(evaluator, start, priority_list(scores, start, ranks))
+    found = _expand(evaluator, start, priority_list(scores, start, ranks), keep_losses=False)
     if found is None:
         return None
-    order = sorted(found.elements, key=lambda e: (scores.get(e, 0.5), -ranks.get(e, 0), e))
+    # weakest first: lowest score, then least evidence
+    order = sorted(found.elements, key=lambda e: e)
+    order.sort(key=lambda e: ranks.get(e, (0, 0.0)), reverse=True)
+    order.sort(key=lambda e: scores.get(e, 0.5))
     return _contract(evaluator, found, order)
 
 
@@ -187,7 +271,7 @@ def search_contraction(
 ) -> DomainSet | None:
     """Contraction from the full sets P and A, in name order."""
     full = DomainSet(scores)
-    if not evaluator.solves(full, "start", "start"):
+    if not evaluator.accepts(full, "start", "start"):
         return None
     return _contract(evaluator, full, full.sorted())
 
@@ -199,7 +283,7 @@ def search_hill_climbing(
     omega = DomainSet()
     best = evaluator.solved_count(omega, "start", "start")
     total = len(evaluator.validator.problems)
-    while best < total:
+    while best < total or not evaluator.accepts(omega, "climb", "accept"):
         options = [e for e in sorted(scores) if e not in omega]
         if not options:
             return None
@@ -230,17 +314,20 @@ def run_search(
     scores: Mapping[Element, float],
     seed: int = 0,
     on_candidate: Callable[[Candidate], None] | None = None,
+    probes: int = 3,
 ) -> SearchResult:
     """Search a domain with ``method``; the result's domain is D_ω of the final ω (or of the
-    last ω tried, with ``success`` False, when nothing solved Q_v)."""
+    last ω tried, with ``success`` False, when nothing solved Q_v). ``probes`` bounds the
+    claims of each contraction tested in simulation per validation problem (0: none)."""
     try:
         search = SEARCHES[method]
     except KeyError:
         raise UnknownNameError("search method", method, SEARCHES) from None
     started = time.perf_counter()
-    evaluator = Evaluator(vocabulary, transitions, validator, on_candidate)
+    evaluator = Evaluator(vocabulary, transitions, validator, on_candidate, probes)
     found = search(evaluator, scores, np.random.default_rng(seed))
-    omega = found if found is not None else evaluator.trace[-1].omega
+    tried = [c for c in evaluator.trace if c.phase != "probe"]
+    omega = found if found is not None else tried[-1].omega
     domain, evidence = evaluator.domain(omega)
     return SearchResult(
         method,

@@ -14,6 +14,7 @@ counted apart: the domain search tries many candidates whose plans share prefixe
 
 from __future__ import annotations
 
+import itertools
 import time
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
@@ -77,6 +78,7 @@ class ProblemOutcome:
     cached_queries: int  # identical queries answered from the cache
     time_s: float
     plan: tuple[GroundAction, ...] = ()  # the steps executed, in order
+    planned: bool = False  # the task planner found a plan at least once
 
 
 @dataclass(frozen=True)
@@ -94,6 +96,11 @@ class ValidationOutcome:
     def solved(self) -> int:
         """How many validation problems were solved."""
         return sum(p.success for p in self.problems)
+
+    @property
+    def planned(self) -> int:
+        """How many validation problems the task planner found a plan for (solved or not)."""
+        return sum(p.planned for p in self.problems)
 
     @property
     def queries(self) -> int:
@@ -114,6 +121,27 @@ class ValidationOutcome:
     def time_s(self) -> float:
         """Wall-clock time over all problems."""
         return sum(p.time_s for p in self.problems)
+
+
+@dataclass(frozen=True)
+class ProbeOutcome:
+    """What probing a looser domain against a validated tighter one found.
+
+    ``refuted`` names the first probed ground action that the looser domain allows, the tighter
+    one forbids, and the simulator refused for a violated physical precondition.
+    """
+
+    probes: int  # ground actions tried in simulation
+    queries: int  # motion-planner queries issued (probes and the replay of the plans)
+    cached_queries: int
+    time_s: float
+    refuted: GroundAction | None = None
+    where: str = ""  # the validation problem and plan step where the refutation happened
+
+    @property
+    def success(self) -> bool:
+        """True when no probe refuted the looser domain."""
+        return self.refuted is None
 
 
 @dataclass
@@ -161,6 +189,74 @@ class TampValidator:
         """plan(D, Q_v): run the TAMP loop on every validation problem."""
         return ValidationOutcome(tuple(self._run(domain, e) for e in self._episodes))
 
+    def probe(
+        self, looser: Domain, tighter: Domain, validated: ValidationOutcome, limit: int = 3
+    ) -> ProbeOutcome:
+        """Test in simulation what ``looser`` claims beyond ``tighter``.
+
+        Along each validation problem's plan executed with ``tighter`` (``validated``), every
+        ground action that ``looser`` finds applicable in the observed state and ``tighter`` does
+        not is a claim the plans never tested. Up to ``limit`` such claims per problem are run as
+        skills from that state; a violated physical precondition refutes ``looser``. Motion
+        failures are no evidence against a precondition and are ignored.
+        """
+        started = time.perf_counter()
+        probes = queries = cached = 0
+        for episode, outcome in zip(self._episodes, validated.problems, strict=True):
+            world = episode.world
+            world.restore(episode.initial)
+            runner = SkillRunner(world, np.random.default_rng(self.config.seed))
+            objects = [(o.name, o.type) for o in episode.problem.objects]
+            tried: set[GroundAction] = set()
+            for index in range(len(outcome.plan) + 1):
+                if len(tried) >= limit:
+                    break
+                state = world.state(self.vocabulary)
+                here = world.snapshot()
+                actions_here: set[str] = set()  # one claim per action and state: spread them
+                for claim in _new_claims(looser, tighter, state, objects):
+                    if claim in tried or claim.name in actions_here or len(tried) >= limit:
+                        continue
+                    tried.add(claim)
+                    actions_here.add(claim.name)
+                    probes += 1
+                    skill, hit = self._query(runner, claim, here)
+                    cached += hit
+                    queries += not hit
+                    world.restore(here)
+                    if skill.failure is SkillFailure.PRECONDITION:
+                        return ProbeOutcome(
+                            probes,
+                            queries,
+                            cached,
+                            time.perf_counter() - started,
+                            claim,
+                            f"{outcome.problem} before step {index}",
+                        )
+                if index < len(outcome.plan):
+                    skill, hit = self._query(runner, outcome.plan[index], here)
+                    cached += hit
+                    queries += not hit
+                    if not skill.success:  # the plan no longer replays: nothing more to probe
+                        break
+        return ProbeOutcome(probes, queries, cached, time.perf_counter() - started)
+
+    def _query(
+        self, runner: SkillRunner, step: GroundAction, before: WorldState
+    ) -> tuple[SkillResult, bool]:
+        """Run ``step`` from the world's current state ``before``, from the cache when it can;
+        the world is left in the state after it. Returns the result and whether it was cached."""
+        key = (step, before.key())
+        hit = self._cache.get(key)
+        if hit is not None:
+            skill, after = hit
+            if skill.success:
+                runner.world.restore(after)
+            return skill, True
+        skill = runner.execute(step)
+        self._cache[key] = (skill, runner.world.snapshot())
+        return skill, False
+
     # --- one problem --------------------------------------------------------------------------
 
     def _run(self, domain: Domain, episode: _Episode) -> ProblemOutcome:
@@ -172,6 +268,7 @@ class TampValidator:
         runner = SkillRunner(world, np.random.default_rng(cfg.seed))
         name = f"{episode.problem.task}-{episode.problem.n_objects}-{episode.problem.seed}"
         calls = queries = cached = 0
+        found_plan = False
         executed: list[GroundAction] = []
         forbidden: dict[frozenset[object], set[GroundAction]] = {}
 
@@ -185,6 +282,7 @@ class TampValidator:
                 cached,
                 time.perf_counter() - started,
                 tuple(executed),
+                found_plan,
             )
 
         missing = {a.predicate for a in episode.problem.goal} - domain.predicate_names
@@ -209,23 +307,15 @@ class TampValidator:
             if result.status is not PlanStatus.SOLVED or result.plan is None:
                 return outcome(False, "no plan" if result.status is PlanStatus.UNSOLVABLE else
                                f"planner error: {result.message[:200]}")  # fmt: skip
+            found_plan = True
             failed = False
             for planned in result.plan:
                 step = _unsplit(planned)
                 if time.perf_counter() > deadline:
                     return outcome(False, "timeout")
-                before = world.snapshot()
-                cache_key = (step, before.key())
-                hit = self._cache.get(cache_key)
-                if hit is not None:
-                    cached += 1
-                    skill, after = hit
-                    if skill.success:
-                        world.restore(after)
-                else:
-                    queries += 1
-                    skill = runner.execute(step)
-                    self._cache[cache_key] = (skill, world.snapshot())
+                skill, hit = self._query(runner, step, world.snapshot())
+                cached += hit
+                queries += not hit
                 if not skill.success:
                     if skill.failure not in cfg.replan_after:
                         kind = skill.failure.value if skill.failure else "failed"
@@ -242,6 +332,30 @@ class TampValidator:
                 return outcome(True, "solved")
             return outcome(False, "goal not reached in simulation")
         return outcome(False, "replanning budget spent")
+
+
+def _new_claims(
+    looser: Domain, tighter: Domain, state: State, objects: Sequence[tuple[str, str]]
+) -> list[GroundAction]:
+    """Ground actions with distinct arguments applicable in ``looser`` but not in ``tighter`` in
+    the observed ``state`` (each domain seeing only its own predicates), sorted."""
+    loose_state, tight_state = _symbolic(state, looser), _symbolic(state, tighter)
+    claims = []
+    for action in looser.sorted_actions():
+        if action.name not in tighter.action_names:
+            continue
+        strict = tighter.action(action.name)
+        choices = [
+            [n for n, t in objects if looser.types.is_subtype(t, p.type)] for p in action.parameters
+        ]
+        for args in itertools.product(*choices):
+            if len(set(args)) != len(args):
+                continue
+            if action.instantiate(args).applicable(loose_state) and not strict.instantiate(
+                args
+            ).applicable(tight_state):
+                claims.append(GroundAction(action.name, args))
+    return sorted(claims)
 
 
 def _symbolic(state: State, domain: Domain) -> State:
