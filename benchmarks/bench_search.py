@@ -1,9 +1,10 @@
 """The cost of the domain search: our Algorithm 1 next to the three blind baselines.
 
     .venv/bin/python benchmarks/bench_search.py [--tasks stacking hanoi] [--prior oracle]
-        [--methods ours rib contraction hill-climbing] [--validation 3]
+        [--methods ours rib contraction hill-climbing] [--validation 3] [--demos 1]
 
-For each task: one labelled demo with 3 objects, 3 validation problems with 3 objects; then each
+For each task: one labelled demo with 3 objects (or ``--demos`` of them, seeds 0, 1, …),
+3 validation problems with 3 objects; then each
 search method, with its own query cache, in the same run. Prints, per task and method, whether
 Q_v was solved, |ω|, candidates tried, motion-planner queries issued and answered from the cache,
 task-planner (Fast Downward) calls and wall time, and each method's queries as a ratio to ours.
@@ -34,24 +35,29 @@ def main() -> None:
     parser.add_argument("--methods", nargs="+", default=list(SEARCHES))
     parser.add_argument("--prior", default="oracle")
     parser.add_argument("--validation", type=int, default=3)
+    parser.add_argument("--demos", type=int, default=1)
     args = parser.parse_args()
     vocabulary = Vocabulary.default()
     header = (
         f"{'task':15s} {'method':14s} {'solved':>6s} {'|ω|':>4s} {'cands':>5s} {'queries':>7s} "
         f"{'cached':>7s} {'FD calls':>8s} {'time s':>7s} {'q/ours':>7s}"
     )
-    print(f"prior: {args.prior}")
+    print(f"prior: {args.prior}, demos per task: {args.demos}")
     print(header)
     print("-" * len(header))
     with tempfile.TemporaryDirectory() as tmp:
         for name in args.tasks:
-            demo = record_demo(name, 3, 0, Path(tmp) / f"{name}.mcap")
+            steps = [
+                t
+                for seed in range(args.demos)
+                for t in record_demo(name, 3, seed, Path(tmp) / f"{name}-{seed}.mcap").transitions
+            ]
             problems = sample_validation(name, args.validation, (3,))
             scores = make_prior(args.prior).scores(vocabulary, name)
             ours_queries = None
             for method in args.methods:
                 with TampValidator(problems, vocabulary) as validator:
-                    r = run_search(method, vocabulary, demo.transitions, validator, scores)
+                    r = run_search(method, vocabulary, steps, validator, scores)
                 if method == "ours":
                     ours_queries = r.queries
                 ratio = f"{r.queries / ours_queries:7.2f}" if ours_queries else "      -"

@@ -18,6 +18,7 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from enum import Enum
+from functools import partial
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -44,6 +45,7 @@ GRASP_MARGIN = 0.004  # m the fingers press into the object's width when closed 
 PRESHAPE = 0.016  # m the fingers open beyond the object's width before a grasp
 MAX_GRASP_WIDTH = 0.075  # m: wider objects cannot be grasped
 OVERHANG = 0.001  # m an object stacked on another may be wider than it before it is unstable
+PLACEMENT_TRIES = 4  # free spots sampled for a placement before the arm's failure is final
 PROCESS_S = 2.0  # s a wash, a cook, a drawing or a label takes
 COOKED_C = 100.0
 ROOM_C = 20.0
@@ -359,8 +361,7 @@ def _try_each(pl: _Planner, options: Sequence[Callable[[], None]]) -> None:
     failures: list[_FailedError] = []
     for option in options:
         mark = len(pl.segments)
-        q = pl.world.arm.configuration()
-        width = pl.world.arm.gripper_width()
+        before = pl.world.snapshot()  # an option may have grasped or let go before it failed
         try:
             option()
             return
@@ -369,11 +370,10 @@ def _try_each(pl: _Planner, options: Sequence[Callable[[], None]]) -> None:
                 raise
             failures.append(failed)
             del pl.segments[mark:]
-            pl.world.arm.set_configuration(q)
-            pl.world.arm.set_gripper(width)
+            pl.world.restore(before)
     order = [SkillFailure.NO_PATH, SkillFailure.COLLISION, SkillFailure.NO_IK]
     worst = min(failures, key=lambda f: order.index(f.failure))
-    raise _FailedError(worst.failure, f"{worst.message} (tried {len(failures)} grasps)")
+    raise _FailedError(worst.failure, f"{worst.message} (tried {len(failures)} options)")
 
 
 def _tcp_height_for(world: World, name: str) -> float:
@@ -428,22 +428,37 @@ def _place_at(pl: _Planner, o: str, spot: tuple[float, float, float], support: l
     pl.move_to((target[0], target[1], target[2] + APPROACH), quat, ignore=[o, *support])
 
 
+def _place_on_a_free_spot(
+    pl: _Planner,
+    o: str,
+    find: Callable[[], tuple[float, float, float] | None],
+    support: list[str],
+    where: str,
+) -> None:
+    """Place held ``o`` on a free spot that ``find`` samples; when the arm cannot reach one
+    (no IK, a key pose in collision, no path), sample another, up to PLACEMENT_TRIES spots."""
+
+    def attempt() -> None:
+        spot = find()
+        if spot is None:
+            raise _FailedError(SkillFailure.NO_PLACEMENT, f"no free spot {where} for {o}")
+        _place_at(pl, o, spot, support)
+
+    _try_each(pl, [attempt] * PLACEMENT_TRIES)
+
+
 def _put_down(pl: _Planner, o: str) -> None:
     pl.holds(o)
-    spot = table_spot(pl.world, o, pl.rng)
-    if spot is None:
-        raise _FailedError(SkillFailure.NO_PLACEMENT, f"no free spot on the table for {o}")
-    _place_at(pl, o, spot, ["table"])
+    find = partial(table_spot, pl.world, o, pl.rng)
+    _place_on_a_free_spot(pl, o, find, ["table"], "on the table")
 
 
 def _place_in(pl: _Planner, o: str, area: str, kind: str) -> None:
     pl.holds(o)
     t = pl.world.obj(area).spec.type
     pl.require(t == kind, f"{area} is a {t}, not a {kind}")
-    spot = area_spot(pl.world, o, area, pl.rng)
-    if spot is None:
-        raise _FailedError(SkillFailure.NO_PLACEMENT, f"no free spot in {area} for {o}")
-    _place_at(pl, o, spot, [area, "table"])
+    find = partial(area_spot, pl.world, o, area, pl.rng)
+    _place_on_a_free_spot(pl, o, find, [area, "table"], f"in {area}")
 
 
 def _the(pl: _Planner, kind: str) -> str:

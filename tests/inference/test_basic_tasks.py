@@ -1,0 +1,63 @@
+"""The inference core end to end on every basic task: one labelled demonstration with three
+objects, recorded to MCAP and ingested; three validation problems; the domain that ``ours``
+finds (with the oracle and with the uniform prior) must solve fresh problems with 2, 5 and 9
+objects in simulation."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from dominfer.inference.priors import make_prior
+from dominfer.inference.search import run_search
+from dominfer.inference.validation import sample_validation
+from dominfer.ingest import ingest
+from dominfer.logic.vocabulary import Vocabulary
+from dominfer.planning.tamp import TampConfig, TampValidator
+from dominfer.sim.demonstrator import DemoConfig, record_demo
+from dominfer.sim.tasks import TaskProblem, sample_problem
+from dominfer.sim.world import Fidelity
+
+VOCAB = Vocabulary.default()
+BASIC = [
+    "stacking", "unstacking", "sorting", "washing", "grilling", "cooking", "table_cleaning",
+    "painting", "hanoi",
+]  # fmt: skip
+SIZES = (2, 5, 9)
+
+
+def fresh_problems(name: str, count: int = 10) -> list[TaskProblem]:
+    """``count`` problems never seen by the search, their sizes cycling through 2, 5 and 9."""
+    return [sample_problem(name, SIZES[i % 3], 7000 + i) for i in range(count)]
+
+
+def check_task(name: str, folder: Path, fidelity: Fidelity, fresh: int) -> None:
+    path = folder / f"{name}.mcap"
+    record_demo(name, 3, 0, path, DemoConfig(fidelity=fidelity))
+    demo = ingest(path, vocabulary=VOCAB)
+    assert demo.method == "labels"
+    steps = demo.trajectory.steps
+    q_v = sample_validation(name, 3, objects=(3,))
+    config = TampConfig(fidelity=fidelity)
+    with TampValidator(fresh_problems(name, fresh), VOCAB, config) as judge:
+        for prior in ("oracle", "uniform"):
+            scores = make_prior(prior).scores(VOCAB, name)
+            with TampValidator(q_v, VOCAB, config) as validator:
+                found = run_search("ours", VOCAB, steps, validator, scores)
+            assert found.success, f"{name}, {prior} prior: no domain solved Q_v"
+            outcome = judge.validate(found.domain)
+            failures = [f"{p.problem}: {p.reason}" for p in outcome.problems if not p.success]
+            assert not failures, f"{name}, {prior} prior, ω = {found.omega}: {failures}"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", BASIC)
+def test_one_demo_gives_a_domain_that_solves_fresh_problems(name: str, tmp_path: Path) -> None:
+    check_task(name, tmp_path, Fidelity.KINEMATIC, fresh=10)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["stacking", "hanoi"])
+def test_the_same_holds_with_full_fidelity_skills(name: str, tmp_path: Path) -> None:
+    check_task(name, tmp_path, Fidelity.FULL, fresh=4)
