@@ -6,8 +6,12 @@
 For each task: one labelled demo with 3 objects (or ``--demos`` of them, seeds 0, 1, …),
 3 validation problems with 3 objects; then each
 search method, with its own query cache, in the same run. Prints, per task and method, whether
-Q_v was solved, |ω|, candidates tried, motion-planner queries issued and answered from the cache,
-task-planner (Fast Downward) calls and wall time, and each method's queries as a ratio to ours.
+Q_v was solved, |ω|, candidates tried, motion-planner queries requested by the TAMP checks, of
+them issued to the motion planners and answered from the cache of identical queries, task-planner
+(Fast Downward) calls and wall time, and each method's requested and issued queries as ratios to
+ours. With the cache, issued queries tend to the distinct (action, state) pairs that the plans of
+the correct domains visit, which every successful method visits too; requested queries are what a
+search without the cache would pay, the measure of the paper.
 """
 
 from __future__ import annotations
@@ -39,8 +43,9 @@ def main() -> None:
     args = parser.parse_args()
     vocabulary = Vocabulary.default()
     header = (
-        f"{'task':15s} {'method':14s} {'solved':>6s} {'|ω|':>4s} {'cands':>5s} {'queries':>7s} "
-        f"{'cached':>7s} {'FD calls':>8s} {'time s':>7s} {'q/ours':>7s}"
+        f"{'task':15s} {'method':14s} {'solved':>6s} {'|ω|':>4s} {'cands':>5s} {'request':>7s} "
+        f"{'issued':>7s} {'cached':>7s} {'FD calls':>8s} {'time s':>7s} {'req/ours':>8s} "
+        f"{'iss/ours':>8s}"
     )
     print(f"prior: {args.prior}, demos per task: {args.demos}")
     print(header)
@@ -54,17 +59,22 @@ def main() -> None:
             ]
             problems = sample_validation(name, args.validation, (3,))
             scores = make_prior(args.prior).scores(vocabulary, name)
-            ours_queries = None
+            ours: tuple[int, int] | None = None
             for method in args.methods:
                 with TampValidator(problems, vocabulary) as validator:
                     r = run_search(method, vocabulary, steps, validator, scores)
+                requested = r.queries + r.cached_queries
                 if method == "ours":
-                    ours_queries = r.queries
-                ratio = f"{r.queries / ours_queries:7.2f}" if ours_queries else "      -"
+                    ours = (requested, r.queries)
+                ratios = (
+                    f"{requested / ours[0]:8.2f} {r.queries / ours[1]:8.2f}"
+                    if ours and ours[0] and ours[1]
+                    else f"{'-':>8s} {'-':>8s}"
+                )
                 print(
                     f"{name:15s} {method:14s} {'yes' if r.success else 'no':>6s} "
-                    f"{len(r.omega):4d} {len(r.trace):5d} {r.queries:7d} {r.cached_queries:7d} "
-                    f"{r.task_planner_calls:8d} {r.time_s:7.1f} {ratio}",
+                    f"{len(r.omega):4d} {len(r.trace):5d} {requested:7d} {r.queries:7d} "
+                    f"{r.cached_queries:7d} {r.task_planner_calls:8d} {r.time_s:7.1f} {ratios}",
                     flush=True,
                 )
 

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The main job, end to end, on generated and bundled data. It grows as the pipeline's stages land;
-# today: list the vocabulary, record a simulated demonstration to MCAP, open it with Rerun's own
-# MCAP importer, ingest it into a logical trajectory, infer and validate a domain from it, and
-# solve the bundled example problem with the real Fast Downward.
+# today: list the vocabulary, record a simulated demonstration to MCAP, write it as a Rerun
+# recording (merged with Rerun's own MCAP import), ingest it into a logical trajectory, infer and
+# validate a domain from it, overlay the inference results on the recording, and solve the bundled
+# example problem with the real Fast Downward.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 OUT=${DOMINFER_DEMO_OUT:-out/demo}
@@ -19,14 +20,10 @@ echo "== simulated demonstration: stacking, 3 cubes, Franka Panda in PyBullet ==
 "$BIN/dominfer" sim demo --task stacking --objects 3 --seed 0 --out "$OUT/stacking.mcap"
 
 echo
-echo "== the log opened by Rerun's own MCAP importer =="
+echo "== the log as a Rerun recording (poses, predicate timelines, action segments) =="
 # Rerun's CLI keeps analytics settings under XDG folders: keep them out of the home folder.
-if ! XDG_CONFIG_HOME="$PWD/$OUT/.rerun" XDG_DATA_HOME="$PWD/$OUT/.rerun" \
-    "$BIN/rerun" mcap convert "$OUT/stacking.mcap" -o "$OUT/stacking.rrd" > "$OUT/rerun.log" 2>&1; then
-    cat "$OUT/rerun.log" >&2
-    exit 1
-fi
-echo "$OUT/stacking.rrd ($(du -k "$OUT/stacking.rrd" | cut -f1) KiB)"
+export XDG_CONFIG_HOME="$PWD/$OUT/.rerun" XDG_DATA_HOME="$PWD/$OUT/.rerun"
+"$BIN/dominfer" viz "$OUT/stacking.mcap" --with-import --out "$OUT/stacking.rrd"
 
 echo
 echo "== ingest: poses -> predicate time series -> logical trajectory =="
@@ -34,13 +31,18 @@ echo "== ingest: poses -> predicate time series -> logical trajectory =="
 
 echo
 echo "== infer: the smallest domain that solves 3 validation problems in simulation =="
-echo "   (oracle prior: scores from the reference domain; the learned estimator comes later)"
-if ! "$BIN/dominfer" infer "$OUT/stacking.mcap" --prior oracle --validation 3 \
+echo "   (uniform prior: every element scores 1/2; the learned estimator comes later)"
+if ! "$BIN/dominfer" infer "$OUT/stacking.mcap" --prior uniform --validation 3 \
     --out "$OUT/infer" 2> "$OUT/infer.log"; then
     cat "$OUT/infer.log" >&2
     exit 1
 fi
 echo "   search trace in $OUT/infer.log"
+
+echo
+echo "== the inference results overlaid on the recording =="
+"$BIN/dominfer" viz "$OUT/stacking.mcap" --inference "$OUT/infer/report.json" \
+    --out "$OUT/overlay.rrd"
 
 echo
 echo "== task planning: bundled 6-block blocksworld with Fast Downward (lama-first) =="
@@ -51,6 +53,8 @@ echo
 echo "demo output in $OUT/:"
 echo "  stacking.mcap   the recorded demonstration (Foxglove protobuf /tf, /properties, /actions)"
 echo "  stacking.rrd    the same, as a Rerun recording (open with: $BIN/rerun $OUT/stacking.rrd)"
+echo "  overlay.rrd     the inferred domain, scores, search trace and validation plans, same ids:"
+echo "                  $BIN/rerun $OUT/stacking.rrd $OUT/overlay.rrd shows one recording"
 echo "  ingest/         poses.parquet, atoms.parquet (atom intervals), trajectory.json"
 echo "  infer/          domain.pddl (the inferred domain), report.json (search trace and costs)"
 echo "  plan.txt        the example plan; vocabulary.txt the vocabulary"

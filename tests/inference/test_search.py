@@ -88,3 +88,51 @@ def test_problem_files_get_a_table_and_checked_goals() -> None:
     with pytest.raises(InferenceError, match=r"p\.json:1: not JSON"):
         problem_from_json("{", "p.json")
     assert problem_from_json(problem_to_json(problem)).goal == problem.goal
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["stacking", "hanoi"])
+def test_four_methods_solve_q_v_and_ours_asks_the_fewest_motion_queries(
+    name: str, tmp_path: Path
+) -> None:
+    from dominfer.inference.report import report
+
+    steps = [
+        t
+        for seed in range(3)
+        for t in record_demo(name, 3, seed, tmp_path / f"{seed}.mcap").transitions
+    ]
+    problems = sample_validation(name, 3, objects=(3,))
+    scores = OraclePrior().scores(VOCAB, name)
+    requested = {}
+    for method in ("ours", "rib", "contraction", "hill-climbing"):
+        with TampValidator(problems, VOCAB) as validator:
+            result = run_search(method, VOCAB, steps, validator, scores)
+        assert result.success, method
+        totals = report(result, task=name, prior="oracle", scores=scores, demos=[], validation=[])[
+            "totals"
+        ]
+        assert totals["queries"] == result.queries > 0
+        assert totals["cached_queries"] == result.cached_queries
+        requested[method] = result.queries + result.cached_queries
+    # what the searches asked of the motion planners (the cache answers identical queries)
+    assert all(requested["ours"] < requested[m] for m in requested if m != "ours"), requested
+
+
+def test_probes_make_ours_keep_what_luck_validated(tmp_path: Path) -> None:
+    """Three 3-cube towers are unstacked top-down by any plan, so Q_v alone cannot show that
+    unstack needs ``clear``; the probes try unstacking a covered cube and the simulator refuses."""
+    demo = record_demo("unstacking", 3, 0, tmp_path / "demo.mcap")
+    problems = sample_validation("unstacking", 3, objects=(3,))
+    scores = UniformPrior().scores(VOCAB, "unstacking")
+    found = {}
+    for probes in (0, 3):
+        with TampValidator(problems, VOCAB) as validator:
+            found[probes] = run_search(
+                "ours", VOCAB, demo.transitions, validator, scores, probes=probes
+            )
+        assert found[probes].success
+    assert "clear" not in found[0].omega.predicates
+    assert {"clear", "hand_empty", "on"} <= found[3].omega.predicates
+    refuted = [c for c in found[3].trace if c.phase == "probe" and "refuted" in c.change]
+    assert refuted and "unstack(" in refuted[0].change
