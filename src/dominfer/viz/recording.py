@@ -1,0 +1,188 @@
+"""Write dominfer's Rerun recordings: a log's, and an inference overlay on it.
+
+:func:`write_log_recording` ingests a log and writes it as a ``.rrd`` file
+(:mod:`dominfer.viz.log_recording`); :func:`write_overlay` writes the results of an inference run
+(``report.json``) for that log (:mod:`dominfer.viz.inference_overlay`). Both carry the log's
+:class:`~dominfer.viz.recording_ids.RecordingIds`, so opening them together, or merging them
+with ``rerun rrd merge`` (also with Rerun's own import of the log), gives one recording.
+
+Recordings are written offline to a file sink: no viewer is spawned and nothing goes over the
+network. A file is written under a temporary name and moved into place only when complete, so a
+failure never leaves a half-written recording where a good one was.
+"""
+
+from __future__ import annotations
+
+import math
+import tempfile
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from dominfer.atomic import atomic_path
+from dominfer.ingest.pipeline import IngestConfig, IngestResult, ingest
+from dominfer.logic.vocabulary import Vocabulary
+from dominfer.viz.blueprint import log_blueprint, overlay_blueprint
+from dominfer.viz.errors import VizError
+from dominfer.viz.log_recording import LogSummary, log_ingested
+from dominfer.viz.recording_ids import RecordingIds, recording_ids
+from dominfer.viz.rerun_tool import convert_mcap, merge_rrds
+
+if TYPE_CHECKING:
+    from dominfer.viz.inference_overlay import OverlaySummary
+
+Progress = Callable[[str], None]
+"""Called with a few words before each long step (the CLI shows them)."""
+
+
+@dataclass(frozen=True)
+class VizConfig:
+    """How recordings are made."""
+
+    # How the log is read and its predicate series computed (as for `dominfer ingest`).
+    ingest: IngestConfig = field(default_factory=IngestConfig)
+    # Rate at which validation plans executed in simulation are sampled, frames per second.
+    replay_hz: float = 30.0
+    # Seed of the skills' random choices (IK restarts, placements) when plans are replayed.
+    replay_seed: int = 0
+    # Replay the validation plans of a report in simulation (needs PyBullet); False skips it.
+    replay: bool = True
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.replay_hz) and 0 < self.replay_hz <= 1000):
+            raise VizError(f"replay_hz must lie in (0, 1000] frames per second: {self.replay_hz}")
+
+
+@dataclass(frozen=True)
+class LogRecording:
+    """A log's recording as written: where, with which ids, and what it holds."""
+
+    path: Path
+    ids: RecordingIds
+    summary: LogSummary
+    ingested: IngestResult = field(repr=False)
+
+
+@contextmanager
+def recording_file(
+    out: str | Path, ids: RecordingIds, blueprint: Any, *, rerun_import: Path | None = None
+) -> Iterator[Any]:
+    """A recording stream with ``ids`` that writes to ``out`` when the block ends without error.
+
+    The stream saves to a temporary file beside ``out`` (with ``blueprint`` as its default
+    layout); the file replaces ``out`` only after the block ends and the stream is flushed.
+    With ``rerun_import`` (a log), Rerun's own import of that MCAP file, with the same ids, is
+    merged into ``out`` as well (``rerun mcap convert`` then ``rerun rrd merge``).
+    """
+    if rerun_import is None:
+        with _stream_to(Path(out), ids, blueprint) as rec:
+            yield rec
+        return
+    Path(out).parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix=".dominfer-viz-", dir=Path(out).parent) as tmp_dir:
+        ours = Path(tmp_dir) / "dominfer.rrd"
+        with _stream_to(ours, ids, blueprint) as rec:
+            yield rec
+        imported = convert_mcap(rerun_import, Path(tmp_dir) / "import.rrd", ids)
+        merge_rrds([imported, ours], out)
+
+
+@contextmanager
+def _stream_to(out: Path, ids: RecordingIds, blueprint: Any) -> Iterator[Any]:
+    import rerun as rr
+
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_path(out) as tmp:
+        rec = rr.RecordingStream(
+            application_id=ids.application_id,
+            recording_id=ids.recording_id,
+            default_enabled=True,
+        )
+        if not rr.is_enabled(rec):
+            raise VizError(
+                "Rerun logging is switched off", hint="unset the RERUN environment variable"
+            )
+        rec.save(tmp, default_blueprint=blueprint)
+        try:
+            yield rec
+            rec.flush()
+        finally:
+            rec.disconnect()  # closes the file sink: the footer is written
+        if tmp.stat().st_size == 0:
+            raise VizError("Rerun wrote an empty recording", out)
+
+
+def _ingest(log: Path, config: VizConfig, progress: Progress | None) -> IngestResult:
+    if progress:
+        progress(f"ingesting {log.name}")
+    if not log.is_file():
+        raise VizError("no such log file", log)
+    return ingest(log, config.ingest, Vocabulary.default())
+
+
+def write_log_recording(
+    log: str | Path,
+    out: str | Path,
+    config: VizConfig | None = None,
+    progress: Progress | None = None,
+    *,
+    with_import: bool = False,
+) -> LogRecording:
+    """Ingest ``log`` and write its recording to ``out`` (3D world, predicate series, actions).
+
+    ``with_import`` merges Rerun's own import of the MCAP file (its raw topics and ``/tf``) into
+    the same file.
+
+    Bad input raises a :class:`~dominfer.errors.DominferError` (an ``IngestError`` for a log that
+    does not read); ``out`` is then left as it was.
+    """
+    cfg = config or VizConfig()
+    path = Path(log)
+    result = _ingest(path, cfg, progress)
+    ids = recording_ids(path)
+    predicates = sorted({a.predicate for a in result.series.changed_atoms()})
+    if progress:
+        progress(f"writing {Path(out).name}")
+    extra = path if with_import else None
+    with recording_file(out, ids, log_blueprint(predicates), rerun_import=extra) as rec:
+        summary = log_ingested(rec, result)
+    return LogRecording(Path(out), ids, summary, result)
+
+
+def write_overlay(
+    log: str | Path,
+    report: str | Path,
+    out: str | Path,
+    config: VizConfig | None = None,
+    progress: Progress | None = None,
+    *,
+    with_import: bool = False,
+) -> OverlaySummary:
+    """Write the inference results of ``report`` (report.json) for ``log`` to ``out``.
+
+    The overlay carries ``log``'s ids; it holds the inferred domain, the scores, the search trace
+    and, when the report lists them, the validation plans executed in simulation.
+    ``with_import`` merges Rerun's own import of ``log`` into the same file.
+    """
+    from dominfer.viz.inference_overlay import log_overlay, read_report
+
+    cfg = config or VizConfig()
+    path = Path(log)
+    if not path.is_file():
+        raise VizError("no such log file", path)
+    ids = recording_ids(path)
+    value = read_report(report)
+    validations = len(value.validation)
+    if progress:
+        progress(f"writing {Path(out).name}")
+    extra = path if with_import else None
+    with recording_file(out, ids, overlay_blueprint(None, validations), rerun_import=extra) as rec:
+        summary = log_overlay(rec, value, cfg, progress)
+    demos = [Path(str(d)) for d in value.data.get("demos") or []]
+    if demos and not any(d.name == path.name for d in demos):
+        listed = ", ".join(d.name for d in demos)
+        note = f"{path.name} is not among the demos the report was inferred from ({listed})"
+        summary = replace(summary, notes=(*summary.notes, note))
+    return summary

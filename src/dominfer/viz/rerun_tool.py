@@ -1,0 +1,107 @@
+"""Rerun's own command-line tool: MCAP import, merging .rrd files, opening the viewer.
+
+The ``rerun`` executable ships with the ``rerun-sdk`` wheel (package ``rerun_cli``). It keeps
+analytics settings under ``$XDG_CONFIG_HOME`` and ``$XDG_DATA_HOME`` (default: in the home folder);
+callers that must leave the home folder untouched point those variables elsewhere.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import os
+import re
+import shutil
+import subprocess
+from collections.abc import Sequence
+from pathlib import Path
+
+from dominfer.atomic import atomic_path
+from dominfer.viz.errors import VizError
+from dominfer.viz.recording_ids import RecordingIds
+
+_TAIL = 1500  # characters of the tool's output quoted in an error
+_ANSI = re.compile(r"\x1b\[[0-9;]*m")
+
+
+def rerun_executable() -> Path:
+    """The ``rerun`` executable of the installed SDK (``$RERUN_CLI_PATH`` wins, as for the SDK)."""
+    override = os.environ.get("RERUN_CLI_PATH")
+    if override:
+        return Path(override)
+    spec = importlib.util.find_spec("rerun_cli")
+    if spec is not None and spec.origin is not None:
+        bundled = Path(spec.origin).parent / "rerun"
+        if bundled.is_file():
+            return bundled
+    found = shutil.which("rerun")
+    if found is None:
+        raise VizError(
+            "the rerun executable was not found", hint="install it with: pip install rerun-sdk"
+        )
+    return Path(found)
+
+
+def _run(args: Sequence[str], what: str, timeout_s: float) -> str:
+    """Run ``rerun ARGS``; its output without colours, or VizError when it fails."""
+    command = [str(rerun_executable()), *args]
+    try:
+        done = subprocess.run(
+            command, capture_output=True, text=True, timeout=timeout_s, check=False
+        )
+    except subprocess.TimeoutExpired:
+        raise VizError(f"{what}: `rerun {args[0]}` ran longer than {timeout_s:g} s") from None
+    except OSError as exc:
+        raise VizError(f"{what}: cannot run {command[0]}: {exc.strerror}") from None
+    output = _ANSI.sub("", (done.stderr or "") + (done.stdout or "")).strip()
+    if done.returncode != 0:
+        raise VizError(
+            f"{what}: `rerun {' '.join(args[:2])}` failed with exit code {done.returncode}: "
+            + output[-_TAIL:]
+        )
+    return output
+
+
+def convert_mcap(
+    log: str | Path, out: str | Path, ids: RecordingIds, timeout_s: float = 600.0
+) -> Path:
+    """Rerun's own import of the MCAP file ``log`` as ``out`` (.rrd), carrying ``ids``.
+
+    Written atomically: on failure ``out`` is left as it was.
+    """
+    target = Path(out)
+    with atomic_path(target) as tmp:
+        args = ["mcap", "convert", str(log), "-o", str(tmp), *ids.convert_args()]
+        output = _run(args, f"{log}: Rerun's MCAP import", timeout_s)
+        # The importer reports a file it cannot read in its log and still exits with 0.
+        errors = [line for line in output.splitlines() if " ERROR " in line]
+        if errors:
+            message = errors[0].split(": ", 1)[-1] if ": " in errors[0] else errors[0]
+            raise VizError(f"Rerun's MCAP import failed: {message.strip()}", log)
+    return target
+
+
+def merge_rrds(inputs: Sequence[str | Path], out: str | Path, timeout_s: float = 600.0) -> Path:
+    """``rerun rrd merge`` of ``inputs`` into ``out``, atomically."""
+    if not inputs:
+        raise VizError("nothing to merge")
+    target = Path(out)
+    with atomic_path(target) as tmp:
+        _run(["rrd", "merge", *map(str, inputs), "-o", str(tmp)], f"{target}", timeout_s)
+    return target
+
+
+def open_viewer(paths: Sequence[str | Path]) -> subprocess.Popen[bytes]:
+    """Start the Rerun viewer on ``paths``, detached; the caller does not wait for it."""
+    command = [str(rerun_executable()), *map(str, paths)]
+    try:
+        return subprocess.Popen(
+            command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True
+        )
+    except OSError as exc:
+        raise VizError(f"cannot start the Rerun viewer {command[0]}: {exc.strerror}") from None
+
+
+def verify_rrds(paths: Sequence[str | Path], timeout_s: float = 600.0) -> None:
+    """``rerun rrd verify``: VizError unless Rerun loads and interprets every file of ``paths``."""
+    if paths:
+        _run(["rrd", "verify", *map(str, paths)], "verifying recordings", timeout_s)
