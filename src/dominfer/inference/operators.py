@@ -8,9 +8,13 @@ as ``hand_empty()`` are lifted as they are). Then
 - the **positive precondition** is the intersection of the lifted pre-images: what held every time;
 - the **add effects** are the intersection of the lifted changes X′ ∖ X, the **delete effects** of
   X ∖ X′: what changed every time;
-- the **negative precondition** keeps only what the observations support: an atom the action adds
-  was false before every instance, so ``not`` it is kept. Atoms that merely never happened to hold
-  are not turned into negative preconditions, which would make the domain brittle.
+- the **negative precondition** keeps only what the observations support. By default
+  (``negatives="effects"``) that is an atom the action adds: it was false before every instance,
+  so ``not`` it is kept. Atoms that merely never happened to hold are not turned into negative
+  preconditions, which would make the domain brittle. With ``negatives="observed"`` (for many
+  traces, as action-model learners get them) an atom over the action's arguments is negated too
+  when it held at some time in the observations but never just before the action: a broken light
+  was seen, but never flipped.
 
 Static relations true in every pre-image (``smaller`` in Towers of Hanoi) survive as preconditions.
 An action of ω that was never demonstrated keeps its bare signature (no precondition, no effect).
@@ -76,15 +80,28 @@ def _lift(state: State, binding: Mapping[str, str], keep: frozenset[str]) -> fro
     return frozenset(lifted)
 
 
+NEGATIVE_RULES = ("effects", "observed")
+"""Which negative preconditions :func:`learn_operator` keeps (see the module docstring)."""
+
+
 def learn_operator(
-    signature: Action, transitions: Iterable[Transition], predicates: Iterable[str]
+    signature: Action,
+    transitions: Iterable[Transition],
+    predicates: Iterable[str],
+    negatives: str = "effects",
 ) -> OperatorEvidence:
     """The action ``signature`` with preconditions and effects over ``predicates`` from its
-    demonstrated instances among ``transitions``."""
+    demonstrated instances among ``transitions``; ``negatives`` is one of NEGATIVE_RULES."""
+    if negatives not in NEGATIVE_RULES:
+        raise InferenceError(
+            f"unknown negative-precondition rule {negatives!r}: use {' or '.join(NEGATIVE_RULES)}"
+        )
+    transitions = list(transitions)
     keep = frozenset(predicates)
     pre_sets: list[frozenset[LiftedAtom]] = []
     adds: list[frozenset[LiftedAtom]] = []
     deletes: list[frozenset[LiftedAtom]] = []
+    bindings: list[dict[str, str]] = []
     skipped = 0
     for step in transitions:
         if step.action.name != signature.name:
@@ -103,19 +120,18 @@ def learn_operator(
         pre_sets.append(pre)
         adds.append(post - pre)
         deletes.append(pre - post)
+        bindings.append(binding)
     if not pre_sets:
         return OperatorEvidence(signature.name, 0, skipped, signature.signature())
     precondition = frozenset.intersection(*pre_sets)
     add = frozenset.intersection(*adds)
     delete = frozenset.intersection(*deletes)
-    learned = Action(
-        signature.name,
-        signature.parameters,
-        precondition,
-        add,  # an add effect was false before every instance: not it, as a precondition
-        add,
-        delete,
-    )
+    negative = add  # an add effect was false before every instance: not it, as a precondition
+    if negatives == "observed":
+        ever = frozenset().union(*(s for step in transitions for s in (step.pre, step.post)))
+        seen = frozenset().union(*(_lift(ever, b, keep) for b in bindings))
+        negative = seen - frozenset().union(*pre_sets)
+    learned = Action(signature.name, signature.parameters, precondition, negative, add, delete)
     return OperatorEvidence(signature.name, len(pre_sets), skipped, learned)
 
 
