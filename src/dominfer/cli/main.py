@@ -10,7 +10,7 @@ import sys
 import typer
 
 from dominfer import __version__
-from dominfer.cli import infer, ingest, plan, sim, vocab
+from dominfer.cli import capture, infer, ingest, learn, plan, sim, viz, vocab
 from dominfer.errors import DominferError
 
 app = typer.Typer(
@@ -24,7 +24,10 @@ app.command("plan")(plan.plan)
 app.command("vocab")(vocab.vocab)
 app.add_typer(sim.app, name="sim")
 app.command("ingest")(ingest.ingest)
+app.add_typer(capture.app, name="capture")
 app.command("infer")(infer.infer)
+app.command("learn")(learn.learn)
+app.command("viz")(viz.viz)
 
 
 def _version(value: bool) -> None:

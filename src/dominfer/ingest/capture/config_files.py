@@ -1,0 +1,122 @@
+"""Read the capture's YAML and JSON files (camera.yaml, markers.yaml) into plain Python values.
+
+The files are read with OpenCV's ``FileStorage``, which already ships with the capture's
+dependencies and reads the calibration files OpenCV's own tools write (``!!opencv-matrix``
+nodes) as well as ROS ``camera_info`` YAML and JSON. It reads the block and flow YAML that
+hand-written files use (maps, lists, numbers, strings, comments); it does not know YAML's
+anchors, tags other than ``!!opencv-matrix``, or multi-line strings.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from dominfer.errors import IngestError
+
+_SUFFIXES = (".yaml", ".yml", ".json")
+
+
+def read_config(path: str | Path, what: str) -> dict[str, Any]:
+    """The top-level map of the YAML or JSON file at ``path``; IngestError naming the file.
+
+    ``what`` says what the file is for (``"camera file"``), for the messages.
+    """
+    import cv2
+
+    source = Path(path)
+    if not source.is_file():
+        found = "is not a file" if source.exists() else "not found"
+        raise IngestError(f"{source}: {what} {found}")
+    if source.suffix.lower() not in _SUFFIXES:
+        raise IngestError(
+            f"{source}: {what} must be YAML or JSON (a name ending in .yaml, .yml or .json)"
+        )
+    text = source.read_bytes()
+    if not text.strip():
+        raise IngestError(f"{source}: {what} is empty")
+    try:
+        storage = cv2.FileStorage(str(source), cv2.FILE_STORAGE_READ)
+    except (cv2.error, SystemError) as exc:  # OpenCV's parser raises either
+        cause = exc.__cause__ if isinstance(exc, SystemError) and exc.__cause__ else exc
+        lines = str(cause).strip().splitlines()
+        message = lines[-1].strip() if lines else "unreadable"
+        raise IngestError(f"{source}: {what} does not parse as YAML or JSON: {message}") from None
+    try:
+        if not storage.isOpened():
+            raise IngestError(f"{source}: {what} does not parse as YAML or JSON")
+        root = storage.root()
+        if not root.isMap():
+            raise IngestError(f"{source}: {what} must hold a map of keys at its top level")
+        value = _value(root, source, what, "")
+    finally:
+        storage.release()
+    if not isinstance(value, dict):  # pragma: no cover - root.isMap() above
+        raise IngestError(f"{source}: {what} must hold a map of keys at its top level")
+    return value
+
+
+def _value(node: Any, source: Path, what: str, key: str) -> Any:
+    """The Python value of one FileNode: dict, list, int, float or str."""
+    import cv2
+
+    if node.isMap():
+        keys = node.keys()
+        if {"rows", "cols", "dt", "data"} <= set(keys):  # an !!opencv-matrix
+            matrix = node.mat()
+            if matrix is None:
+                raise IngestError(f"{source}: {what}: {key or 'matrix'} is not a readable matrix")
+            return matrix.tolist()
+        return {k: _value(node.getNode(k), source, what, f"{key}.{k}".lstrip(".")) for k in keys}
+    if node.isSeq():
+        return [_value(node.at(i), source, what, f"{key}[{i}]") for i in range(node.size())]
+    if node.isInt():
+        return int(node.real())
+    if node.isReal():
+        return float(node.real())
+    if node.isString():
+        return str(node.string())
+    if node.type() == cv2.FILE_NODE_NONE or node.empty():
+        return None
+    raise IngestError(f"{source}: {what}: {key} holds a value of an unknown kind")
+
+
+def expect_map(value: object, where: str) -> Mapping[str, Any]:
+    """``value`` if it is a map of string keys, else IngestError at ``where``."""
+    if not isinstance(value, dict) or not all(isinstance(k, str) for k in value):
+        raise IngestError(f"{where} must be a map of keys, got {value!r}")
+    return value
+
+
+def expect_numbers(value: object, n: int | None, where: str) -> list[float]:
+    """``value`` as a list of ``n`` finite numbers (any length if ``n`` is None); nested lists
+    (matrix rows) are flattened."""
+    import math
+
+    if isinstance(value, int | float) and not isinstance(value, bool) and n in (None, 1):
+        value = [value]
+    count = f"{n} numbers" if n is not None else "a list of numbers"
+    if not isinstance(value, list):
+        raise IngestError(f"{where} must be {count}, got {value!r}")
+    flat: list[object] = []
+    for item in value:
+        flat.extend(item if isinstance(item, list) else [item])
+    out: list[float] = []
+    for item in flat:
+        if isinstance(item, bool) or not isinstance(item, int | float) or not math.isfinite(item):
+            raise IngestError(f"{where} must hold finite numbers, got {item!r}")
+        out.append(float(item))
+    if n is not None and len(out) != n:
+        raise IngestError(f"{where} must be {count}, got {len(out)}: {value!r}")
+    return out
+
+
+def check_keys(data: Mapping[str, Any], known: set[str], where: str) -> None:
+    """IngestError if ``data`` has a key outside ``known`` (a typo would be silently ignored)."""
+    unknown = sorted(set(data) - known)
+    if unknown:
+        raise IngestError(
+            f"{where}: unknown key(s) {', '.join(map(repr, unknown))} "
+            f"(known: {', '.join(sorted(known))})"
+        )
