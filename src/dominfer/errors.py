@@ -117,6 +117,19 @@ class InferenceError(DominferError, RuntimeError):
     """Domain inference could not run on the given inputs."""
 
 
+class VizError(DominferError, RuntimeError):
+    """A Rerun recording could not be written from the given log or inference report."""
+
+    def __init__(self, what: str, where: str | Path | None = None, hint: str | None = None):
+        self.what = what
+        self.where = None if where is None else str(where)
+        self.hint = hint
+        message = what if self.where is None else f"{self.where}: {what}"
+        if hint:
+            message += f" ({hint})"
+        super().__init__(message)
+
+
 class MissingExtraError(DominferError, ImportError):
     """An optional dependency is needed for this feature and is not installed."""
 

@@ -7,6 +7,7 @@ from typing import Any
 import numpy as np
 import pytest
 
+from dominfer.errors import VizError
 from dominfer.logic.action import GroundAction
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.planning import PlannerConfig, PlanStatus, solve
@@ -20,7 +21,6 @@ from dominfer.viz.blueprint import (
     validation_root,
     validation_timeline,
 )
-from dominfer.viz.errors import VizError
 from dominfer.viz.inference_overlay import OverlaySummary, problem_entry, read_report
 from dominfer.viz.log_recording import object_entity
 from dominfer.viz.recording import LogRecording, VizConfig, write_overlay

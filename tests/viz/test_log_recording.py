@@ -6,12 +6,11 @@ import numpy as np
 import polars as pl
 import pytest
 
-from dominfer.errors import DominferError, IngestError
+from dominfer.errors import DominferError, IngestError, VizError
 from dominfer.ingest import IngestConfig, IngestResult, SeriesConfig, write_outputs
 from dominfer.log_format import GRIPPER_FRAME, PropertySample, SceneInfo, SceneObject
 from dominfer.logic.atoms import Atom
 from dominfer.sim.recorder import McapRecorder
-from dominfer.viz.errors import VizError
 from dominfer.viz.log_recording import (
     ACTIONS,
     LOG_TIMELINE,

@@ -5,9 +5,9 @@ from pathlib import Path
 
 import pytest
 
+from dominfer.errors import VizError
 from dominfer.log_format import SceneInfo, SceneObject
 from dominfer.sim.recorder import McapRecorder
-from dominfer.viz.errors import VizError
 from dominfer.viz.recording_ids import (
     DEFAULT_APPLICATION_ID,
     RecordingIds,

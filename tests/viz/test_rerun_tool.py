@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from dominfer.viz.errors import VizError
+from dominfer.errors import VizError
 from dominfer.viz.log_recording import object_entity
 from dominfer.viz.recording import LogRecording, write_log_recording
 from dominfer.viz.rerun_tool import convert_mcap, merge_rrds, rerun_executable, verify_rrds

@@ -13,7 +13,7 @@
 Recordings are written offline, to files; nothing is sent over the network.
 """
 
-from dominfer.viz.errors import VizError
+from dominfer.errors import VizError
 from dominfer.viz.recording import LogRecording, VizConfig, write_log_recording, write_overlay
 from dominfer.viz.recording_ids import RecordingIds, recording_ids
 

@@ -28,7 +28,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from dominfer.errors import DominferError
+from dominfer.errors import DominferError, VizError
 from dominfer.inference.report import REPORT_SCHEMA
 from dominfer.logic.action import GroundAction
 from dominfer.logic.atoms import Atom
@@ -43,7 +43,6 @@ from dominfer.viz.blueprint import (
     validation_root,
     validation_timeline,
 )
-from dominfer.viz.errors import VizError
 from dominfer.viz.log_recording import finger_centers, log_scene, object_entity
 
 if TYPE_CHECKING:

@@ -22,10 +22,10 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from dominfer.atomic import atomic_path
+from dominfer.errors import VizError
 from dominfer.ingest.pipeline import IngestConfig, IngestResult, ingest
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.viz.blueprint import log_blueprint, overlay_blueprint
-from dominfer.viz.errors import VizError
 from dominfer.viz.log_recording import LogSummary, log_ingested
 from dominfer.viz.recording_ids import RecordingIds, recording_ids
 from dominfer.viz.rerun_tool import convert_mcap, merge_rrds

@@ -19,8 +19,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from dominfer.errors import VizError
 from dominfer.log_format import RECORDING_METADATA
-from dominfer.viz.errors import VizError
 
 DEFAULT_APPLICATION_ID = "dominfer"
 """The application id of logs whose metadata names none (the simulator's default too)."""

@@ -16,7 +16,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from dominfer.atomic import atomic_path
-from dominfer.viz.errors import VizError
+from dominfer.errors import VizError
 from dominfer.viz.recording_ids import RecordingIds
 
 _TAIL = 1500  # characters of the tool's output quoted in an error
