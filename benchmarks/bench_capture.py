@@ -16,7 +16,6 @@ from __future__ import annotations
 import argparse
 import tempfile
 import time
-from collections.abc import Callable
 from pathlib import Path
 
 import cv2
@@ -24,15 +23,7 @@ import cv2
 from dominfer.ingest.capture import capture_aruco, load_camera, load_markers
 from dominfer.sim.demonstrator import DemoConfig, record_demo
 from dominfer.sim.render import render_demo
-
-
-def best(fn: Callable[[], object], repeats: int = 3) -> float:
-    times = []
-    for _ in range(repeats):
-        started = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - started)
-    return min(times)
+from timing import best
 
 
 def main() -> None:

@@ -15,7 +15,6 @@ import argparse
 import math
 import tempfile
 import time
-from collections.abc import Callable
 from pathlib import Path
 
 from mcap.reader import make_reader
@@ -24,6 +23,7 @@ from mcap_protobuf.decoder import DecoderFactory
 from dominfer.ingest import evaluate, ingest, read_log
 from dominfer.log_format import PropertySample, SceneInfo, SceneObject
 from dominfer.sim.recorder import McapRecorder
+from timing import best
 
 SECOND = 1_000_000_000
 
@@ -65,15 +65,6 @@ def decode_all(path: Path) -> None:
             pass
         for _ in reader.iter_messages(topics=["/properties"]):
             pass
-
-
-def best(fn: Callable[[], object], repeats: int = 3) -> float:
-    times = []
-    for _ in range(repeats):
-        started = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - started)
-    return min(times)
 
 
 def main() -> None:

@@ -14,8 +14,6 @@ from __future__ import annotations
 import argparse
 import sys
 import tempfile
-import time
-from collections.abc import Callable
 from functools import partial
 from pathlib import Path
 
@@ -25,15 +23,7 @@ from tests.inference.classical import BY_NAME, random_walk
 
 from dominfer.inference.learn import learn_from_trajectories
 from dominfer.logic.trajectory_file import read_trajectory, write_trajectory
-
-
-def best_of(repeat: int, fn: Callable[[], object]) -> float:
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return min(times)
+from timing import best
 
 
 def main() -> None:
@@ -49,14 +39,14 @@ def main() -> None:
         for n, length in [*((n, 25) for n in counts), *((1, x) for x in lengths)]
     }
     learn_from_trajectories(domain, walks[(32, 25)])  # warm up: imports, caches
-    base = best_of(args.repeat, lambda: learn_from_trajectories(domain, walks[(1, 25)]))
+    base = best(lambda: learn_from_trajectories(domain, walks[(1, 25)]), args.repeat)
     print(f"domain: {args.domain}, best of {args.repeat}")
     header = f"{'trajectories':>12s} {'length':>6s} {'steps':>6s} {'learn ms':>9s} {'ratio':>6s}"
     print(header)
     print("-" * len(header))
     for key in sorted(walks, key=lambda k: (k[1] != 25, k[0], k[1])):
         traces = walks[key]
-        t = best_of(args.repeat, partial(learn_from_trajectories, domain, traces))
+        t = best(partial(learn_from_trajectories, domain, traces), args.repeat)
         steps = sum(len(x) for x in traces)
         print(f"{key[0]:12d} {key[1]:6d} {steps:6d} {t * 1e3:9.2f} {t / base:6.2f}", flush=True)
     largest = walks[(32, 25)]
@@ -64,7 +54,7 @@ def main() -> None:
         paths = [Path(tmp) / f"t{i}.traj" for i in range(len(largest))]
         for path, trace in zip(paths, largest, strict=True):
             write_trajectory(path, trace)
-        t = best_of(args.repeat, lambda: [read_trajectory(p, domain) for p in paths])
+        t = best(lambda: [read_trajectory(p, domain) for p in paths], args.repeat)
     print(f"reading the {len(paths)} files of 25 steps back: {t * 1e3:.2f} ms")
 
 

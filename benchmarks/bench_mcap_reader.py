@@ -16,8 +16,6 @@ import argparse
 import json
 import math
 import tempfile
-import time
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -27,6 +25,7 @@ from mcap.writer import CompressionType, Writer
 from dominfer.ingest.mcap_reader import read_log
 from dominfer.log_format import SCENE_METADATA, SceneInfo, SceneObject
 from dominfer.sim.recorder import McapRecorder
+from timing import best
 
 SECOND = 1_000_000_000
 TF_DEFINITION = "\n".join(
@@ -155,15 +154,6 @@ def decode_alone(path: Path, fmt: str) -> int:
     return count
 
 
-def best_of(runs: int, work: Callable[[], object]) -> float:
-    times = []
-    for _ in range(runs):
-        started = time.perf_counter()
-        work()
-        times.append(time.perf_counter() - started)
-    return min(times)
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--objects", type=int, default=10)
@@ -192,8 +182,8 @@ def main() -> None:
             rows = log.poses.height
             if rows != n_samples * (args.objects + 1) or log.warnings:
                 raise SystemExit(f"{fmt}: read {rows} rows with warnings {log.warnings}")
-            ours = best_of(3, lambda path=path: read_log(path))
-            alone = best_of(3, lambda path=path, fmt=fmt: decode_alone(path, fmt))
+            ours = best(lambda path=path: read_log(path), 3)
+            alone = best(lambda path=path, fmt=fmt: decode_alone(path, fmt), 3)
             size = path.stat().st_size / 1e6
             ratio = ours / alone
             print(f"{fmt:8s} {n_samples:8d} {size:6.1f} | {ours:10.2f} {alone:7.2f} {ratio:5.2f}")

@@ -17,7 +17,6 @@ import argparse
 import os
 import tempfile
 import time
-from collections.abc import Callable
 from pathlib import Path
 
 from bench_ingest import build, decode_all
@@ -27,15 +26,7 @@ from dominfer.viz.log_recording import log_ingested
 from dominfer.viz.recording import recording_file, write_log_recording
 from dominfer.viz.recording_ids import recording_ids
 from dominfer.viz.rerun_tool import convert_mcap
-
-
-def best(fn: Callable[[], object], repeats: int) -> float:
-    times = []
-    for _ in range(repeats):
-        started = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - started)
-    return min(times)
+from timing import best
 
 
 def main() -> None:
