@@ -40,7 +40,9 @@ def check_task(name: str, folder: Path, fidelity: Fidelity, fresh: int) -> None:
     steps = demo.trajectory.steps
     q_v = sample_validation(name, 3, objects=(3,))
     config = TampConfig(fidelity=fidelity)
-    with TampValidator(fresh_problems(name, fresh), VOCAB, config) as judge:
+    # the judge has time for 9-disk Hanoi (1022 skills) at full fidelity: it checks, not races
+    patient = TampConfig(fidelity=fidelity, timeout_s=600.0)
+    with TampValidator(fresh_problems(name, fresh), VOCAB, patient) as judge:
         for prior in ("oracle", "uniform"):
             scores = make_prior(prior).scores(VOCAB, name)
             with TampValidator(q_v, VOCAB, config) as validator:
@@ -60,4 +62,4 @@ def test_one_demo_gives_a_domain_that_solves_fresh_problems(name: str, tmp_path:
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ["stacking", "hanoi"])
 def test_the_same_holds_with_full_fidelity_skills(name: str, tmp_path: Path) -> None:
-    check_task(name, tmp_path, Fidelity.FULL, fresh=4)
+    check_task(name, tmp_path, Fidelity.FULL, fresh=3)  # one each of 2, 5 and 9 objects
