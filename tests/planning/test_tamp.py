@@ -82,6 +82,11 @@ def test_stacking_without_clear_fails_when_a_covered_cube_must_be_picked() -> No
     reference = task("stacking").reference_domain()
     broken = without_precondition(reference, "unstack", LiftedAtom("clear", ("o",)))
     problems = [sample_problem("unstacking", 4, seed) for seed in (1, 2, 3)]
+    for sample in problems:  # on paper the weaker domain is fine
+        assert solve(broken, sample.problem(broken, VOCAB)).status is PlanStatus.SOLVED
+    with TampValidator(problems, VOCAB) as validator:
+        strict = validator.validate(broken)
+    assert any("precondition physically violated" in p.reason for p in strict.problems)
     lenient = TampConfig(max_replans=2, replan_after=frozenset(SkillFailure))
     with TampValidator(problems, VOCAB, lenient) as validator:
         assert validator.validate(reference).success
