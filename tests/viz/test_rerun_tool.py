@@ -35,13 +35,10 @@ def test_our_recording_merges_with_rerun_s_import_into_one_recording(
     ours = back.times(object_entity("block0"), "message_log_time")
     theirs = back.times("/tf", "message_log_time")
     assert set(ours) <= set(theirs)
-    # The XDG folders the suite points Rerun's CLI at got its analytics settings: they would
-    # have gone into the home folder otherwise.
+    # The suite points Rerun's CLI at its own XDG folders (it may write analytics settings there;
+    # under CI=true it wrote none): never the home folder, see conftest._home_untouched.
     config = Path(os.environ["XDG_CONFIG_HOME"])
     assert REAL_HOME not in config.parents
-    assert any("rerun" in p.name for p in config.rglob("*")) or any(
-        "rerun" in p.name for p in Path(os.environ["XDG_DATA_HOME"]).rglob("*")
-    )
 
 
 def test_with_import_writes_one_file_holding_both(stacking_log: Path, tmp_path: Path) -> None:
