@@ -107,3 +107,11 @@ def test_reference_domains_use_the_vocabulary() -> None:
         for action in domain.actions:
             skill = vocab.action(action.name.split("__")[0])
             assert action.parameters == skill.parameters, action.name
+
+
+def test_crowded_draws_are_drawn_again_so_every_seed_gives_a_problem() -> None:
+    # painting's 9 objects (sheets of paper 9×12 cm) once left no room on some seeds
+    for seed in range(7900, 7910):
+        first = sample_problem("painting", 9, seed)
+        assert first.n_objects == 9
+        assert sample_problem("painting", 9, seed) == first  # still one problem per seed

@@ -182,6 +182,9 @@ def reference_domain(oracle: str) -> Domain:
     return domain_from_pddl(path.read_text(encoding="utf-8"), f"dominfer/sim/domains/{oracle}.pddl")
 
 
+LAYOUT_ATTEMPTS = 20  # draws of a layout before a sampler gives up on a seed
+
+
 def sample_problem(task_name: str, n_objects: int, seed: int) -> TaskProblem:
     """A problem of ``task_name`` with ``n_objects`` movable objects; same seed, same problem."""
     t = task(task_name)
@@ -189,10 +192,21 @@ def sample_problem(task_name: str, n_objects: int, seed: int) -> TaskProblem:
         raise SimError(
             f"task {task_name} takes {t.min_objects} to {MAX_OBJECTS} objects, got {n_objects}"
         )
-    layout = _Layout(np.random.default_rng([seed, n_objects, _stable_hash(task_name)]))
-    layout.add_fixture("table", "table", TABLE_CENTER_XY, model("table").size)
-    goal = t.sampler(layout, n_objects)
-    return TaskProblem(task_name, seed, n_objects, tuple(layout.objects), frozenset(goal))
+    key = [seed, n_objects, _stable_hash(task_name)]
+    for attempt in range(LAYOUT_ATTEMPTS):
+        # a crowded draw that leaves no room for the last objects is drawn again, from a key
+        # that still depends only on the seed; the first attempt keeps the original key
+        layout = _Layout(np.random.default_rng(key if attempt == 0 else [*key, attempt]))
+        layout.add_fixture("table", "table", TABLE_CENTER_XY, model("table").size)
+        try:
+            goal = t.sampler(layout, n_objects)
+        except SimError:
+            continue
+        return TaskProblem(task_name, seed, n_objects, tuple(layout.objects), frozenset(goal))
+    raise SimError(
+        f"task {task_name}: no layout of {n_objects} objects fits the table in "
+        f"{LAYOUT_ATTEMPTS} draws from seed {seed}"
+    )
 
 
 def _stable_hash(text: str) -> int:
