@@ -18,6 +18,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from dominfer.logic.geometry import quaternion_multiply
+
 ALWAYS = int(np.iinfo(np.int64).min)
 """The time of a static transform's only sample: it holds from the beginning of time."""
 
@@ -116,22 +118,7 @@ class RawTransforms:
         )
 
 
-# --- quaternion algebra ------------------------------------------------------------------------
-
-
-def quaternion_multiply(a: FloatArray, b: FloatArray) -> FloatArray:
-    """Hamilton products ``a ⊗ b`` of two ``(n, 4)`` arrays of xyzw quaternions."""
-    ax, ay, az, aw = a[:, 0], a[:, 1], a[:, 2], a[:, 3]
-    bx, by, bz, bw = b[:, 0], b[:, 1], b[:, 2], b[:, 3]
-    return np.stack(
-        [
-            aw * bx + ax * bw + ay * bz - az * by,
-            aw * by - ax * bz + ay * bw + az * bx,
-            aw * bz + ax * by - ay * bx + az * bw,
-            aw * bw - ax * bx - ay * by - az * bz,
-        ],
-        axis=1,
-    )
+# --- quaternion algebra (products: dominfer.logic.geometry) -------------------------------------
 
 
 def rotate(q: FloatArray, v: FloatArray) -> FloatArray:

@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dominfer.errors import LogicError, UnknownNameError
+from dominfer.logic.geometry import rotation_matrices
 from dominfer.logic.terms import ROOT_TYPE, Type, TypeHierarchy, check_name, check_unique
 
 FloatArray = NDArray[np.float64]
@@ -108,22 +109,6 @@ def _unit_quaternions(value: ArrayLike, shape: Sequence[int | str], what: str) -
     unit: FloatArray = arr / norm
     unit.flags.writeable = False
     return unit
-
-
-def rotation_matrices(quaternions: FloatArray) -> FloatArray:
-    """Rotation matrices (..., 3, 3) of unit quaternions (..., 4) in ``(x, y, z, w)`` order."""
-    x, y, z, w = np.moveaxis(quaternions, -1, 0)
-    rot = np.empty((*quaternions.shape[:-1], 3, 3))
-    rot[..., 0, 0] = 1.0 - 2.0 * (y * y + z * z)
-    rot[..., 0, 1] = 2.0 * (x * y - z * w)
-    rot[..., 0, 2] = 2.0 * (x * z + y * w)
-    rot[..., 1, 0] = 2.0 * (x * y + z * w)
-    rot[..., 1, 1] = 1.0 - 2.0 * (x * x + z * z)
-    rot[..., 1, 2] = 2.0 * (y * z - x * w)
-    rot[..., 2, 0] = 2.0 * (x * z - y * w)
-    rot[..., 2, 1] = 2.0 * (y * z + x * w)
-    rot[..., 2, 2] = 1.0 - 2.0 * (x * x + y * y)
-    return rot
 
 
 @dataclass(frozen=True, eq=False)

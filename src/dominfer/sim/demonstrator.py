@@ -25,6 +25,7 @@ from dominfer.log_format import (
     SceneObject,
 )
 from dominfer.logic.action import GroundAction, State
+from dominfer.logic.geometry import quaternion_multiply
 from dominfer.logic.plan import Plan
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.planning import PlannerConfig, PlanStatus, solve
@@ -217,18 +218,5 @@ class _FrameWriter:
             axis /= np.linalg.norm(axis)
             angle = math.radians(float(self.rng.normal(0.0, cfg.pose_noise_deg)))
             dq = np.concatenate([axis * math.sin(angle / 2), [math.cos(angle / 2)]])
-            quat = _quat_multiply(dq, quat)
+            quat = quaternion_multiply(dq, quat)
         return pos, quat
-
-
-def _quat_multiply(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    ax, ay, az, aw = a
-    bx, by, bz, bw = b
-    return np.array(
-        [
-            aw * bx + ax * bw + ay * bz - az * by,
-            aw * by - ax * bz + ay * bw + az * bx,
-            aw * bz + ax * by - ay * bx + az * bw,
-            aw * bw - ax * bx - ay * by - az * bz,
-        ]
-    )

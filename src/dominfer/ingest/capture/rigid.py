@@ -13,6 +13,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dominfer.log_format import Pose
+from dominfer.logic.geometry import rotation_matrices
 
 Matrix = NDArray[np.float64]
 
@@ -21,14 +22,7 @@ def quaternion_to_matrix(q: Sequence[float] | NDArray[np.float64]) -> Matrix:
     """The 3×3 rotation of the unit quaternion ``q`` (x, y, z, w); ``q`` is normalised first."""
     x, y, z, w = (float(v) for v in q)
     n = math.sqrt(x * x + y * y + z * z + w * w)
-    x, y, z, w = x / n, y / n, z / n, w / n
-    return np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-        ]
-    )
+    return rotation_matrices(np.array([x / n, y / n, z / n, w / n]))
 
 
 def matrix_to_quaternion(r: Matrix) -> tuple[float, float, float, float]:
