@@ -26,11 +26,9 @@ from dominfer.inference.validation import sample_validation
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.planning.tamp import TampValidator
 from dominfer.sim.demonstrator import record_demo
+from dominfer.sim.tasks import TASKS
 
-BASIC = [
-    "stacking", "unstacking", "sorting", "washing", "grilling", "cooking", "table_cleaning",
-    "painting", "hanoi",
-]  # fmt: skip
+BASIC = [t.name for t in TASKS.values() if not t.composed]
 
 
 def main() -> None:

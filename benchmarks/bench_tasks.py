@@ -28,10 +28,7 @@ from dominfer.sim.demonstrator import DemoConfig, record_demo
 from dominfer.sim.tasks import TASKS, sample_problem
 from dominfer.sim.world import Fidelity
 
-BASIC = [
-    "stacking", "unstacking", "sorting", "washing", "grilling", "cooking", "table_cleaning",
-    "painting", "hanoi",
-]  # fmt: skip
+BASIC = [t.name for t in TASKS.values() if not t.composed]
 
 
 def main() -> None:

@@ -16,14 +16,11 @@ from dominfer.ingest import ingest
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.planning.tamp import TampConfig, TampValidator
 from dominfer.sim.demonstrator import DemoConfig, record_demo
-from dominfer.sim.tasks import TaskProblem, sample_problem
+from dominfer.sim.tasks import TASKS, TaskProblem, sample_problem
 from dominfer.sim.world import Fidelity
 
 VOCAB = Vocabulary.default()
-BASIC = [
-    "stacking", "unstacking", "sorting", "washing", "grilling", "cooking", "table_cleaning",
-    "painting", "hanoi",
-]  # fmt: skip
+BASIC = [t.name for t in TASKS.values() if not t.composed]
 SIZES = (2, 5, 9)
 
 

@@ -99,8 +99,9 @@ class Evaluator:
     transitions: Sequence[Transition]
     validator: TampValidator
     on_candidate: Callable[[Candidate], None] | None = None  # progress display, reports
-    # Claims a contraction adds that are probed in simulation per validation problem (0: none,
-    # as in the paper's Algorithm 1); see TampValidator.probe.
+    # Claims a candidate makes beyond a tighter domain that are probed in simulation per
+    # validation problem before it is accepted (0: none, as in the paper's Algorithm 1); see
+    # Evaluator.accepts and TampValidator.probe.
     probes: int = 3
     trace: list[Candidate] = field(default_factory=list)
     _memo: dict[DomainSet, ValidationOutcome] = field(default_factory=dict)

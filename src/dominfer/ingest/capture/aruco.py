@@ -500,10 +500,10 @@ def capture_aruco(
                 f"({layout.dictionary}) those in the video?"
             )
         camera_pose = matrix_to_pose(world_from_camera)
-        writer.write_static(first_t, CAMERA_FRAME, camera_pose)
+        writer.write_static_transform(first_t, CAMERA_FRAME, camera_pose)
         for obj in layout.objects:
             if obj.pose is not None:
-                writer.write_static(first_t, obj.name, obj.pose)
+                writer.write_static_transform(first_t, obj.name, obj.pose)
     frame_count = total or done
     warnings = _warnings(tracked, seen, rejected, unknown, layout)
     return CaptureSummary(

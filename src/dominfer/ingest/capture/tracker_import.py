@@ -211,8 +211,8 @@ def import_poses(
             for name in frames[t]:
                 counts[name] += 1
         if camera is not None:
-            writer.write_static(times[0], CAMERA_FRAME, camera)
+            writer.write_static_transform(times[0], CAMERA_FRAME, camera)
         for obj in scene.objects:
             if obj.pose is not None and obj.name not in names:
-                writer.write_static(times[0], obj.name, obj.pose)
+                writer.write_static_transform(times[0], obj.name, obj.pose)
     return ImportSummary(Path(out), kind, len(times), dict(counts))

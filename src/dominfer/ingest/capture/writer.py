@@ -54,12 +54,6 @@ class CaptureWriter(LogWriter):
         if poses:
             super().write_poses(t_ns, poses, parent)
 
-    def write_static(
-        self, t_ns: int, child: str, pose: PoseLike, parent: str = WORLD_FRAME
-    ) -> None:
-        """One ``/tf_static`` message: ``child``'s fixed pose in ``parent``."""
-        self.write_static_transform(t_ns, child, pose, parent=parent)
-
     def write_image(self, t_ns: int, data: bytes, image_format: str = "jpeg") -> None:
         """One ``foxglove.CompressedImage`` on ``/camera/image`` (frame ``camera``)."""
         from foxglove_schemas_protobuf.CompressedImage_pb2 import CompressedImage
