@@ -12,9 +12,10 @@ import pytest
 
 from dominfer.ingest import IngestConfig, ingest, read_log, write_outputs
 from dominfer.ingest.pipeline import OUTPUT_FILES
+from dominfer.ingest.series import SeriesConfig
 from dominfer.ingest.trajectory import LogicalTrajectory
 from dominfer.log_format import PropertySample
-from dominfer.sim.demonstrator import DemoConfig, DemoResult, record_demo
+from dominfer.rollout.demonstrator import DemoConfig, DemoResult, record_demo
 from dominfer.sim.tasks import task
 from tests.ingest.conftest import LogWriter
 
@@ -172,3 +173,40 @@ def test_ignore_labels_segments_a_labelled_log(demo: DemoResult) -> None:
     result = ingest(demo.path, IngestConfig(ignore_labels=True))
     assert result.method == "segmented"
     assert result.trajectory.actions == tuple(t.action for t in demo.transitions)
+
+
+def _contents(folder: Path) -> dict[str, bytes]:
+    return {p.name: p.read_bytes() for p in sorted(folder.iterdir())}
+
+
+@pytest.mark.parametrize("shared", [False, True], ids=["own folder", "shared folder"])
+def test_a_failure_mid_write_leaves_the_previous_outputs_untouched(
+    demo: DemoResult, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, shared: bool
+) -> None:
+    out = tmp_path / "out"
+    out.mkdir()
+    if shared:
+        (out / "notes.txt").write_text("mine")
+    write_outputs(ingest(demo.path), out)
+    before = _contents(out)
+    other = ingest(demo.path, IngestConfig(series=SeriesConfig(rate_hz=10.0)))
+    assert other.series.intervals().height > 0
+
+    def disk_full(self: LogicalTrajectory) -> str:
+        raise OSError(28, "No space left on device")
+
+    with monkeypatch.context() as patch:
+        patch.setattr(LogicalTrajectory, "to_json", disk_full)
+        with pytest.raises(OSError, match="No space left"):
+            write_outputs(other, out)
+    # the parquet files of the new run were written before trajectory.json failed; none shows
+    assert _contents(out) == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]  # no staging folder left
+    write_outputs(other, out)
+    after = _contents(out)
+    assert after.keys() == before.keys()
+    assert after["atoms.parquet"] != before["atoms.parquet"]
+    assert pl.read_parquet(out / "atoms.parquet").equals(other.series.intervals())
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
+    if shared:
+        assert (out / "notes.txt").read_text() == "mine"

@@ -2,8 +2,9 @@
 
 ``ingest(path)`` runs the three steps; ``write_outputs`` stores what they produced in a folder:
 ``poses.parquet`` (the pose table), ``atoms.parquet`` (atom intervals) and ``trajectory.json``
-(the logical trajectory, human-readable). Each file is written to a temporary name and moved into
-place, so a failure never leaves a half-written file where a good one was.
+(the logical trajectory, human-readable). The three are written into a staging folder and moved
+into place together (:func:`~dominfer.atomic.atomic_folder`), so a failure leaves the previous
+outputs as they were, never a mix of old and new files.
 """
 
 from __future__ import annotations
@@ -11,9 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import polars as pl
-
-from dominfer.atomic import atomic_path, atomic_write_text
+from dominfer.atomic import atomic_folder
 from dominfer.ingest.mcap_reader import ReaderConfig, read_log
 from dominfer.ingest.segmentation import SegmentationConfig, segment
 from dominfer.ingest.series import AtomSeries, SeriesConfig, evaluate
@@ -91,16 +90,12 @@ def ingest(
 
 
 def write_outputs(result: IngestResult, out_dir: str | Path) -> tuple[Path, ...]:
-    """Write ``poses.parquet``, ``atoms.parquet`` and ``trajectory.json`` into ``out_dir``."""
+    """Write ``poses.parquet``, ``atoms.parquet`` and ``trajectory.json`` into ``out_dir``,
+    all three or none."""
     folder = Path(out_dir)
-    folder.mkdir(parents=True, exist_ok=True)
-    poses, atoms, trajectory = (folder / name for name in OUTPUT_FILES)
-    _write_parquet(result.log.poses, poses)
-    _write_parquet(result.series.intervals(), atoms)
-    atomic_write_text(trajectory, result.trajectory.to_json())
-    return poses, atoms, trajectory
-
-
-def _write_parquet(table: pl.DataFrame, path: Path) -> None:
-    with atomic_path(path) as tmp:
-        table.write_parquet(tmp)
+    with atomic_folder(folder, OUTPUT_FILES) as stage:
+        poses, atoms, trajectory = (stage / name for name in OUTPUT_FILES)
+        result.log.poses.write_parquet(poses)
+        result.series.intervals().write_parquet(atoms)
+        trajectory.write_text(result.trajectory.to_json(), encoding="utf-8")
+    return tuple(folder / name for name in OUTPUT_FILES)
