@@ -7,7 +7,7 @@ import pytest
 from typer.testing import CliRunner
 
 from dominfer.cli.main import app
-from dominfer.sim.demonstrator import DemoConfig, record_demo
+from dominfer.rollout.demonstrator import DemoConfig, record_demo
 
 runner = CliRunner()
 
@@ -53,6 +53,35 @@ def test_ingest_a_folder_keeps_going_past_a_bad_file(logs: Path, tmp_path: Path)
     assert "broken.mcap" in result.output
     assert "1 of 3 logs failed" in result.output
     assert sorted(p.name for p in out.iterdir()) == ["sorting", "stacking"]
+
+
+def test_ingest_a_folder_keeps_going_past_an_input_that_crashes(
+    logs: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from dominfer.ingest import pipeline
+
+    folder = tmp_path / "in"
+    folder.mkdir()
+    for name in ("crash.mcap", "sorting.mcap", "stacking.mcap"):
+        (folder / name).write_bytes((logs / name.replace("crash", "stacking")).read_bytes())
+    read_log = pipeline.read_log
+
+    def read_or_crash(path: Path, config: object = None) -> object:
+        if Path(path).name == "crash.mcap":
+            raise ZeroDivisionError("a bug in the reader")
+        return read_log(path, config)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(pipeline, "read_log", read_or_crash)
+    out = tmp_path / "out"
+    result = runner.invoke(app, ["ingest", str(folder), "--out", str(out)])
+    assert result.exit_code == 1, result.output
+    assert result.exception is None or isinstance(result.exception, SystemExit)
+    assert "crash.mcap: unexpected ZeroDivisionError: a bug in the reader" in result.output
+    assert "this is a bug in dominfer: please report it" in result.output
+    assert "1 of 3 logs failed" in result.output
+    assert sorted(p.name for p in out.iterdir()) == ["sorting", "stacking"]  # crash came first
+    for name in ("sorting", "stacking"):
+        assert (out / name / "trajectory.json").stat().st_size > 0
 
 
 def test_ingest_needs_out_or_print(logs: Path) -> None:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import traceback
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -13,6 +14,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from dominfer.errors import DominferError
 
 if TYPE_CHECKING:
+    from dominfer.ingest.pipeline import IngestConfig
     from dominfer.log_format import SceneInfo
 
 
@@ -29,6 +31,37 @@ def _scene_override(path: Path | None) -> SceneInfo | None:
         raise typer.BadParameter(
             f"{path}: not a scene file ({exc})", param_hint="--scene"
         ) from None
+
+
+def _one(
+    path: Path, config: IngestConfig, out: Path | None, several: bool, print_only: bool
+) -> None:
+    """Ingest one log and print or write what it gave."""
+    from dominfer.ingest.pipeline import ingest, write_outputs
+
+    result = ingest(path, config)
+    if print_only:
+        typer.echo(result.trajectory.to_text(), nl=False)
+        return
+    target = out or Path()
+    written = write_outputs(result, target / path.stem if several else target)
+    typer.echo(result.summary())
+    typer.echo(f"  wrote {', '.join(str(p) for p in written)}")
+
+
+def _error(console: Console, text: str) -> None:
+    """``text`` in red on standard error, unwrapped and taken literally (no rich markup)."""
+    console.print(text, style="red", markup=False, highlight=False, soft_wrap=True)
+
+
+def _unexpected(path: Path, exc: Exception) -> str:
+    """The report of an exception dominfer did not raise on purpose."""
+    frames = traceback.extract_tb(exc.__traceback__)
+    at = f" (in {Path(frames[-1].filename).name}:{frames[-1].lineno})" if frames else ""
+    return (
+        f"error: {path}: unexpected {type(exc).__name__}: {exc}{at}; this is a bug in dominfer: "
+        "please report it, with this log and this message"
+    )
 
 
 def ingest(
@@ -53,11 +86,11 @@ def ingest(
     """Read logs, evaluate every predicate over time, extract the logical trajectories.
 
     For each log it writes poses.parquet, atoms.parquet (atom intervals) and trajectory.json, and
-    prints a summary. A bad log is reported and skipped; the exit code is then 1.
+    prints a summary. A bad log is reported and skipped, and so is a log that makes dominfer fail
+    unexpectedly (a bug: the message says so); the exit code is then 1.
     """
     from dominfer.ingest.mcap_reader import ReaderConfig
-    from dominfer.ingest.pipeline import IngestConfig, write_outputs
-    from dominfer.ingest.pipeline import ingest as run
+    from dominfer.ingest.pipeline import IngestConfig
     from dominfer.ingest.series import SeriesConfig
 
     if out is None and not print_only:
@@ -89,20 +122,16 @@ def ingest(
         bar = progress.add_task("ingest", total=len(files))
         for path in files:
             try:
-                result = run(path, config)
+                _one(path, config, out, several, print_only)
             except DominferError as exc:
                 failed += 1
-                console.print(f"[red]error: {exc}")
-                progress.advance(bar)
-                continue
-            if print_only:
-                typer.echo(result.trajectory.to_text(), nl=False)
-            else:
-                target = out or Path()
-                folder = target / path.stem if several else target
-                written = write_outputs(result, folder)
-                typer.echo(result.summary())
-                typer.echo(f"  wrote {', '.join(str(p) for p in written)}")
+                _error(console, f"error: {exc}")
+            except OSError as exc:  # the output could not be written
+                failed += 1
+                _error(console, f"error: {path}: {exc}")
+            except Exception as exc:  # a bug: report it and go on with the other logs
+                failed += 1
+                _error(console, _unexpected(path, exc))
             progress.advance(bar)
     if failed:
         typer.secho(f"{failed} of {len(files)} logs failed", fg=typer.colors.RED, err=True)
