@@ -1,16 +1,28 @@
-"""Fast Downward, the task planner, run as a subprocess from the ``up-fast-downward`` wheel.
+"""Fast Downward, the task planner, from the ``up-fast-downward`` wheel.
 
 :func:`solve` answers one question: does this domain solve this problem, and with which plan. Each
-call runs the planner in a fresh temporary directory and its own process group, so calls from many
-threads or processes never share a file or a working directory, and a call that runs out of time
-leaves no process and no file behind.
+call plans in a fresh temporary directory, so calls from many threads or processes never share a
+file or a working directory, and a call that runs out of time leaves no process and no file
+behind. Two runners give the same answers (the same SAS file, hence the same plans):
+
+- ``"worker"`` (the default): a warm worker process of this adapter's own
+  (:mod:`dominfer.planning.fd_worker`) translates in-process and runs the ``downward`` search
+  binary; a thread gets a worker of its own, and a worker stays alive between calls.
+- ``"driver"``: Fast Downward's ``fast-downward.py`` driver per call, which starts a fresh Python
+  for the translator every time (about 0.2 s more per call); kept as the reference to compare with.
+
+Identical calls (the same domain and problem text and settings) are answered from a cache of the
+definite answers, solved and unsolvable, found earlier in the process.
 """
 
 from __future__ import annotations
 
 import ast
+import atexit
 import contextlib
+import dataclasses
 import enum
+import hashlib
 import importlib.util
 import os
 import re
@@ -18,13 +30,16 @@ import signal
 import subprocess
 import sys
 import tempfile
+import threading
 import time
+from collections import OrderedDict
 from dataclasses import dataclass
 from pathlib import Path
 
 from dominfer.errors import DominferError, PDDLError, PlannerError
 from dominfer.logic import Domain, Plan, Problem
 from dominfer.logic.pddl_io import domain_to_pddl, problem_to_pddl
+from dominfer.planning import fd_worker
 
 PLANNER_PACKAGE = "up-fast-downward"
 """The distribution that ships the compiled planner."""
@@ -43,6 +58,19 @@ _KILL_WAIT_S = 2.0
 # Lines of the planner's own output kept in an error message.
 _EXCERPT_LINES = 12
 
+RUNNERS = ("worker", "driver")
+"""How :func:`solve` runs Fast Downward; see the module's docstring."""
+
+# The longest wait for a new worker to import the translator (it takes ~0.1 s on an idle machine).
+# Not part of a call's time limit: an answer must not depend on whether a warm worker was at hand.
+_WORKER_START_S = 60.0
+# Idle workers kept for later calls; each holds an interpreter with the translator (~30 MB).
+_MAX_IDLE_WORKERS = min(8, os.cpu_count() or 2)
+# Answers kept by the cache of identical calls.
+_CACHE_SIZE = 4096
+# Fast Downward's exit code for a failure of its driver: the worker's, when it garbles a reply.
+_DRIVER_FAILED = 35
+
 PlannerInput = Domain | Problem | str | Path
 
 
@@ -60,6 +88,13 @@ class PlannerConfig:
     memory_limit_mb: int | None = None
     # Folder in which each call makes its temporary directory (None: the system default).
     temp_dir: Path | None = None
+    # "worker": a warm worker translates in-process and runs the search binary (fast).
+    # "driver": Fast Downward's fast-downward.py driver per call (the reference; ~0.2 s slower).
+    runner: str = "worker"
+    # Answer a call identical to an earlier one in this process (same domain and problem text,
+    # optimal and memory_limit_mb) from that call's result, when it was solved or unsolvable
+    # within this call's timeout_s. The reused result says cached=True.
+    cache: bool = True
 
     def __post_init__(self) -> None:
         if not isinstance(self.optimal, bool):
@@ -79,6 +114,11 @@ class PlannerConfig:
             )
         if self.temp_dir is not None:
             object.__setattr__(self, "temp_dir", Path(self.temp_dir))
+        if self.runner not in RUNNERS:
+            known = ", ".join(RUNNERS)
+            raise PlannerError(f"unknown runner {self.runner!r}; the runners are: {known}")
+        if not isinstance(self.cache, bool):
+            raise PlannerError(f"cache must be True or False, got {self.cache!r}")
 
     @property
     def search_name(self) -> str:
@@ -110,9 +150,10 @@ class PlannerResult:
     status: PlanStatus
     # The plan when status is SOLVED, else None.
     plan: Plan | None
-    # Wall-clock seconds of the planner process, start to exit.
+    # Wall-clock seconds of the planner, from the request to the answer (for a cached result:
+    # those of the call that found it).
     wall_time_s: float
-    # Exit code of Fast Downward's driver (None when it was stopped at the time limit).
+    # Fast Downward's exit code, as its driver reports it (None when stopped at the time limit).
     exit_code: int | None
     # One line of what happened; for ERROR, followed by the planner's own error output.
     message: str = ""
@@ -124,6 +165,8 @@ class PlannerResult:
     plan_cost: int | None = None
     # The planner configuration that ran, e.g. "lama-first".
     search: str = ""
+    # True when the answer was reused from an identical earlier call (see PlannerConfig.cache).
+    cached: bool = False
 
     def __post_init__(self) -> None:
         if self.status is PlanStatus.SOLVED and self.plan is None:
@@ -180,31 +223,25 @@ def solve(
     ``str``) or a :class:`~pathlib.Path` to a PDDL file. Every answer about the problem, including
     input that Fast Downward rejects, is a :class:`PlannerResult`; :class:`PlannerError` is raised
     only when the planner is missing or cannot be started, and :class:`PDDLError` when an input
-    cannot be read or written as PDDL at all.
+    cannot be read or written as PDDL at all. Safe to call from many threads at once.
     """
     cfg = config if config is not None else PlannerConfig()
     driver = locate_fast_downward()
     domain_text = _pddl_text(domain, "domain")
     problem_text = _pddl_text(problem, "problem")
+    key = _ANSWERS.key(domain_text, problem_text, cfg)
+    if cfg.cache:
+        known = _ANSWERS.get(key, cfg.timeout_s)
+        if known is not None:
+            return known
     with tempfile.TemporaryDirectory(prefix="dominfer-fd-", dir=cfg.temp_dir) as tmp_name:
         tmp = Path(tmp_name)
         domain_file, problem_file = tmp / "domain.pddl", tmp / "problem.pddl"
         domain_file.write_text(domain_text, encoding="utf-8")
         problem_file.write_text(problem_text, encoding="utf-8")
         plan_file = tmp / "sas_plan"
-        cmd = [sys.executable, str(driver), "--plan-file", str(plan_file)]
-        cmd += ["--sas-file", str(tmp / "output.sas")]
-        if cfg.memory_limit_mb is not None:
-            cmd += ["--overall-memory-limit", f"{cfg.memory_limit_mb}M"]
-        if not cfg.optimal:
-            cmd += ["--alias", SATISFICING_ALIAS]
-        cmd += [str(domain_file), str(problem_file)]
-        if cfg.optimal:
-            cmd += ["--search", OPTIMAL_SEARCH]
-        stdout_file, stderr_file = tmp / "stdout.txt", tmp / "stderr.txt"
-        exit_code, wall = _run(cmd, tmp, stdout_file, stderr_file, cfg.timeout_s)
-        stdout = stdout_file.read_text(encoding="utf-8", errors="replace")
-        stderr = stderr_file.read_text(encoding="utf-8", errors="replace")
+        run = _run_worker if cfg.runner == "worker" else _run_driver
+        exit_code, wall, stdout, stderr = run(driver, tmp, domain_file, problem_file, cfg)
         plan_text = (
             plan_file.read_text(encoding="utf-8", errors="replace") if plan_file.is_file() else None
         )
@@ -216,7 +253,57 @@ def solve(
     }
     for path, label in names.items():
         stdout, stderr = stdout.replace(path, label), stderr.replace(path, label)
-    return _result(cfg, exit_code, wall, stdout, stderr, plan_text)
+    result = _result(cfg, exit_code, wall, stdout, stderr, plan_text)
+    _ANSWERS.put(key, result)
+    return result
+
+
+class _AnswerCache:
+    """The definite answers (solved, unsolvable) of earlier calls, by input text and settings.
+
+    Bounded, least recently used first out, thread-safe. An answer found in ``t`` seconds is
+    reused only by a call whose time limit is at least ``t``: a call with less time might not
+    have found it.
+    """
+
+    def __init__(self, size: int) -> None:
+        self._size = size
+        self._answers: OrderedDict[tuple[str, bool, int | None], PlannerResult] = OrderedDict()
+        self._lock = threading.Lock()
+
+    @staticmethod
+    def key(domain: str, problem: str, cfg: PlannerConfig) -> tuple[str, bool, int | None]:
+        texts = hashlib.sha256(domain.encode() + b"\0" + problem.encode()).hexdigest()
+        return texts, cfg.optimal, cfg.memory_limit_mb
+
+    def get(self, key: tuple[str, bool, int | None], timeout_s: float) -> PlannerResult | None:
+        with self._lock:
+            result = self._answers.get(key)
+            if result is None or result.wall_time_s > timeout_s:
+                return None
+            self._answers.move_to_end(key)
+        return dataclasses.replace(result, cached=True)
+
+    def put(self, key: tuple[str, bool, int | None], result: PlannerResult) -> None:
+        if result.status not in (PlanStatus.SOLVED, PlanStatus.UNSOLVABLE):
+            return  # a timeout or an error may not happen again
+        with self._lock:
+            self._answers[key] = result
+            self._answers.move_to_end(key)
+            while len(self._answers) > self._size:
+                self._answers.popitem(last=False)
+
+    def clear(self) -> None:
+        with self._lock:
+            self._answers.clear()
+
+
+_ANSWERS = _AnswerCache(_CACHE_SIZE)
+
+
+def clear_cache() -> None:
+    """Forget the answers of earlier calls (see :attr:`PlannerConfig.cache`)."""
+    _ANSWERS.clear()
 
 
 # --- inputs ------------------------------------------------------------------------------------
@@ -255,7 +342,76 @@ def _label(value: PlannerInput, kind: str) -> str:
     return f"<{kind} text>"
 
 
-# --- the process -------------------------------------------------------------------------------
+# --- the worker runner ------------------------------------------------------------------------
+
+_WORKERS = fd_worker.WorkerPool(_MAX_IDLE_WORKERS, _WORKER_START_S)
+atexit.register(_WORKERS.close)
+os.register_at_fork(after_in_child=_WORKERS.forget)
+
+
+def stop_workers() -> None:
+    """Stop the idle warm workers now (they also stop when this process ends)."""
+    _WORKERS.close()
+
+
+def _run_worker(
+    driver: Path, tmp: Path, domain_file: Path, problem_file: Path, cfg: PlannerConfig
+) -> tuple[int | None, float, str, str]:
+    """Translate and search in a warm worker: exit code (None at the time limit), seconds, logs."""
+    request = {
+        "dir": str(tmp),
+        "domain": str(domain_file),
+        "problem": str(problem_file),
+        "alias": None if cfg.optimal else SATISFICING_ALIAS,
+        "search": ["--search", OPTIMAL_SEARCH] if cfg.optimal else [],
+        "memory_limit": None if cfg.memory_limit_mb is None else cfg.memory_limit_mb * 1024 * 1024,
+    }
+    python = sys.executable
+    # A memory limit is on the translator's process: a warm worker's heap would count the
+    # problems it translated before, so a limited call gets a worker of its own.
+    fresh = cfg.memory_limit_mb is not None
+    for attempt in range(2):  # an idle worker may have died since its last call: one more try
+        try:
+            with _WORKERS.worker(python, driver.parent, fresh=fresh) as worker:
+                start = time.perf_counter()
+                try:
+                    reply = worker.request(request, cfg.timeout_s)
+                except fd_worker.WorkerTimeoutError:
+                    return None, time.perf_counter() - start, "", ""
+                except fd_worker.WorkerDiedError as exc:
+                    if not exc.sent and attempt == 0:
+                        continue
+                    # Died (by a signal: the exit code says which), or spoke nonsense.
+                    code = exc.exit_code if exc.exit_code is not None else _DRIVER_FAILED
+                    return code, time.perf_counter() - start, "", f"{exc}\n"
+                wall = time.perf_counter() - start
+        except fd_worker.WorkerError as exc:
+            raise PlannerError(f"cannot start Fast Downward: {exc}", f"command: {python}") from exc
+        return int(reply["code"]), wall, str(reply["stdout"]), str(reply["stderr"])
+    raise PlannerError("cannot start Fast Downward: its worker exited twice before a request")
+
+
+# --- the driver runner ------------------------------------------------------------------------
+
+
+def _run_driver(
+    driver: Path, tmp: Path, domain_file: Path, problem_file: Path, cfg: PlannerConfig
+) -> tuple[int | None, float, str, str]:
+    """Run ``fast-downward.py`` once: exit code (None at the time limit), seconds, logs."""
+    cmd = [sys.executable, str(driver), "--plan-file", str(tmp / "sas_plan")]
+    cmd += ["--sas-file", str(tmp / "output.sas")]
+    if cfg.memory_limit_mb is not None:
+        cmd += ["--overall-memory-limit", f"{cfg.memory_limit_mb}M"]
+    if not cfg.optimal:
+        cmd += ["--alias", SATISFICING_ALIAS]
+    cmd += [str(domain_file), str(problem_file)]
+    if cfg.optimal:
+        cmd += ["--search", OPTIMAL_SEARCH]
+    stdout_file, stderr_file = tmp / "stdout.txt", tmp / "stderr.txt"
+    exit_code, wall = _run(cmd, tmp, stdout_file, stderr_file, cfg.timeout_s)
+    stdout = stdout_file.read_text(encoding="utf-8", errors="replace")
+    stderr = stderr_file.read_text(encoding="utf-8", errors="replace")
+    return exit_code, wall, stdout, stderr
 
 
 def _run(
@@ -294,9 +450,10 @@ def _stop_group(proc: subprocess.Popen[bytes]) -> None:
     pgid = proc.pid  # start_new_session makes the child the leader of a group of its own pid
     deadline = time.monotonic() + _TERM_GRACE_S
     while proc.poll() is None and time.monotonic() < deadline:
-        members = _group_members(pgid)
+        members = fd_worker.group_members(pgid)
         if members is None:  # no /proc to look into: terminate the whole group at once
-            _signal_group(pgid, signal.SIGTERM)
+            with contextlib.suppress(ProcessLookupError, PermissionError):
+                os.killpg(pgid, signal.SIGTERM)
         else:
             for pid in members - {pgid} or {pgid}:
                 with contextlib.suppress(ProcessLookupError, PermissionError):
@@ -304,36 +461,9 @@ def _stop_group(proc: subprocess.Popen[bytes]) -> None:
         with contextlib.suppress(subprocess.TimeoutExpired):
             proc.wait(timeout=0.02)
     # Whatever is left, the driver included, and anything started while we terminated.
-    _signal_group(pgid, signal.SIGKILL)
+    fd_worker.stop_group(pgid)
     proc.wait()
-    deadline = time.monotonic() + _KILL_WAIT_S
-    while time.monotonic() < deadline:
-        members = _group_members(pgid)
-        if not members:
-            break
-        time.sleep(0.01)
-
-
-def _signal_group(pgid: int, sig: signal.Signals) -> None:
-    with contextlib.suppress(ProcessLookupError, PermissionError):  # the group is gone already
-        os.killpg(pgid, sig)
-
-
-def _group_members(pgid: int) -> set[int] | None:
-    """The processes of group ``pgid`` that still run (zombies do not), None without ``/proc``."""
-    proc_root = Path("/proc")
-    if not (proc_root / "self" / "stat").is_file():
-        return None
-    members = set()
-    for stat in proc_root.glob("[0-9]*/stat"):
-        try:
-            # After "pid (command)": state, ppid, pgrp, ...
-            fields = stat.read_text().rsplit(")", 1)[1].split()
-        except (OSError, IndexError):
-            continue  # the process ended while we looked
-        if len(fields) > 2 and fields[2] == str(pgid) and fields[0] not in ("Z", "X"):
-            members.add(int(stat.parent.name))
-    return members
+    fd_worker.wait_group_gone(pgid, _KILL_WAIT_S)
 
 
 # --- the answer --------------------------------------------------------------------------------
