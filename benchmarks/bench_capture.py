@@ -21,7 +21,7 @@ from pathlib import Path
 import cv2
 
 from dominfer.ingest.capture import capture_aruco, load_camera, load_markers
-from dominfer.sim.demonstrator import DemoConfig, record_demo
+from dominfer.rollout.demonstrator import DemoConfig, record_demo
 from dominfer.sim.render import render_demo
 from timing import best
 

@@ -25,7 +25,7 @@ from dominfer.inference.search import SEARCHES, run_search
 from dominfer.inference.validation import sample_validation
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.planning.tamp import TampValidator
-from dominfer.sim.demonstrator import record_demo
+from dominfer.rollout.demonstrator import record_demo
 from dominfer.sim.tasks import TASKS
 
 BASIC = [t.name for t in TASKS.values() if not t.composed]

@@ -14,7 +14,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from dominfer.sim.demonstrator import DemoConfig, record_demo
+from dominfer.rollout.demonstrator import DemoConfig, record_demo
 from dominfer.sim.tasks import TASKS
 from dominfer.sim.world import Fidelity
 

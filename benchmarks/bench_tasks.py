@@ -24,7 +24,7 @@ from dominfer.inference.search import run_search
 from dominfer.inference.validation import sample_validation
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.planning.tamp import TampConfig, TampValidator
-from dominfer.sim.demonstrator import DemoConfig, record_demo
+from dominfer.rollout.demonstrator import DemoConfig, record_demo
 from dominfer.sim.tasks import TASKS, sample_problem
 from dominfer.sim.world import Fidelity
 

@@ -94,40 +94,82 @@ class PlannerError(DominferError, RuntimeError):
         super().__init__(what if hint is None else f"{what} ({hint})")
 
 
-# --- stages that later work fills in -----------------------------------------------------------
+# --- the stages: errors that carry where they happened ---------------------------------------
 
 
-class SimError(DominferError, RuntimeError):
+class StageError(DominferError):
+    """An error of a pipeline stage, built from its facts.
+
+    ``what`` says what was wrong; ``file``, ``topic``, ``frame``, ``time_ns`` and ``field`` say
+    where (any may be missing); ``hint`` what the user can do. The message reads
+    ``file: /tf: frame 'a' at t=120 ns: what; hint``.
+    """
+
+    def __init__(
+        self,
+        what: str,
+        *,
+        file: str | Path | None = None,
+        topic: str | None = None,
+        frame: str | None = None,
+        time_ns: int | None = None,
+        field: str | None = None,
+        hint: str | None = None,
+    ) -> None:
+        self.what = what
+        self.file = None if file is None else str(file)
+        self.topic = topic
+        self.frame = frame
+        self.time_ns = time_ns
+        self.field = field
+        self.hint = hint
+        super().__init__(self._message())
+
+    @property
+    def where(self) -> str | None:
+        """Where it happened, in words (``file: topic: frame 'a': field at t=120 ns``), or None."""
+        parts = [
+            self.file,
+            self.topic,
+            None if self.frame is None else f"frame {self.frame!r}",
+            self.field,
+        ]
+        where = ": ".join(p for p in parts if p)
+        if self.time_ns is not None:
+            where = f"{where} at t={self.time_ns} ns".strip()
+        return where or None
+
+    def _message(self) -> str:
+        where = self.where
+        message = self.what if where is None else f"{where}: {self.what}"
+        return f"{message}; {self.hint}" if self.hint else message
+
+
+class SimError(StageError, RuntimeError):
     """The simulator could not build a world or run a skill."""
 
 
-class IngestError(DominferError, ValueError):
+class IngestError(StageError, ValueError):
     """A log could not be read into poses, atoms or a logical trajectory."""
 
 
-class DatasetError(DominferError, ValueError):
+class DatasetError(StageError, ValueError):
     """A dataset is missing, malformed or would be overwritten."""
 
 
-class ModelError(DominferError, RuntimeError):
+class ModelError(StageError, RuntimeError):
     """A model could not be built, trained, saved or loaded."""
 
 
-class InferenceError(DominferError, RuntimeError):
+class InferenceError(StageError, RuntimeError):
     """Domain inference could not run on the given inputs."""
 
 
-class VizError(DominferError, RuntimeError):
+class VizError(StageError, RuntimeError):
     """A Rerun recording could not be written from the given log or inference report."""
 
     def __init__(self, what: str, where: str | Path | None = None, hint: str | None = None):
-        self.what = what
-        self.where = None if where is None else str(where)
-        self.hint = hint
-        message = what if self.where is None else f"{self.where}: {what}"
-        if hint:
-            message += f" ({hint})"
-        super().__init__(message)
+        super().__init__(what, file=where, hint=hint)
 
 
 class MissingExtraError(DominferError, ImportError):

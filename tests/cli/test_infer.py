@@ -7,10 +7,11 @@ import pytest
 from typer.testing import CliRunner
 
 from dominfer.cli.main import app
-from dominfer.inference.report import REPORT_SCHEMA
-from dominfer.inference.validation import problem_from_json, write_problem
+from dominfer.inference.report import REPORT_FORMAT, InferenceReport
+from dominfer.inference.search import Phase
 from dominfer.logic.pddl_io import read_domain
-from dominfer.sim.demonstrator import record_demo
+from dominfer.logic.task_problem import TaskProblem, write_problem
+from dominfer.rollout.demonstrator import record_demo
 from dominfer.sim.tasks import sample_problem
 
 runner = CliRunner()
@@ -30,7 +31,10 @@ def test_infer_writes_a_domain_and_a_report(demo: Path, tmp_path: Path) -> None:
     domain = read_domain(tmp_path / "domain.pddl")
     assert {"pick", "stack"} <= domain.action_names
     report = json.loads((tmp_path / "report.json").read_text())
-    assert report["schema"] == REPORT_SCHEMA
+    assert report["format"] == REPORT_FORMAT
+    typed = InferenceReport.read(tmp_path / "report.json")
+    assert InferenceReport.from_json(typed.to_json()) == typed  # the owner type round-trips
+    assert typed.candidates[0].phase is Phase.START
     assert report["task"] == "stacking"  # read from the demo's scene metadata
     assert report["success"] is True
     assert report["omega_top"][0] == "action:pick"
@@ -51,11 +55,11 @@ def test_infer_takes_problem_files(demo: Path, tmp_path: Path) -> None:
     result = runner.invoke(app, args)
     assert result.exit_code == 0, result.output
     report = json.loads((out / "report.json").read_text())
-    assert report["validation_problems"] == ["stacking-2-0"]
+    assert report["validation_problems"] == ["stacking-2-77"]
     (entry,) = report["validation"]
     assert entry["success"] is True and entry["reason"] == "solved"
     # the problem is stated in full, so a viewer can rebuild and replay it
-    again = problem_from_json(json.dumps(entry["problem"]))
+    again = TaskProblem.from_value(entry["problem"])
     assert again.goal == sample_problem("stacking", 2, 77).goal
     assert entry["plan"] and entry["plan"][0].startswith("pick(")
 

@@ -7,7 +7,7 @@ import pytest
 from typer.testing import CliRunner
 
 from dominfer.cli.main import app
-from dominfer.sim.demonstrator import record_demo
+from dominfer.rollout.demonstrator import record_demo
 from dominfer.viz.recording_ids import recording_ids
 
 runner = CliRunner()

@@ -13,10 +13,11 @@ from dominfer.inference.priors import make_prior
 from dominfer.inference.search import run_search
 from dominfer.inference.validation import sample_validation
 from dominfer.ingest import ingest
+from dominfer.logic.task_problem import TaskProblem
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.planning.tamp import TampConfig, TampValidator
-from dominfer.sim.demonstrator import DemoConfig, record_demo
-from dominfer.sim.tasks import TASKS, TaskProblem, sample_problem
+from dominfer.rollout.demonstrator import DemoConfig, record_demo
+from dominfer.sim.tasks import TASKS, sample_problem
 from dominfer.sim.world import Fidelity
 
 VOCAB = Vocabulary.default()

@@ -99,7 +99,7 @@ def test_a_demo_learns_a_domain_fast_downward_solves_fresh_problems_with(
     """Learn blocksworld from a simulated stacking and an unstacking demo, then plan bigger ones."""
     from pathlib import Path
 
-    from dominfer.sim.demonstrator import record_demo
+    from dominfer.rollout.demonstrator import record_demo
 
     out = Path(str(tmp_path))
     steps = [

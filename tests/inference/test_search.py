@@ -4,30 +4,24 @@ from pathlib import Path
 
 import pytest
 
-from dominfer.errors import InferenceError, UnknownNameError
-from dominfer.inference.priors import OraclePrior, UniformPrior, make_prior
+from dominfer.errors import UnknownNameError
+from dominfer.inference.priors import OraclePrior, PriorQuery, UniformPrior, make_prior
 from dominfer.inference.scoring import action, predicate
-from dominfer.inference.search import run_search
-from dominfer.inference.validation import (
-    problem_from_json,
-    problem_to_json,
-    read_problems,
-    sample_validation,
-    write_problem,
-)
+from dominfer.inference.search import Phase, run_search
+from dominfer.inference.validation import sample_validation
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.planning.tamp import TampValidator
-from dominfer.sim.demonstrator import record_demo
+from dominfer.rollout.demonstrator import record_demo
 from dominfer.sim.tasks import sample_problem, task
 
 VOCAB = Vocabulary.default()
 
 
 def test_priors() -> None:
-    uniform = UniformPrior().scores(VOCAB, "stacking")
+    uniform = UniformPrior().scores(VOCAB, PriorQuery("stacking"))
     assert set(uniform.values()) == {0.5}
     assert len(uniform) == len(VOCAB.predicate_names) + len(VOCAB.action_names)
-    oracle = OraclePrior().scores(VOCAB, "cooking")
+    oracle = OraclePrior().scores(VOCAB, PriorQuery("cooking"))
     assert oracle[action("pick")] == 0.9  # pick__from_sink counts as pick
     assert oracle[predicate("cleaned")] == 0.9
     assert oracle[predicate("near")] == 0.1
@@ -42,7 +36,7 @@ def test_ours_with_the_oracle_prior_finds_a_small_domain_that_solves_q_v(
 ) -> None:
     demo = record_demo(name, 3, 0, tmp_path / "demo.mcap")
     problems = sample_validation(name, 3, objects=(3,))
-    scores = OraclePrior().scores(VOCAB, name)
+    scores = OraclePrior().scores(VOCAB, PriorQuery(name))
     with TampValidator(problems, VOCAB) as validator:
         result = run_search("ours", VOCAB, demo.transitions, validator, scores)
     assert result.success
@@ -65,37 +59,12 @@ def test_unknown_method_lists_the_known_ones() -> None:
         run_search("magic", VOCAB, [], None, {})  # type: ignore[arg-type]
 
 
-def test_validation_problems_round_trip_through_json(tmp_path: Path) -> None:
-    sample = sample_problem("cooking", 3, 9)
-    path = tmp_path / "p.json"
-    write_problem(path, sample)
-    (back,) = read_problems([path])
-    assert back.objects == sample.objects
-    assert back.goal == sample.goal
-    assert back.initial_state(VOCAB) == sample.initial_state(VOCAB)
-
-
-def test_problem_files_get_a_table_and_checked_goals() -> None:
-    text = """{"objects": [
-        {"name": "a", "type": "block", "position": [0.45, 0.0, 0.02]},
-        {"name": "b", "type": "block", "position": [0.45, 0.2, 0.02]}],
-      "goal": ["on(a,b)"]}"""
-    problem = problem_from_json(text)
-    assert problem.object("table").type == "table"
-    assert problem.n_objects == 2
-    with pytest.raises(InferenceError, match="unknown objects"):
-        problem_from_json(text.replace("on(a,b)", "on(a,c)"))
-    with pytest.raises(InferenceError, match=r"p\.json:1: not JSON"):
-        problem_from_json("{", "p.json")
-    assert problem_from_json(problem_to_json(problem)).goal == problem.goal
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ["stacking", "hanoi"])
 def test_four_methods_solve_q_v_and_ours_asks_the_fewest_motion_queries(
     name: str, tmp_path: Path
 ) -> None:
-    from dominfer.inference.report import report
+    from dominfer.inference.report import InferenceReport
 
     steps = [
         t
@@ -103,17 +72,17 @@ def test_four_methods_solve_q_v_and_ours_asks_the_fewest_motion_queries(
         for t in record_demo(name, 3, seed, tmp_path / f"{seed}.mcap").transitions
     ]
     problems = sample_validation(name, 3, objects=(3,))
-    scores = OraclePrior().scores(VOCAB, name)
+    scores = OraclePrior().scores(VOCAB, PriorQuery(name))
     requested = {}
     for method in ("ours", "rib", "contraction", "hill-climbing"):
         with TampValidator(problems, VOCAB) as validator:
             result = run_search(method, VOCAB, steps, validator, scores)
         assert result.success, method
-        totals = report(result, task=name, prior="oracle", scores=scores, demos=[], validation=[])[
-            "totals"
-        ]
-        assert totals["queries"] == result.queries > 0
-        assert totals["cached_queries"] == result.cached_queries
+        report = InferenceReport.from_search(
+            result, task=name, prior="oracle", scores=scores, demos=[], problems=problems
+        )
+        assert report.totals.queries == result.queries > 0
+        assert report.totals.cached_queries == result.cached_queries
         requested[method] = result.queries + result.cached_queries
     # what the searches asked of the motion planners (the cache answers identical queries)
     assert all(requested["ours"] < requested[m] for m in requested if m != "ours"), requested
@@ -124,7 +93,7 @@ def test_probes_make_ours_keep_what_luck_validated(tmp_path: Path) -> None:
     unstack needs ``clear``; the probes try unstacking a covered cube and the simulator refuses."""
     demo = record_demo("unstacking", 3, 0, tmp_path / "demo.mcap")
     problems = sample_validation("unstacking", 3, objects=(3,))
-    scores = UniformPrior().scores(VOCAB, "unstacking")
+    scores = UniformPrior().scores(VOCAB, PriorQuery("unstacking"))
     found = {}
     for probes in (0, 3):
         with TampValidator(problems, VOCAB) as validator:
@@ -134,5 +103,5 @@ def test_probes_make_ours_keep_what_luck_validated(tmp_path: Path) -> None:
         assert found[probes].success
     assert "clear" not in found[0].omega.predicates
     assert {"clear", "hand_empty", "on"} <= found[3].omega.predicates
-    refuted = [c for c in found[3].trace if c.phase == "probe" and "refuted" in c.change]
+    refuted = [c for c in found[3].trace if c.phase is Phase.PROBE and "refuted" in c.change]
     assert refuted and "unstack(" in refuted[0].change

@@ -128,7 +128,7 @@ def test_recorded_demo_reads_with_its_scene_actions_and_gripper_width(tmp_path: 
     from mcap_protobuf.decoder import DecoderFactory
 
     from dominfer.log_format import decode_frame_transforms
-    from dominfer.sim.demonstrator import record_demo
+    from dominfer.rollout.demonstrator import record_demo
 
     result = record_demo("stacking", 3, 0, tmp_path / "demo.mcap")
     log = read_log(result.path)

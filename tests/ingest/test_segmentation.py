@@ -22,7 +22,7 @@ from dominfer.log_format import GRIPPER_FRAME, SceneObject
 from dominfer.logic.action import State
 from dominfer.logic.atoms import Atom
 from dominfer.logic.vocabulary import Vocabulary
-from dominfer.sim.demonstrator import DemoConfig, DemoResult, record_demo
+from dominfer.rollout.demonstrator import DemoConfig, DemoResult, record_demo
 from dominfer.sim.tasks import TASKS
 from tests.ingest.conftest_series import (
     CUBE,

@@ -18,7 +18,7 @@ from dominfer.log_format import ActionLabel
 from dominfer.logic.action import GroundAction
 from dominfer.logic.atoms import Atom
 from dominfer.logic.vocabulary import Vocabulary
-from dominfer.sim.demonstrator import DemoResult, record_demo
+from dominfer.rollout.demonstrator import DemoResult, record_demo
 from dominfer.sim.tasks import TASKS
 from tests.ingest.conftest_series import SECOND, ingest_file, two_cubes_log
 

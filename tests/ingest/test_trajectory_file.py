@@ -14,7 +14,7 @@ from dominfer.ingest.trajectory_file import from_symbolic, scene_objects, to_sym
 from dominfer.logic import Atom, GroundAction
 from dominfer.logic.trajectory_file import read_trajectory, write_trajectory
 from dominfer.logic.vocabulary import Vocabulary
-from dominfer.sim.demonstrator import record_demo
+from dominfer.rollout.demonstrator import record_demo
 
 VOCAB = Vocabulary.default()
 

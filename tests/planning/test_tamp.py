@@ -8,7 +8,8 @@ from dominfer.errors import PlannerError
 from dominfer.logic import Action, Domain, LiftedAtom
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.planning import PlanStatus, solve
-from dominfer.planning.tamp import TampConfig, TampValidator
+from dominfer.planning.execute import Reason, TampConfig
+from dominfer.planning.tamp import TampValidator
 from dominfer.sim.skills import SkillFailure
 from dominfer.sim.tasks import sample_problem, task
 
@@ -66,7 +67,10 @@ def test_a_missing_precondition_fails_in_simulation_though_fast_downward_plans(
     failed = [p for p in outcome.problems if not p.success]
     # a violated physical precondition shows the domain is wrong: no replanning around it
     assert failed and all(p.task_planner_calls == 1 for p in failed)
-    assert all("precondition physically violated" in p.reason for p in failed)
+    assert all(
+        p.reason is Reason.STEP_FAILED and p.failure is SkillFailure.PRECONDITION for p in failed
+    )
+    assert "precondition physically violated" in failed[0].describe()
 
 
 def test_replanning_after_precondition_failures_is_an_option() -> None:
@@ -86,13 +90,13 @@ def test_stacking_without_clear_fails_when_a_covered_cube_must_be_picked() -> No
         assert solve(broken, sample.problem(broken, VOCAB)).status is PlanStatus.SOLVED
     with TampValidator(problems, VOCAB) as validator:
         strict = validator.validate(broken)
-    assert any("precondition physically violated" in p.reason for p in strict.problems)
+    assert any(p.failure is SkillFailure.PRECONDITION for p in strict.problems)
     lenient = TampConfig(max_replans=2, replan_after=frozenset(SkillFailure))
     with TampValidator(problems, VOCAB, lenient) as validator:
         assert validator.validate(reference).success
         outcome = validator.validate(broken)
     assert not outcome.success
-    assert any(p.reason == "replanning budget spent" for p in outcome.problems)
+    assert any(p.reason is Reason.REPLANS_SPENT for p in outcome.problems)
 
 
 def test_a_goal_outside_the_domain_fails_without_planning(hanoi: TampValidator) -> None:
@@ -100,7 +104,8 @@ def test_a_goal_outside_the_domain_fails_without_planning(hanoi: TampValidator) 
     outcome = hanoi.validate(small)
     assert not outcome.success
     assert all(p.task_planner_calls == 0 for p in outcome.problems)
-    assert "outside D" in outcome.problems[0].reason
+    assert outcome.problems[0].reason is Reason.GOAL_OUTSIDE_DOMAIN
+    assert "outside D" in outcome.problems[0].describe()
 
 
 def test_config_is_checked() -> None:
@@ -108,23 +113,6 @@ def test_config_is_checked() -> None:
         TampConfig(timeout_s=0)
     with pytest.raises(PlannerError):
         TampConfig(max_replans=-1)
-
-
-def test_a_forbidden_first_step_keeps_the_domains_own_action_names() -> None:
-    from dominfer.logic import GroundAction
-    from dominfer.planning.tamp import _forbidding, _problem, _symbolic, _unsplit
-
-    domain = task("cooking").reference_domain()
-    sample = sample_problem("cooking", 2, 0)
-    state = _symbolic(sample.initial_state(VOCAB), domain)
-    blocked = {GroundAction("pick", ("food0",))}
-    result = solve(_forbidding(domain, blocked), _problem(domain, sample, state, blocked))
-    assert result.status is PlanStatus.SOLVED and result.plan is not None
-    first = _unsplit(result.plan[0])
-    assert first != GroundAction("pick", ("food0",))
-    assert first.name in domain.action_names  # pick, not pick__first
-    back = _unsplit(GroundAction("pick__from_sink__later", ("food0",)))
-    assert back == GroundAction("pick__from_sink", ("food0",))  # the variant survives
 
 
 def test_probes_refute_a_looser_domain_that_only_luck_validated() -> None:

@@ -10,7 +10,7 @@ import pytest
 
 from dominfer.errors import SimError
 from dominfer.ingest.capture import load_camera, load_markers
-from dominfer.sim.demonstrator import DemoConfig, DemoResult, record_demo
+from dominfer.rollout.demonstrator import DemoConfig, DemoResult, record_demo
 from dominfer.sim.render import (
     RenderCamera,
     RenderConfig,

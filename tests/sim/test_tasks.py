@@ -7,9 +7,9 @@ import pytest
 
 from dominfer.errors import SimError, UnknownNameError
 from dominfer.logic import Atom
+from dominfer.logic.object_models import WORKSPACE_RADIUS
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.planning import PlanStatus, solve
-from dominfer.sim.objects import WORKSPACE_RADIUS
 from dominfer.sim.tasks import MAX_OBJECTS, TASKS, reference_domain, sample_problem, task
 
 BASIC = {

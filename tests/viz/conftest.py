@@ -14,7 +14,7 @@ from typer.testing import CliRunner
 
 from dominfer.cli.main import app
 from dominfer.ingest import IngestResult, ingest
-from dominfer.sim.demonstrator import record_demo
+from dominfer.rollout.demonstrator import record_demo
 from dominfer.viz.recording import LogRecording, write_log_recording
 
 REAL_HOME = Path(os.path.expanduser("~"))

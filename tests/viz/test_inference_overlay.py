@@ -1,6 +1,7 @@
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -8,10 +9,12 @@ import numpy as np
 import pytest
 
 from dominfer.errors import VizError
+from dominfer.inference.report import InferenceReport, ValidationRecord
 from dominfer.logic.action import GroundAction
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.planning import PlannerConfig, PlanStatus, solve
-from dominfer.sim.demonstrator import record_demo
+from dominfer.planning.execute import Reason
+from dominfer.rollout.demonstrator import record_demo
 from dominfer.sim.tasks import sample_problem, task
 from dominfer.viz.blueprint import (
     DOMAIN_DOCUMENT,
@@ -21,7 +24,7 @@ from dominfer.viz.blueprint import (
     validation_root,
     validation_timeline,
 )
-from dominfer.viz.inference_overlay import OverlaySummary, problem_entry, read_report
+from dominfer.viz.inference_overlay import OverlaySummary, read_report
 from dominfer.viz.log_recording import object_entity
 from dominfer.viz.recording import LogRecording, VizConfig, write_overlay
 from dominfer.viz.recording_ids import recording_ids
@@ -140,10 +143,13 @@ def test_hand_written_validation_entries_and_a_plan_that_fails(
     domain = task("stacking").reference_domain()
     found = solve(domain, problem.problem(domain, Vocabulary.default()), PlannerConfig())
     assert found.status is PlanStatus.SOLVED and found.plan is not None
-    good = problem_entry("ref", problem, True, list(found.plan))
+    good = ValidationRecord("ref", problem, True, tuple(found.plan), Reason.SOLVED)
     a, b = (o.name for o in problem.movables)
-    bad = problem_entry("bad", problem, False, [GroundAction("stack", (a, b))])  # not holding a
-    path = _report_with(report_path, tmp_path, validation=[good, bad])
+    bad = ValidationRecord("bad", problem, False, (GroundAction("stack", (a, b)),))  # not holding a
+    written = replace(InferenceReport.read(report_path), validation=(good, bad))
+    path = tmp_path / "hand.json"
+    path.write_text(written.to_json())
+    assert InferenceReport.read(path) == written  # the report round-trips through its JSON
     summary = write_overlay(stacking_log, path, tmp_path / "o.rrd")
     assert summary.replays == 2
     assert summary.notes == (f"validation 1 (bad): stack({a},{b}) failed in replay",)
@@ -162,7 +168,7 @@ def test_hand_written_validation_entries_and_a_plan_that_fails(
     [
         ("{not json", r"not JSON \(line 1, column 2"),
         ("[1, 2]", "expected a JSON object"),
-        ('{"schema": "x"}', "not an inference report: missing domain_pddl"),
+        ('{"format": "x"}', "not an inference report: missing domain_pddl"),
     ],
 )
 def test_reports_that_do_not_parse(
@@ -177,8 +183,8 @@ def test_reports_that_do_not_parse(
 
 
 def test_bad_fields_are_named(report_path: Path, tmp_path: Path) -> None:
-    with pytest.raises(VizError, match=r"is not 'dominfer\.inference-report/1'"):
-        read_report(_report_with(report_path, tmp_path, schema="dominfer.inference-report/0"))
+    with pytest.raises(VizError, match=r"is not 'dominfer\.inference-report/2'"):
+        read_report(_report_with(report_path, tmp_path, format="dominfer.inference-report/1"))
     with pytest.raises(VizError, match=r"validation\[0\]: missing key\(s\) plan"):
         read_report(
             _report_with(

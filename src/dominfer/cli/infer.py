@@ -8,8 +8,6 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from dominfer.errors import DominferError
-
 
 def infer(
     demos: list[Path] = typer.Argument(..., help="Demonstration logs (.mcap).", exists=True),
@@ -25,51 +23,50 @@ def infer(
     ),
     prior: str = typer.Option("uniform", "--prior", help="uniform or oracle."),
     search: str = typer.Option("ours", "--search", help="ours, rib, contraction or hill-climbing."),
+    probes: int = typer.Option(
+        3, "--probes", min=0, help="Probes per validation problem (0: none)."
+    ),
     fidelity: str = typer.Option("kinematic", "--fidelity", help="kinematic or full skills."),
     seed: int = typer.Option(0, "--seed", help="Seed of the validation sampler and the search."),
     out: Path = typer.Option(..., "--out", "-o", help="Output folder: domain.pddl, report.json."),
 ) -> None:
     """Ingest the demos, search the smallest domain that solves the validation problems with
     Fast Downward and the motion planners, and write domain.pddl and report.json."""
-    from dominfer.atomic import atomic_write_text
-    from dominfer.inference.priors import make_prior
-    from dominfer.inference.report import report, report_json
-    from dominfer.inference.search import SEARCHES, Candidate, run_search
-    from dominfer.inference.validation import read_problems, sample_validation
-    from dominfer.ingest import TrajectoryStep, ingest
-    from dominfer.logic.pddl_io import write_domain
-    from dominfer.logic.vocabulary import Vocabulary
-    from dominfer.planning.tamp import TampConfig, TampValidator
+    from dominfer.inference.pipeline import InferConfig
+    from dominfer.inference.pipeline import infer as run
+    from dominfer.inference.priors import PRIORS
+    from dominfer.inference.search import SEARCHES, Candidate
+    from dominfer.ingest import IngestResult
+    from dominfer.logic.task_problem import read_problems
+    from dominfer.planning.execute import TampConfig
     from dominfer.sim.world import Fidelity
 
     if search not in SEARCHES:
         raise typer.BadParameter(f"choose one of {', '.join(SEARCHES)}", param_hint="--search")
+    if prior not in PRIORS:
+        raise typer.BadParameter(f"choose one of {', '.join(sorted(PRIORS))}", param_hint="--prior")
     try:
         mode = Fidelity(fidelity)
     except ValueError:
         raise typer.BadParameter("choose kinematic or full", param_hint="--fidelity") from None
+    config = InferConfig(
+        search=search,
+        prior=prior,
+        task=task,
+        problems=read_problems(problems),
+        validation=validation,
+        objects=tuple(objects),
+        seed=seed,
+        probes=probes,
+        tamp=TampConfig(fidelity=mode),
+    )
     console = Console(stderr=True)
-    vocabulary = Vocabulary.default()
-    steps: list[TrajectoryStep] = []
-    tasks: set[str] = set()
-    for path in demos:
-        result = ingest(path, vocabulary=vocabulary)
-        steps.extend(result.trajectory.steps)
-        if result.log.scene.task:
-            tasks.add(result.log.scene.task)
-        console.print(f"{path}: {len(result.trajectory)} actions ({result.method})")
-    name = task or (tasks.pop() if len(tasks) == 1 else None)
-    if problems:
-        q_v = read_problems(problems)
-    elif name is None:
-        raise typer.BadParameter("name the task, or give --problem files", param_hint="--task")
-    else:
-        q_v = sample_validation(name, validation, tuple(objects), seed=1000 + seed)
-    try:
-        chosen = make_prior(prior)
-        scores = chosen.scores(vocabulary, name)
-    except DominferError as exc:
-        raise typer.BadParameter(str(exc), param_hint="--prior") from None
+
+    def shown(result: IngestResult) -> None:
+        console.print(
+            f"{result.trajectory.source}: {len(result.trajectory)} actions ({result.method})"
+        )
+        console.print(f"searching ({search}, {prior} prior) …")
 
     def show(candidate: Candidate) -> None:
         mark = "solved" if candidate.success else f"{candidate.solved}/{candidate.total}"
@@ -78,38 +75,26 @@ def infer(
             f"|ω|={len(candidate.omega):2d} {mark:7s} queries {candidate.queries}"
         )
 
-    console.print(f"searching ({search}, {prior} prior, {len(q_v)} validation problems) …")
-    with TampValidator(q_v, vocabulary, TampConfig(fidelity=mode, seed=seed)) as validator:
-        found = run_search(search, vocabulary, steps, validator, scores, seed, on_candidate=show)
-    out.mkdir(parents=True, exist_ok=True)
-    write_domain(out / "domain.pddl", found.domain)
-    value = report(
-        found,
-        task=name,
-        prior=prior,
-        scores=scores,
-        demos=[str(d) for d in demos],
-        validation=[f"{p.task}-{p.n_objects}-{p.seed}" for p in q_v],
-        problems=q_v,
-    )
-    atomic_write_text(out / "report.json", report_json(value))
-    table = Table(title=f"dominfer infer: {name or 'custom'}", title_justify="left")
+    found = run(demos, config, on_demo=shown, on_candidate=show)
+    written = found.write(out)
+    totals = found.report.totals
+    table = Table(title=f"dominfer infer: {found.task or 'custom'}", title_justify="left")
     for column in ("method", "solved Q_v", "|ω|", "candidates", "queries", "cached", "FD calls"):
         table.add_column(column)
     table.add_column("time s")
     table.add_row(
-        found.method,
+        found.search.method,
         "yes" if found.success else "no",
-        str(len(found.omega)),
-        str(len(found.trace)),
-        str(found.queries),
-        str(found.cached_queries),
-        str(found.task_planner_calls),
-        f"{found.time_s:.1f}",
+        str(len(found.search.omega)),
+        str(totals.candidates),
+        str(totals.queries),
+        str(totals.cached_queries),
+        str(totals.task_planner_calls),
+        f"{totals.time_s:.1f}",
     )
     Console(width=120).print(table)
-    typer.echo(f"ω = {found.omega}")
-    typer.echo(f"wrote {out / 'domain.pddl'}, {out / 'report.json'}")
+    typer.echo(f"ω = {found.search.omega}")
+    typer.echo(f"wrote {', '.join(map(str, written))}")
     if not found.success:
         typer.secho("no domain set solved the validation problems", fg=typer.colors.RED, err=True)
         raise typer.Exit(1)

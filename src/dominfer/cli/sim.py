@@ -57,7 +57,7 @@ def demo(
     drop: float = typer.Option(0.0, "--drop", help="Fraction of /tf messages dropped, 0-1."),
 ) -> None:
     """Plan with the task's reference domain, execute with the skills, record an MCAP log."""
-    from dominfer.sim.demonstrator import DemoConfig, DemoResult, record_demo
+    from dominfer.rollout.demonstrator import DemoConfig, DemoResult, record_demo
     from dominfer.sim.world import Fidelity
 
     try:

@@ -8,12 +8,32 @@ read off the task's hand-written reference domain: for tests and as the best cas
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Protocol
 
-from dominfer.errors import UnknownNameError
+from dominfer.errors import InferenceError, UnknownNameError
 from dominfer.inference.scoring import Element, action, predicate
+from dominfer.logic.action import State
+from dominfer.logic.action_names import skill_name
 from dominfer.logic.domain import Domain
 from dominfer.logic.vocabulary import Vocabulary
+
+
+@dataclass(frozen=True)
+class DemoStates:
+    """What a prior may read of one demonstration: its objects, first and last logical state."""
+
+    objects: tuple[tuple[str, str], ...]  # (name, type)
+    initial: State
+    final: State
+
+
+@dataclass(frozen=True)
+class PriorQuery:
+    """What a prior scores a task from: its name (when known) and its demonstrations."""
+
+    task: str | None
+    demos: tuple[DemoStates, ...] = ()
 
 
 class Prior(Protocol):
@@ -21,7 +41,7 @@ class Prior(Protocol):
 
     name: str
 
-    def scores(self, vocabulary: Vocabulary, task: str | None) -> dict[Element, float]:
+    def scores(self, vocabulary: Vocabulary, query: PriorQuery) -> dict[Element, float]:
         """u_e ∈ [0, 1] for every element e of P ∪ A."""
         ...
 
@@ -35,7 +55,7 @@ class UniformPrior:
 
     name = "uniform"
 
-    def scores(self, vocabulary: Vocabulary, task: str | None) -> dict[Element, float]:
+    def scores(self, vocabulary: Vocabulary, query: PriorQuery) -> dict[Element, float]:
         """0.5 for every element."""
         return dict.fromkeys(_all(vocabulary), 0.5)
 
@@ -58,13 +78,15 @@ class OraclePrior:
         self.high = high
         self.low = low
 
-    def scores(self, vocabulary: Vocabulary, task: str | None) -> dict[Element, float]:
+    def scores(self, vocabulary: Vocabulary, query: PriorQuery) -> dict[Element, float]:
         """``high`` for the elements of the task's reference domain, ``low`` for the others."""
-        if task is None:
-            raise UnknownNameError("task", "(none)", ())
-        domain = self._domain(task)
+        if query.task is None:
+            raise InferenceError(
+                "the oracle prior needs the task", hint="name it (--task) or use another prior"
+            )
+        domain = self._domain(query.task)
         wanted = {predicate(p) for p in domain.predicate_names}
-        wanted |= {action(a.split("__")[0]) for a in domain.action_names}
+        wanted |= {action(skill_name(a)) for a in domain.action_names}
         return {e: self.high if e in wanted else self.low for e in _all(vocabulary)}
 
     def _domain(self, task: str) -> Domain:

@@ -29,6 +29,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from enum import StrEnum
 
 import numpy as np
 
@@ -41,12 +42,22 @@ from dominfer.logic.vocabulary import Vocabulary
 from dominfer.planning.tamp import TampValidator, ValidationOutcome
 
 
+class Phase(StrEnum):
+    """Where in a search a candidate was tried."""
+
+    START = "start"
+    EXPAND = "expand"
+    CONTRACT = "contract"
+    CLIMB = "climb"  # hill-climbing's additions
+    PROBE = "probe"  # the probes of a candidate that solved Q_v
+
+
 @dataclass(frozen=True)
 class Candidate:
     """One plan(D_ω, Q_v) call made by a search."""
 
     index: int
-    phase: str  # "start", "expand", "contract", "climb"; "probe" for a contraction's probes
+    phase: Phase
     change: str  # what changed from the candidate it came from: "+predicate:on", "-action:push"
     omega: DomainSet
     solved: int  # validation problems solved
@@ -111,7 +122,7 @@ class Evaluator:
         """D_ω: the domain of ω with preconditions and effects learned from the transitions."""
         return learn_domain(self.vocabulary, omega.predicates, omega.actions, self.transitions)
 
-    def solves(self, omega: DomainSet, phase: str, change: str) -> bool:
+    def solves(self, omega: DomainSet, phase: Phase, change: str) -> bool:
         """Whether D_ω solves Q_v; each ω is checked once, and every check is traced."""
         known = self._memo.get(omega)
         if known is None:
@@ -135,7 +146,7 @@ class Evaluator:
         return known.success
 
     def accepts(
-        self, omega: DomainSet, phase: str, change: str, tighter: DomainSet | None = None
+        self, omega: DomainSet, phase: Phase, change: str, tighter: DomainSet | None = None
     ) -> bool:
         """Whether D_ω solves Q_v and survives the probes of what it allows beyond D_tighter:
         the candidate it was contracted from, or (``None``) the domain of ω's actions learned
@@ -161,7 +172,7 @@ class Evaluator:
             self._record(
                 Candidate(
                     len(self.trace),
-                    "probe",
+                    Phase.PROBE,
                     change + note,
                     omega,
                     int(known),
@@ -187,7 +198,7 @@ class Evaluator:
         """plan(D_ω, Q_v) of an ω already checked, or None."""
         return self._memo.get(omega)
 
-    def solved_count(self, omega: DomainSet, phase: str, change: str) -> int:
+    def solved_count(self, omega: DomainSet, phase: Phase, change: str) -> int:
         """How many validation problems D_ω solves (checked once per ω)."""
         self.solves(omega, phase, change)
         return self._memo[omega].solved
@@ -196,7 +207,7 @@ class Evaluator:
 def _contract(evaluator: Evaluator, omega: DomainSet, order: Sequence[Element]) -> DomainSet:
     for element in order:
         if element in omega and evaluator.accepts(
-            omega.without(element), "contract", f"-{element}", tighter=omega
+            omega.without(element), Phase.CONTRACT, f"-{element}", tighter=omega
         ):
             omega = omega.without(element)
     return omega
@@ -214,13 +225,13 @@ def _expand(
     in simulation do not count as a loss: a needed element often makes the plans of an
     incomplete ω fail before the rest of the task's elements arrive.
     """
-    if evaluator.accepts(omega, "start", "start"):
+    if evaluator.accepts(omega, Phase.START, "start"):
         return omega
     best = evaluator.planned(omega)
     deferred: list[Element] = []
     for element in queue:
         trial = omega.with_(element)
-        if evaluator.accepts(trial, "expand", f"+{element}"):
+        if evaluator.accepts(trial, Phase.EXPAND, f"+{element}"):
             return trial
         score = evaluator.planned(trial)
         if not keep_losses and score < best:
@@ -229,7 +240,7 @@ def _expand(
         omega, best = trial, max(best, score)
     for element in deferred:
         omega = omega.with_(element)
-        if evaluator.accepts(omega, "expand", f"+{element}"):
+        if evaluator.accepts(omega, Phase.EXPAND, f"+{element}"):
             return omega
     return None
 
@@ -272,7 +283,7 @@ def search_contraction(
 ) -> DomainSet | None:
     """Contraction from the full sets P and A, in name order."""
     full = DomainSet(scores)
-    if not evaluator.accepts(full, "start", "start"):
+    if not evaluator.accepts(full, Phase.START, "start"):
         return None
     return _contract(evaluator, full, full.sorted())
 
@@ -282,13 +293,15 @@ def search_hill_climbing(
 ) -> DomainSet | None:
     """Blind hill-climbing from ∅: add the element that solves most of Q_v, then contract."""
     omega = DomainSet()
-    best = evaluator.solved_count(omega, "start", "start")
+    best = evaluator.solved_count(omega, Phase.START, "start")
     total = len(evaluator.validator.problems)
-    while best < total or not evaluator.accepts(omega, "climb", "accept"):
+    while best < total or not evaluator.accepts(omega, Phase.CLIMB, "accept"):
         options = [e for e in sorted(scores) if e not in omega]
         if not options:
             return None
-        counts = [(evaluator.solved_count(omega.with_(e), "climb", f"+{e}"), e) for e in options]
+        counts = [
+            (evaluator.solved_count(omega.with_(e), Phase.CLIMB, f"+{e}"), e) for e in options
+        ]
         top = max(c for c, _ in counts)
         # a plateau is crossed with the first element by name, as a blind climber would
         chosen = next(e for c, e in counts if c == top)
@@ -327,7 +340,7 @@ def run_search(
     started = time.perf_counter()
     evaluator = Evaluator(vocabulary, transitions, validator, on_candidate, probes)
     found = search(evaluator, scores, np.random.default_rng(seed))
-    tried = [c for c in evaluator.trace if c.phase != "probe"]
+    tried = [c for c in evaluator.trace if c.phase is not Phase.PROBE]
     omega = found if found is not None else tried[-1].omega
     domain, evidence = evaluator.domain(omega)
     return SearchResult(
@@ -346,6 +359,7 @@ __all__ = [
     "SEARCHES",
     "Candidate",
     "Evaluator",
+    "Phase",
     "SearchResult",
     "run_search",
 ]

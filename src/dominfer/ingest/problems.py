@@ -41,11 +41,9 @@ class Place:
 
     def error(self, what: str, t_ns: int | None = None, hint: str | None = None) -> IngestError:
         """An IngestError saying ``what`` happened here (at ``t_ns``) and what to do (``hint``)."""
-        when = "" if t_ns is None else f" at t={t_ns} ns"
-        message = f"{self.where}{when}: {what}"
-        if hint:
-            message += f"; {hint}"
-        return IngestError(message)
+        return IngestError(
+            what, file=self.source, topic=self.topic, frame=self.frame, time_ns=t_ns, hint=hint
+        )
 
     def warning(self, what: str, count: int = 1, t_ns: int | None = None) -> IngestWarning:
         """An IngestWarning saying ``what`` was repaired here ``count`` times, first at ``t_ns``."""

@@ -17,6 +17,7 @@ from typing import Any
 from dominfer.atomic import atomic_write_text
 from dominfer.errors import DominferError, LogicError, PDDLError
 from dominfer.logic.action import Action
+from dominfer.logic.action_names import check_not_reserved
 from dominfer.logic.atoms import Atom, LiftedAtom, Predicate
 from dominfer.logic.domain import Domain
 from dominfer.logic.problem import Problem
@@ -283,8 +284,11 @@ def domain_from_pddl(text: str, source: str | Path = "<string>") -> Domain:
             Predicate(p.name, tuple(Parameter(t.name, _type_of(t)) for t in p.terms))
             for p in parsed.predicates
         ]
+        for p in predicates:
+            check_not_reserved(p.name, "predicate")
         actions = []
         for a in parsed.actions:
+            check_not_reserved(a.name, "action")
             where = f"action {a.name}"
             pre_pos, pre_neg = _literals(a.precondition, f"the precondition of {a.name}")
             add, delete = _literals(a.effect, f"the effect of {a.name}")

@@ -10,7 +10,7 @@ from math import hypot
 
 import numpy as np
 
-from dominfer.sim.objects import WORKSPACE_RADIUS, WORKSPACE_X, WORKSPACE_Y, support_height
+from dominfer.logic.object_models import WORKSPACE_RADIUS, WORKSPACE_X, WORKSPACE_Y, support_height
 from dominfer.sim.world import World
 
 GAP = 0.03  # m kept free between footprints: room for the fingers

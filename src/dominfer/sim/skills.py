@@ -25,6 +25,8 @@ from numpy.typing import ArrayLike
 
 from dominfer.errors import SimError
 from dominfer.logic.action import GroundAction
+from dominfer.logic.action_names import skill_name
+from dominfer.logic.task_problem import GRIPPER_OPEN
 from dominfer.sim.ik import grasp_down_quaternion, solve_ik
 from dominfer.sim.motion import MotionFailure, plan_path
 from dominfer.sim.placement import (
@@ -35,7 +37,6 @@ from dominfer.sim.placement import (
     table_spot,
     top_spot,
 )
-from dominfer.sim.tasks import GRIPPER_OPEN
 from dominfer.sim.world import Fidelity, World
 
 FRAME_HZ = 30  # how often the frame hook sees the world, in sim time
@@ -151,7 +152,7 @@ class SkillRunner:
 
     def execute(self, action: GroundAction) -> SkillResult:
         """Run the skill of ``action``; the world changes only when it succeeds."""
-        skill = SKILLS.get(action.name.split("__")[0])
+        skill = SKILLS.get(skill_name(action.name))
         if skill is None:
             raise SimError(f"no skill for action {action.name!r} (known: {', '.join(SKILLS)})")
         self.queries += 1

@@ -14,20 +14,13 @@ from dataclasses import dataclass, field
 from functools import cache
 from importlib import resources
 from math import hypot
-from types import MappingProxyType
 
 import numpy as np
 
 from dominfer.errors import SimError, UnknownNameError
-from dominfer.logic.action import State
 from dominfer.logic.atoms import Atom
 from dominfer.logic.domain import Domain
-from dominfer.logic.pddl_io import domain_from_pddl
-from dominfer.logic.problem import Problem
-from dominfer.logic.scene import FIXTURE_TYPES, SceneArrays
-from dominfer.logic.terms import Object
-from dominfer.logic.vocabulary import Vocabulary, true_atoms
-from dominfer.sim.objects import (
+from dominfer.logic.object_models import (
     COLOR_NAMES,
     PALETTE,
     TABLE_CENTER,
@@ -40,95 +33,11 @@ from dominfer.sim.objects import (
     model,
     support_height,
 )
+from dominfer.logic.pddl_io import domain_from_pddl
+from dominfer.logic.task_problem import ObjectSpec, TaskProblem
 
 MAX_OBJECTS = 9
-GRIPPER_HOME: Vec3 = (0.3, 0.0, 0.45)  # the gripper's position before a demonstration starts
-GRIPPER_OPEN = 0.08  # m between the fingers
 _ROOM_TEMPERATURE = 20.0
-
-
-@dataclass(frozen=True)
-class ObjectSpec:
-    """One object of a sampled problem in its initial state."""
-
-    name: str
-    type: str
-    size: Vec3
-    color: Color
-    position: Vec3  # box centre, world frame
-    yaw: float = 0.0  # rad about world z
-    properties: Mapping[str, float] = field(default_factory=dict)
-
-    def __post_init__(self) -> None:
-        model(self.type)  # raises on an unknown type
-        object.__setattr__(self, "properties", MappingProxyType(dict(self.properties)))
-
-    @property
-    def fixture(self) -> bool:
-        """True for objects that stay where they are (table, regions, sink, stove, bin, pegs)."""
-        return self.type in FIXTURE_TYPES
-
-    @property
-    def quaternion(self) -> tuple[float, float, float, float]:
-        """Orientation (x, y, z, w) from the yaw."""
-        half = self.yaw / 2.0
-        return (0.0, 0.0, float(np.sin(half)), float(np.cos(half)))
-
-
-@dataclass(frozen=True)
-class TaskProblem:
-    """A sampled problem: the objects' initial state and a goal of vocabulary atoms."""
-
-    task: str
-    seed: int
-    n_objects: int
-    objects: tuple[ObjectSpec, ...]
-    goal: frozenset[Atom]
-
-    def object(self, name: str) -> ObjectSpec:
-        """The object called ``name``."""
-        for o in self.objects:
-            if o.name == name:
-                return o
-        raise UnknownNameError("object", name, (o.name for o in self.objects))
-
-    @property
-    def movables(self) -> tuple[ObjectSpec, ...]:
-        """The objects the robot can move."""
-        return tuple(o for o in self.objects if not o.fixture)
-
-    def scene(self) -> SceneArrays:
-        """The initial state as classifier input (one time step, gripper open at home)."""
-        return SceneArrays.from_objects(
-            {
-                o.name: {
-                    "type": o.type,
-                    "size": o.size,
-                    "position": o.position,
-                    "quaternion": o.quaternion,
-                    "properties": dict(o.properties),
-                }
-                for o in self.objects
-            },
-            gripper_position=GRIPPER_HOME,
-            gripper_width=GRIPPER_OPEN,
-        )
-
-    def initial_state(self, vocabulary: Vocabulary) -> State:
-        """Every atom of the vocabulary that the classifiers find true in the initial state."""
-        return true_atoms(vocabulary.evaluate(self.scene()), 0)
-
-    def problem(self, domain: Domain, vocabulary: Vocabulary) -> Problem:
-        """The PDDL problem of this sample for ``domain``: init grounded by the classifiers."""
-        state = self.initial_state(vocabulary)
-        keep = domain.predicate_names
-        return Problem(
-            f"{self.task}-{self.n_objects}-{self.seed}",
-            domain.name,
-            (Object(o.name, o.type) for o in self.objects),
-            (a for a in state if a.predicate in keep),
-            self.goal,
-        )
 
 
 Sampler = Callable[["_Layout", int], frozenset[Atom]]

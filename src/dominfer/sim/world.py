@@ -17,11 +17,7 @@ import pybullet as p
 
 from dominfer.errors import SimError, UnknownNameError
 from dominfer.logic.action import State
-from dominfer.logic.scene import ObjectState, SceneArrays
-from dominfer.logic.vocabulary import Vocabulary, true_atoms
-from dominfer.sim.collision import Attachment, CollisionChecker
-from dominfer.sim.ik import PandaArm
-from dominfer.sim.objects import (
+from dominfer.logic.object_models import (
     FLOOR_THICKNESS,
     PEG_HEIGHT,
     PEG_RADIUS,
@@ -29,7 +25,11 @@ from dominfer.sim.objects import (
     Shape,
     model,
 )
-from dominfer.sim.tasks import GRIPPER_OPEN, ObjectSpec, TaskProblem
+from dominfer.logic.scene import ObjectState, SceneArrays
+from dominfer.logic.task_problem import GRIPPER_OPEN, ObjectSpec, TaskProblem
+from dominfer.logic.vocabulary import Vocabulary, true_atoms
+from dominfer.sim.collision import Attachment, CollisionChecker
+from dominfer.sim.ik import PandaArm
 
 Pose = tuple[np.ndarray, np.ndarray]
 PHYSICS_HZ = 240

@@ -17,9 +17,9 @@ from numpy.typing import NDArray
 
 from dominfer.log_format import GRIPPER_FRAME
 from dominfer.logic.action import GroundAction
+from dominfer.logic.task_problem import TaskProblem
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.sim.skills import SkillRunner
-from dominfer.sim.tasks import TaskProblem
 from dominfer.sim.world import Fidelity, World
 
 PAUSE_S = 0.2  # sim time between two steps and at both ends, as in a demonstration

@@ -174,13 +174,13 @@ def write_overlay(
         raise VizError("no such log file", path)
     ids = recording_ids(path)
     value = read_report(report)
-    validations = len(value.validation)
+    validations = len(value.validation or ())
     if progress:
         progress(f"writing {Path(out).name}")
     extra = path if with_import else None
     with recording_file(out, ids, overlay_blueprint(None, validations), rerun_import=extra) as rec:
         summary = log_overlay(rec, value, cfg, progress)
-    demos = [Path(str(d)) for d in value.data.get("demos") or []]
+    demos = [Path(d) for d in value.demos]
     if demos and not any(d.name == path.name for d in demos):
         listed = ", ".join(d.name for d in demos)
         note = f"{path.name} is not among the demos the report was inferred from ({listed})"

@@ -16,7 +16,7 @@ import pytest
 
 from dominfer.ingest.capture.rigid import pose_to_matrix, rotation_angle_deg
 from dominfer.ingest.tables import IngestedLog
-from dominfer.sim.demonstrator import DemoConfig, DemoResult, record_demo
+from dominfer.rollout.demonstrator import DemoConfig, DemoResult, record_demo
 from dominfer.sim.render import RenderedDemo, render_demo
 
 TASK, OBJECTS, SEED, RATE_HZ, EVERY = "stacking", 3, 4, 10.0, 2

@@ -1,10 +1,11 @@
 """The scripted demonstrator: plan with a task's reference domain, execute with skills, record MCAP.
 
-A demonstration samples a problem, grounds its initial state with the vocabulary's classifiers,
-plans with Fast Downward on the task's hand-written reference domain, executes the plan step by
-step with the skills, and records the rollout at a fixed rate of sim time in the log format of
-:mod:`dominfer.log_format`. A rollout whose goal does not hold at the end, in the continuous state
-as the classifiers see it, is an error: no file is written for it.
+A demonstration samples a problem and runs the one plan-and-execute loop
+(:func:`~dominfer.planning.execute.plan_and_execute`) with the task's hand-written reference
+domain, while a recorder writes the rollout at a fixed rate of sim time in the log format of
+:mod:`dominfer.log_format`, with the logical state before and after every step. A rollout whose
+goal does not hold at the end, in the continuous state as the classifiers see it, is an error:
+no file is written for it.
 """
 
 from __future__ import annotations
@@ -25,13 +26,15 @@ from dominfer.log_format import (
     SceneObject,
 )
 from dominfer.logic.action import GroundAction, State
+from dominfer.logic.action_names import skill_action
 from dominfer.logic.geometry import quaternion_multiply
 from dominfer.logic.plan import Plan
+from dominfer.logic.task_problem import TaskProblem
 from dominfer.logic.vocabulary import Vocabulary
-from dominfer.planning import PlannerConfig, PlanStatus, solve
+from dominfer.planning.execute import TampConfig, plan_and_execute
 from dominfer.sim.recorder import McapRecorder
 from dominfer.sim.skills import SkillResult, SkillRunner
-from dominfer.sim.tasks import TaskProblem, sample_problem, task
+from dominfer.sim.tasks import sample_problem, task
 from dominfer.sim.world import Fidelity, World
 
 
@@ -58,6 +61,8 @@ class DemoConfig:
     pause_s: float = 0.2
     # Wall-clock limit of the task planner, seconds.
     planner_timeout_s: float = 60.0
+    # Replans allowed after a motion failure (0: a failed step fails the demonstration).
+    max_replans: int = 0
 
     def __post_init__(self) -> None:
         if not (self.rate_hz > 0 and math.isfinite(self.rate_hz)):
@@ -68,6 +73,8 @@ class DemoConfig:
                 raise SimError(f"{name} must be a number >= 0, got {value}")
         if not 0.0 <= self.drop_rate < 1.0:
             raise SimError(f"drop_rate must lie in [0, 1), got {self.drop_rate}")
+        if self.max_replans < 0:
+            raise SimError(f"max_replans must be >= 0, got {self.max_replans}")
 
 
 @dataclass(frozen=True)
@@ -110,11 +117,6 @@ def scene_info(problem: TaskProblem, extra: dict[str, str] | None = None) -> Sce
     )
 
 
-def skill_action(step: GroundAction) -> GroundAction:
-    """The vocabulary action a reference-domain step executes: ``pick__from_sink`` is ``pick``."""
-    return GroundAction(step.name.split("__")[0], step.objects)
-
-
 def record_demo(
     task_name: str,
     n_objects: int,
@@ -128,16 +130,14 @@ def record_demo(
     vocab = vocabulary or Vocabulary.default()
     problem = sample_problem(task_name, n_objects, seed)
     domain = task(task_name).reference_domain()
-    pddl_problem = problem.problem(domain, vocab)
-    planned = solve(domain, pddl_problem, PlannerConfig(timeout_s=cfg.planner_timeout_s))
-    if planned.status is not PlanStatus.SOLVED or planned.plan is None:
-        raise SimError(
-            f"the reference domain {domain.name} does not solve {pddl_problem.name}: "
-            f"{planned.status.name.lower()} {planned.message}".rstrip()
-        )
-    plan = planned.plan
     rng = np.random.default_rng([seed, n_objects, 7])
     extra = {"fidelity": cfg.fidelity.value, "rate_hz": f"{cfg.rate_hz:g}"}
+    loop = TampConfig(
+        fidelity=cfg.fidelity,
+        timeout_s=math.inf,
+        max_replans=cfg.max_replans,
+        planner_timeout_s=cfg.planner_timeout_s,
+    )
     path = Path(out)
     with (
         World(problem, cfg.fidelity) as world,
@@ -146,22 +146,13 @@ def record_demo(
         recorder = _FrameWriter(rec, cfg, rng)
         runner = SkillRunner(world, rng, on_frame=recorder, frame_hz=cfg.rate_hz)
         runner.idle(cfg.idle_s)
-        transitions = []
-        for i, step in enumerate(plan):
-            if i:
-                runner.idle(cfg.pause_s)
-            pre = world.state(vocab)
-            result = runner.execute(skill_action(step))
-            if not result.success:
-                raise SimError(
-                    f"step {i} of the plan, {step}, failed in simulation: "
-                    f"{result.failure.value if result.failure else ''}: {result.message}"
-                )
-            post = world.state(vocab)
-            label_end = max(result.end_ns, result.start_ns + 1)
-            transitions.append(Transition(result.action, result.start_ns, label_end, pre, post))
-            if cfg.labels:
-                rec.write_action(ActionLabel.from_action(result.action, result.start_ns, label_end))
+        steps = _Steps(runner, vocab, cfg, rec)
+        outcome = plan_and_execute(domain, problem, runner, vocab, loop, observer=steps)
+        if not outcome.success:
+            raise SimError(
+                f"the {task_name} demo (seed {seed}) with the reference domain {domain.name} "
+                f"failed in simulation: {outcome.describe()}"
+            )
         runner.idle(cfg.idle_s)
         final = world.state(vocab)
         unmet = problem.goal - final
@@ -174,13 +165,40 @@ def record_demo(
     return DemoResult(
         path,
         problem,
-        plan,
-        tuple(transitions),
+        Plan(outcome.plan),
+        tuple(steps.transitions),
         final,
         duration,
         recorder.frames,
         tuple(runner.results),
     )
+
+
+class _Steps:
+    """The loop's observer: pauses between steps, keeps the transitions, writes the labels."""
+
+    def __init__(
+        self, runner: SkillRunner, vocabulary: Vocabulary, config: DemoConfig, rec: McapRecorder
+    ) -> None:
+        self.runner = runner
+        self.vocabulary = vocabulary
+        self.config = config
+        self.recorder = rec
+        self.transitions: list[Transition] = []
+        self._pre: State = frozenset()
+
+    def before_step(self, index: int, step: GroundAction) -> None:
+        if index:
+            self.runner.idle(self.config.pause_s)
+        self._pre = self.runner.world.state(self.vocabulary)
+
+    def after_step(self, index: int, step: GroundAction, result: SkillResult) -> None:
+        post = self.runner.world.state(self.vocabulary)
+        action = skill_action(step)
+        end = max(result.end_ns, result.start_ns + 1)
+        self.transitions.append(Transition(action, result.start_ns, end, self._pre, post))
+        if self.config.labels:
+            self.recorder.write_action(ActionLabel.from_action(action, result.start_ns, end))
 
 
 class _FrameWriter:

@@ -1,4 +1,6 @@
-"""Object models of the simulated tabletop: sizes, shapes, colours and where the fixtures stand.
+"""Object models of the tabletop: sizes, shapes, colours and where the fixtures stand.
+
+Plain data shared by the problem files, the sampler and the simulator; nothing here loads PyBullet.
 
 Lengths are metres in the world frame: the robot's base is at the origin facing +x, the table top
 is the plane z = 0. The box of every object (its ``size``) is what the vocabulary's classifiers
@@ -10,7 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from enum import Enum
 
-from dominfer.errors import SimError
+from dominfer.errors import LogicError, UnknownNameError
 from dominfer.logic.scene import FIXTURE_TYPES, MOVABLE_TYPES
 
 Vec3 = tuple[float, float, float]
@@ -84,7 +86,7 @@ MODELS: dict[str, ObjectModel] = {
 }
 
 if set(MODELS) != set(MOVABLE_TYPES) | set(FIXTURE_TYPES):  # pragma: no cover - a coding error
-    raise SimError("every vocabulary object type needs a model in dominfer.sim.objects")
+    raise LogicError("every vocabulary object type needs a model in dominfer.logic.object_models")
 
 
 def model(type_name: str) -> ObjectModel:
@@ -92,8 +94,7 @@ def model(type_name: str) -> ObjectModel:
     try:
         return MODELS[type_name]
     except KeyError:
-        known = ", ".join(sorted(MODELS))
-        raise SimError(f"no object model for type {type_name!r} (known: {known})") from None
+        raise UnknownNameError("object type", type_name, MODELS) from None
 
 
 def disk_size(rank: int, n_disks: int) -> Vec3:
@@ -103,7 +104,7 @@ def disk_size(rank: int, n_disks: int) -> Vec3:
     than a peg's base.
     """
     if not 0 <= rank < n_disks:
-        raise SimError(f"disk rank {rank} outside 0..{n_disks - 1}")
+        raise LogicError(f"disk rank {rank} outside 0..{n_disks - 1}")
     step = 0.042 / max(n_disks - 1, 1)
     diameter = 0.03 + step * rank
     return (round(diameter, 4), round(diameter, 4), 0.02)

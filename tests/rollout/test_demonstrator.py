@@ -11,9 +11,10 @@ import pytest
 
 from dominfer.errors import SimError
 from dominfer.log_format import ACTIONS_TOPIC, GRIPPER_FRAME, TF_TOPIC
+from dominfer.logic.action import GroundAction
 from dominfer.logic.vocabulary import Vocabulary, true_atoms
-from dominfer.sim import demonstrator
-from dominfer.sim.demonstrator import DemoConfig, DemoResult, record_demo
+from dominfer.rollout import demonstrator
+from dominfer.rollout.demonstrator import DemoConfig, DemoResult, record_demo
 from dominfer.sim.skills import SkillFailure, SkillResult
 from dominfer.sim.tasks import TASKS
 from dominfer.sim.world import Fidelity
@@ -117,10 +118,34 @@ def test_a_failing_skill_writes_no_file_and_keeps_the_old_one(
         return SkillResult(action, SkillFailure.NO_PATH, "simulated failure")  # type: ignore[arg-type]
 
     monkeypatch.setattr(demonstrator.SkillRunner, "execute", broken)
-    with pytest.raises(SimError, match=r"step 0 of the plan, pick\(block.\), failed"):
+    with pytest.raises(SimError, match=r"failed in simulation: .*pick\(block.\): no collision"):
         record_demo("stacking", 2, 0, path)
     assert path.read_bytes() == good
     assert sorted(p.name for p in tmp_path.iterdir()) == ["demo.mcap"]
+
+
+def test_replanning_lets_a_demo_route_around_a_motion_failure(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    real = demonstrator.SkillRunner.execute
+    calls: list[object] = []
+
+    def first_fails(self: demonstrator.SkillRunner, action: GroundAction) -> SkillResult:
+        calls.append(action)
+        if len(calls) == 1:
+            return SkillResult(action, SkillFailure.NO_PATH, "simulated failure")
+        return real(self, action)
+
+    monkeypatch.setattr(demonstrator.SkillRunner, "execute", first_fails)
+    with pytest.raises(SimError, match="replanning budget spent"):
+        record_demo("stacking", 2, 0, tmp_path / "a.mcap")
+    calls.clear()
+    result = record_demo("stacking", 2, 0, tmp_path / "b.mcap", DemoConfig(max_replans=1))
+    assert result.problem.goal <= result.final_state
+    # the failed first step is forbidden there: the replan starts with another action
+    assert result.plan.steps[0] != calls[0]
+    with pytest.raises(SimError, match="max_replans"):
+        DemoConfig(max_replans=-1)
 
 
 def test_bad_config_is_refused() -> None:

@@ -1,0 +1,167 @@
+"""``infer(demos, InferConfig)``: the one library entry point of domain inference.
+
+It ingests the demonstrations (or takes them ingested), scores the vocabulary with a prior, draws
+or takes the validation problems Q_v, runs the domain search with plan(D, Q_v) in simulation, and
+returns the domain with its :class:`~dominfer.inference.report.InferenceReport`. The CLI, the
+benchmarks and the tests all call it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+from dominfer.atomic import atomic_write_text
+from dominfer.errors import InferenceError
+from dominfer.inference.priors import PRIORS, DemoStates, PriorQuery, make_prior
+from dominfer.inference.report import InferenceReport
+from dominfer.inference.scoring import Element
+from dominfer.inference.search import SEARCHES, Candidate, SearchResult, run_search
+from dominfer.inference.validation import sample_validation
+from dominfer.ingest.pipeline import IngestConfig, IngestResult, ingest
+from dominfer.logic.domain import Domain
+from dominfer.logic.pddl_io import domain_to_pddl
+from dominfer.logic.task_problem import TaskProblem
+from dominfer.logic.vocabulary import Vocabulary
+from dominfer.planning.execute import TampConfig
+from dominfer.planning.tamp import TampValidator
+
+Demo = str | Path | IngestResult
+
+
+@dataclass(frozen=True)
+class InferConfig:
+    """How a domain is inferred from demonstrations."""
+
+    # The domain search: "ours" (Algorithm 1), "rib", "contraction" or "hill-climbing".
+    search: str = "ours"
+    # Where the scores u_p, u_a come from: "uniform" or "oracle" (see dominfer.inference.priors).
+    prior: str = "uniform"
+    # The task; None takes it from the demonstrations' scene metadata (they must agree).
+    task: str | None = None
+    # Validation problems Q_v; empty: sample `validation` of them from the task's sampler.
+    problems: tuple[TaskProblem, ...] = ()
+    # How many validation problems to sample, and their object counts (cycled).
+    validation: int = 3
+    objects: tuple[int, ...] = (3,)
+    # Seed of the search (rib's random orders) and of the skills; the sampled validation
+    # problems take seeds from 1000 + seed on, away from the demonstrations' small seeds.
+    seed: int = 0
+    # Claims of a candidate beyond a tighter domain probed in simulation per validation problem
+    # before it is accepted (0: none, as the paper's Algorithm 1).
+    probes: int = 3
+    # How plan(D, Q_v) runs: fidelity, time limits, replanning (its seed is replaced by `seed`).
+    tamp: TampConfig = field(default_factory=TampConfig)
+    # How demonstrations given as files are ingested.
+    ingest: IngestConfig = field(default_factory=IngestConfig)
+
+    def __post_init__(self) -> None:
+        if self.search not in SEARCHES:
+            raise InferenceError(
+                f"unknown search method {self.search!r}", hint=f"known: {', '.join(SEARCHES)}"
+            )
+        if self.prior not in PRIORS:
+            raise InferenceError(
+                f"unknown prior {self.prior!r}", hint=f"known: {', '.join(sorted(PRIORS))}"
+            )
+        if not self.problems and (self.validation < 1 or not self.objects):
+            raise InferenceError("need at least one validation problem and one object number")
+        if self.probes < 0:
+            raise InferenceError(f"probes must be >= 0, got {self.probes}")
+        object.__setattr__(self, "problems", tuple(self.problems))
+        object.__setattr__(self, "objects", tuple(self.objects))
+
+
+@dataclass(frozen=True)
+class InferenceResult:
+    """An inferred domain, how it was found, and its report."""
+
+    task: str | None
+    demos: tuple[IngestResult, ...]
+    problems: tuple[TaskProblem, ...]  # Q_v, in the order validated
+    scores: dict[Element, float]
+    search: SearchResult
+    report: InferenceReport
+
+    @property
+    def domain(self) -> Domain:
+        """D_ω of the final ω."""
+        return self.search.domain
+
+    @property
+    def success(self) -> bool:
+        """True when the domain solved every validation problem in simulation."""
+        return self.search.success
+
+    def write(self, out: str | Path) -> tuple[Path, Path]:
+        """Write ``domain.pddl`` and ``report.json`` into folder ``out``; their paths."""
+        folder = Path(out)
+        folder.mkdir(parents=True, exist_ok=True)
+        domain, report = folder / "domain.pddl", folder / "report.json"
+        atomic_write_text(domain, domain_to_pddl(self.domain))
+        atomic_write_text(report, self.report.to_json())
+        return domain, report
+
+
+def infer(
+    demos: Sequence[Demo],
+    config: InferConfig | None = None,
+    *,
+    vocabulary: Vocabulary | None = None,
+    on_demo: Callable[[IngestResult], None] | None = None,
+    on_candidate: Callable[[Candidate], None] | None = None,
+) -> InferenceResult:
+    """Infer a domain from ``demos`` (MCAP logs, or their :class:`IngestResult`)."""
+    cfg = config or InferConfig()
+    vocab = vocabulary or Vocabulary.default()
+    if not demos:
+        raise InferenceError("no demonstrations given", hint="give at least one demo log")
+    ingested = []
+    for demo in demos:
+        result = demo if isinstance(demo, IngestResult) else ingest(demo, cfg.ingest, vocab)
+        ingested.append(result)
+        if on_demo is not None:
+            on_demo(result)
+    task = cfg.task or _task_of(ingested)
+    if cfg.problems:
+        problems = cfg.problems
+    elif task is None:
+        raise InferenceError(
+            "the demonstrations name no task, so no validation problems can be sampled",
+            hint="name the task (--task) or give validation problems (--problem FILE)",
+        )
+    else:
+        problems = sample_validation(task, cfg.validation, cfg.objects, seed=1000 + cfg.seed)
+    query = PriorQuery(task, tuple(_states(r) for r in ingested))
+    scores = make_prior(cfg.prior).scores(vocab, query)
+    steps = [step for r in ingested for step in r.trajectory.steps]
+    with TampValidator(problems, vocab, replace(cfg.tamp, seed=cfg.seed)) as validator:
+        found = run_search(
+            cfg.search, vocab, steps, validator, scores, cfg.seed, on_candidate, cfg.probes
+        )
+    report = InferenceReport.from_search(
+        found,
+        task=task,
+        prior=cfg.prior,
+        scores=scores,
+        demos=[r.trajectory.source for r in ingested],
+        problems=problems,
+    )
+    return InferenceResult(task, tuple(ingested), tuple(problems), scores, found, report)
+
+
+def _task_of(demos: Sequence[IngestResult]) -> str | None:
+    tasks = {r.log.scene.task for r in demos if r.log.scene.task}
+    if len(tasks) > 1:
+        raise InferenceError(
+            f"the demonstrations show different tasks: {', '.join(sorted(tasks))}",
+            hint="infer one task at a time, or name it (--task)",
+        )
+    return tasks.pop() if tasks else None
+
+
+def _states(result: IngestResult) -> DemoStates:
+    objects = tuple((o.name, o.type) for o in result.log.scene.objects)
+    trajectory = result.trajectory
+    return DemoStates(objects, trajectory.initial_state, trajectory.final_state)

@@ -1,0 +1,113 @@
+"""The import contract of DESIGN.md: a package imports only packages in rows before its own.
+
+Every import of a dominfer module in ``src/`` counts, also those inside functions (a lazy import
+still ties the packages together). The checker is tested on the cycle the code once had: the
+demonstrator lived in ``sim`` and imported ``planning``, whose TAMP loop imported ``sim``.
+"""
+
+from __future__ import annotations
+
+import ast
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+
+SRC = Path(__file__).resolve().parents[1] / "src" / "dominfer"
+
+# DESIGN.md's table, lowest layer first; the shared base (the version, the exception tree, the
+# atomic file helpers) sits under every row.
+ROWS: tuple[tuple[str, ...], ...] = (
+    ("logic",),
+    ("log_format", "log_writer"),
+    ("ingest",),
+    ("sim",),
+    ("planning",),
+    ("rollout",),
+    ("datasets",),
+    ("models",),
+    ("inference",),
+    ("viz",),
+    ("eval",),
+    ("cli",),
+)
+BASE = frozenset({"", "errors", "atomic"})
+RANK = {package: row for row, packages in enumerate(ROWS) for package in packages}
+
+
+def package_of(module: str) -> str:
+    """``dominfer.sim.world`` → ``sim``; ``dominfer`` → ``""``."""
+    parts = module.split(".")
+    return parts[1] if len(parts) > 1 else ""
+
+
+def imports_of(path: Path, module: str) -> set[str]:
+    """The dominfer modules that file ``path`` (module ``module``) imports, anywhere in it."""
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.Import):
+            found |= {a.name for a in node.names if a.name.split(".")[0] == "dominfer"}
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:  # relative: resolve against the importing module's package
+                base = module.split(".")[: -node.level]
+                name = ".".join([*base, node.module] if node.module else base)
+            else:
+                name = node.module or ""
+            if name.split(".")[0] == "dominfer":
+                found.add(name)
+    return found
+
+
+def violations(graph: Mapping[str, Iterable[str]]) -> list[str]:
+    """Every import in ``graph`` (module → imported modules) of a package in a later row, or of
+    a package the table does not know."""
+    bad = []
+    for module, imported in sorted(graph.items()):
+        own = package_of(module)
+        for target in sorted(set(imported)):
+            other = package_of(target)
+            if other == own or other in BASE:
+                continue
+            if own not in RANK and own not in BASE:
+                bad.append(f"{module}: package {own!r} is not in DESIGN.md's table")
+            elif other not in RANK:
+                bad.append(f"{module} imports {target}: package {other!r} is not in the table")
+            elif own in BASE or RANK[other] > RANK[own]:
+                bad.append(f"{module} imports {target}, a package above its own")
+    return bad
+
+
+def source_graph() -> dict[str, set[str]]:
+    """module → imported dominfer modules, for every module of src/dominfer."""
+    graph = {}
+    for path in sorted(SRC.rglob("*.py")):
+        parts = path.relative_to(SRC.parent).with_suffix("").parts
+        is_package = parts[-1] == "__init__"
+        module = ".".join(parts[:-1] if is_package else parts)
+        graph[module] = imports_of(path, module + ".__init__" if is_package else module)
+    return graph
+
+
+def test_every_package_imports_only_packages_below_it() -> None:
+    graph = source_graph()
+    assert len(graph) > 50 and "dominfer.planning.tamp" in graph
+    assert violations(graph) == []
+
+
+def test_the_checker_finds_the_old_cycle_and_lazy_imports(tmp_path: Path) -> None:
+    old = {
+        "dominfer.sim.demonstrator": {"dominfer.planning", "dominfer.sim.world"},
+        "dominfer.planning.tamp": {"dominfer.sim.tasks"},
+        "dominfer.inference.validation": {"dominfer.sim.tasks"},
+    }
+    assert violations(old) == [
+        "dominfer.sim.demonstrator imports dominfer.planning, a package above its own"
+    ]
+    lazy = tmp_path / "m.py"
+    lazy.write_text("def f():\n    from dominfer.viz import recording\n    from . import x\n")
+    found = imports_of(lazy, "dominfer.ingest.m")
+    assert found == {"dominfer.viz", "dominfer.ingest"}
+    assert violations({"dominfer.ingest.m": found}) == [
+        "dominfer.ingest.m imports dominfer.viz, a package above its own"
+    ]
+    assert violations({"dominfer.errors": {"dominfer.sim"}}) == [
+        "dominfer.errors imports dominfer.sim, a package above its own"
+    ]
