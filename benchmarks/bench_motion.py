@@ -1,14 +1,24 @@
-"""IK, collision-check and RRT-Connect times for the Panda in random tabletop scenes.
+"""IK, collision-check and motion-planner figures for the Panda in random tabletop scenes.
 
     python benchmarks/bench_motion.py [--scenes 5] [--boxes 6] [--queries 5] [--seed 0]
+                                      [--planners rrtconnect,bitstar,old]
 
 Each scene is a table under the robot with ``--boxes`` random boxes on it in front of the robot
-and one random wall-like slab. Per scene it measures: IK (``solve_ik``, 20 restarts, no collision
-filter) to random top-down poses above the table; ``in_collision`` on random configurations; and
-``plan_to_pose`` from home to a top-down pose 10 cm above a random box, and ``plan_path`` between
-two collision-free configurations whose straight segment collides (so RRT-Connect must search).
-Medians are over all queries of all scenes; times are single-threaded PyBullet DIRECT on this CPU.
-Random boxes may overlap the slab, so some pose queries fail, rightly, with goal_in_collision.
+and one random wall-like slab. Per scene it measures IK (``solve_ik``, 20 restarts, no collision
+filter) to random top-down poses above the table and ``in_collision`` on random configurations,
+then gives every planner the same motion queries, each planner with a generator seeded alike:
+
+- free: ``plan_to_pose`` from home to a top-down pose 10 cm above a random box, as a skill moves;
+  the straight segment to the pose is often free, and then no planner searches;
+- blocked: ``plan_path`` between two collision-free configurations whose straight segment
+  collides, so that every planner must search.
+
+Planners: the OMPL ones of ``dominfer.sim.motion.PLANNERS`` (``rrtconnect`` stops at its first
+path, ``bitstar`` improves its path for its default 1 s), each followed by OMPL's simplifier, and
+``old``, the hand-written RRT-Connect with random shortcuts that OMPL replaced. Path length is the
+joint-space (Euclidean, radians) length of the returned path. Medians are over all queries of all
+scenes; times are single-threaded PyBullet DIRECT on this CPU. Random boxes may overlap the slab,
+so some pose queries fail, rightly, with goal_in_collision.
 """
 
 from __future__ import annotations
@@ -17,11 +27,16 @@ import argparse
 import statistics
 import time
 from collections import Counter
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import pybullet as p
 
+import old_rrt_connect
 from dominfer.sim.motion import (
+    PLANNERS,
     CollisionChecker,
     PandaArm,
     grasp_down_quaternion,
@@ -29,6 +44,50 @@ from dominfer.sim.motion import (
     plan_to_pose,
     solve_ik,
 )
+
+# A planner as the benchmark calls it: (query kind, checker, query, seed) -> a motion result.
+Planner = Callable[[str, CollisionChecker, tuple[Any, ...], int], Any]
+
+
+def _ompl(name: str) -> Planner:
+    def run(kind: str, checker: CollisionChecker, query: tuple[Any, ...], seed: int) -> Any:
+        rng = np.random.default_rng(seed)
+        if kind == "free":
+            return plan_to_pose(checker, *query, rng=rng, planner=name)
+        return plan_path(checker, *query, rng=rng, planner=name)
+
+    return run
+
+
+def _old(kind: str, checker: CollisionChecker, query: tuple[Any, ...], seed: int) -> Any:
+    rng = np.random.default_rng(seed)
+    if kind == "free":
+        return old_rrt_connect.plan_to_pose(checker, *query, rng=rng)
+    return old_rrt_connect.plan_path(checker, *query, rng=rng)
+
+
+PLANNER_FNS: dict[str, Planner] = {**{name: _ompl(name) for name in PLANNERS}, "old": _old}
+
+
+@dataclass
+class _Figures:
+    """What one planner did on one kind of query, over all scenes."""
+
+    times: list[float] = field(default_factory=list)
+    lengths: list[float] = field(default_factory=list)
+    checks: list[int] = field(default_factory=list)
+    searched: int = 0  # queries on which the planner searched (the straight segment collided)
+    failures: Counter[str] = field(default_factory=Counter)
+
+    def add(self, result: Any) -> None:
+        self.times.append(result.stats.time_s)
+        self.checks.append(result.stats.collision_checks)
+        self.searched += result.stats.iterations > 0
+        if result.path is None:
+            self.failures[result.failure.value] += 1
+        else:
+            steps = np.linalg.norm(np.diff(result.path, axis=0), axis=1)
+            self.lengths.append(float(steps.sum()))
 
 
 def _box(client: int, half: list[float], centre: list[float]) -> int:
@@ -51,7 +110,7 @@ def _scene(client: int, rng: np.random.Generator, boxes: int) -> tuple[list[int]
     return bodies, tops
 
 
-def _free_pair(
+def _blocked_pair(
     checker: CollisionChecker, rng: np.random.Generator
 ) -> tuple[np.ndarray, np.ndarray] | None:
     """Two collision-free top-down configurations whose straight segment collides."""
@@ -72,25 +131,29 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenes", type=int, default=5)
     parser.add_argument("--boxes", type=int, default=6, help="random boxes per scene")
-    parser.add_argument("--queries", type=int, default=5, help="planning queries per scene")
+    parser.add_argument("--queries", type=int, default=5, help="queries of each kind per scene")
     parser.add_argument("--configs", type=int, default=500, help="collision checks per scene")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--planners",
+        default=",".join(PLANNER_FNS),
+        help=f"comma-separated, of {', '.join(PLANNER_FNS)}",
+    )
     args = parser.parse_args(argv)
     if min(args.scenes, args.queries, args.configs) < 1 or args.boxes < 0:
         parser.error("--scenes, --queries and --configs must be positive, --boxes >= 0")
+    planners = [name.strip() for name in args.planners.split(",") if name.strip()]
+    unknown = [name for name in planners if name not in PLANNER_FNS]
+    if unknown or not planners:
+        parser.error(f"unknown planners {unknown} (known: {', '.join(PLANNER_FNS)})")
 
     rng = np.random.default_rng(args.seed)
     ik_s: list[float] = []
     ik_ok = 0
     check_s: list[float] = []
     self_check_s: list[float] = []
-    pose_s: list[float] = []
-    pose_stats: list[tuple[int, int]] = []
-    pose_ok = 0
-    pose_failures: Counter[str] = Counter()
-    path_s: list[float] = []
-    path_stats: list[tuple[int, int]] = []
-    path_ok = 0
+    figures = {(name, kind): _Figures() for name in planners for kind in ("free", "blocked")}
+    asked = Counter[str]()
     for _ in range(args.scenes):
         client = p.connect(p.DIRECT)
         try:
@@ -114,54 +177,45 @@ def main(argv: list[str] | None = None) -> int:
                 times.append((time.perf_counter() - start) / len(configs))
 
             for _ in range(args.queries):
-                arm.set_configuration(arm.home)
                 pick = int(rng.integers(len(tops)))
                 centre = p.getBasePositionAndOrientation(obstacles[1 + pick], client)[0]
                 target = [centre[0], centre[1], tops[pick] + 0.1]
-                result = plan_to_pose(checker, target, grasp_down_quaternion(), rng=rng)
-                pose_ok += result.ok
-                if result.failure is not None:
-                    pose_failures[result.failure.value] += 1
-                pose_s.append(result.stats.time_s)
-                pose_stats.append((result.stats.iterations, result.stats.collision_checks))
-
-                pair = _free_pair(checker, rng)
-                if pair is None:
-                    continue
-                result = plan_path(checker, *pair, rng=rng)
-                path_ok += result.ok
-                path_s.append(result.stats.time_s)
-                path_stats.append((result.stats.iterations, result.stats.collision_checks))
+                queries = [("free", (target, grasp_down_quaternion()))]
+                pair = _blocked_pair(checker, rng)
+                if pair is not None:
+                    queries.append(("blocked", pair))
+                for kind, query in queries:
+                    asked[kind] += 1
+                    seed = int(rng.integers(2**32))
+                    for name in planners:
+                        arm.set_configuration(arm.home)
+                        figures[name, kind].add(PLANNER_FNS[name](kind, checker, query, seed))
         finally:
             p.disconnect(client)
 
-    def med(values: list[float]) -> float:
+    def med(values: list[float] | list[int]) -> float:
         return statistics.median(values) if values else float("nan")
 
-    def med_int(pairs: list[tuple[int, int]], k: int) -> float:
-        return statistics.median(x[k] for x in pairs) if pairs else float("nan")
-
     n = args.scenes * args.queries
-    rows = [
-        ("IK, 20 restarts", f"{med(ik_s) * 1e3:.2f} ms", f"solved {ik_ok}/{n}"),
-        ("collision check, scene", f"{med(check_s) * 1e6:.0f} us", "per configuration"),
-        ("collision check, self only", f"{med(self_check_s) * 1e6:.0f} us", "per configuration"),
-        (
-            "plan_to_pose, home to a box",
-            f"{med(pose_s) * 1e3:.0f} ms",
-            f"{med_int(pose_stats, 0):.0f} iterations, {med_int(pose_stats, 1):.0f} checks, "
-            f"solved {pose_ok}/{n} {dict(pose_failures) or ''}",
-        ),
-        (
-            "plan_path, straight line blocked",
-            f"{med(path_s) * 1e3:.0f} ms",
-            f"{med_int(path_stats, 0):.0f} iterations, {med_int(path_stats, 1):.0f} checks, "
-            f"solved {path_ok}/{len(path_s)}",
-        ),
-    ]
     print(f"Panda, {args.scenes} scenes of {args.boxes + 2} obstacles, seed {args.seed}; medians")
-    for name, value, note in rows:
-        print(f"{name:<34} {value:>9}  {note}")
+    print(f"{'IK, 20 restarts':<28} {med(ik_s) * 1e3:>8.2f} ms  solved {ik_ok}/{n}")
+    print(f"{'collision check, scene':<28} {med(check_s) * 1e6:>8.0f} us  per configuration")
+    print(
+        f"{'collision check, self only':<28} {med(self_check_s) * 1e6:>8.0f} us  per configuration"
+    )
+    print()
+    print(
+        f"{'query':<8} {'planner':<11} {'time':>8} {'length':>8} {'checks':>7} "
+        f"{'searched':>8} {'solved':>7}  failures"
+    )
+    for kind in ("free", "blocked"):
+        for name in planners:
+            f = figures[name, kind]
+            print(
+                f"{kind:<8} {name:<11} {med(f.times) * 1e3:>5.0f} ms {med(f.lengths):>5.2f} rad "
+                f"{med(f.checks):>7.0f} {f.searched:>8} {len(f.lengths):>3}/{asked[kind]:<3}  "
+                f"{dict(f.failures) or ''}"
+            )
     return 0
 
 

@@ -1,4 +1,4 @@
-"""Tests of sim/motion.py, sim/ik.py and sim/collision.py: IK, collision checks, RRT-Connect."""
+"""Tests of sim/motion.py, sim/ik.py and sim/collision.py: IK, collision checks, OMPL planning."""
 
 from __future__ import annotations
 
@@ -15,6 +15,7 @@ import pytest
 from dominfer.errors import SimError
 from dominfer.sim.ik import ORIENTATION_TOLERANCE, POSITION_TOLERANCE, orientation_error
 from dominfer.sim.motion import (
+    PLANNERS,
     Attachment,
     CollisionChecker,
     MotionFailure,
@@ -323,15 +324,38 @@ def test_segment_free_sees_the_wall(
     assert checker.segment_free(q_a, q_a)
 
 
-# --- RRT-Connect ------------------------------------------------------------------------------
+# --- planning with OMPL ------------------------------------------------------------------------
+
+# Short budgets for bitstar: it plans for all of optimize_time_s, or all of max_iterations.
+FAST = {"rrtconnect": {}, "bitstar": {"optimize_time_s": 0.3}}
 
 
-def test_rrt_connect_goes_around_the_wall(
-    wall_scene: tuple[CollisionChecker, np.ndarray, np.ndarray],
+def length(result: MotionResult) -> float:
+    assert result.path is not None
+    return float(np.linalg.norm(np.diff(result.path, axis=0), axis=1).sum())
+
+
+def test_interpolation_is_the_same_both_ways() -> None:
+    """A segment checked from either end is checked at the points a path runs through."""
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        a, b = rng.uniform(-2.5, 2.5, size=7), rng.uniform(-2.5, 2.5, size=7)
+        resolution = float(rng.uniform(0.01, 0.3))
+        forward, backward = interpolate(a, b, resolution), interpolate(b, a, resolution)
+        np.testing.assert_array_equal(forward, backward[::-1])
+        np.testing.assert_array_equal(forward[0], a)
+        np.testing.assert_array_equal(forward[-1], b)
+
+
+@pytest.mark.parametrize("planner", PLANNERS)
+def test_planners_go_around_the_wall(
+    wall_scene: tuple[CollisionChecker, np.ndarray, np.ndarray], planner: str
 ) -> None:
     checker, q_a, q_b = wall_scene
     before = checker.arm.configuration()
-    result = plan_path(checker, q_a, q_b, rng=np.random.default_rng(0), max_iterations=500)
+    result = plan_path(
+        checker, q_a, q_b, rng=np.random.default_rng(0), planner=planner, **FAST[planner]
+    )
     assert result.ok and result.failure is None and result.path is not None
     np.testing.assert_array_equal(result.path[0], q_a)
     np.testing.assert_array_equal(result.path[-1], q_b)
@@ -343,29 +367,86 @@ def test_rrt_connect_goes_around_the_wall(
         result.path[0, 0] = 1.0  # read-only
 
 
-def test_rrt_connect_is_deterministic_given_the_seed(
+def test_planner_option_picks_the_planner(
     wall_scene: tuple[CollisionChecker, np.ndarray, np.ndarray],
 ) -> None:
+    """RRT-Connect stops at its first path; BIT* spends its whole budget improving its path."""
     checker, q_a, q_b = wall_scene
-    first = plan_path(checker, q_a, q_b, rng=np.random.default_rng(7), max_iterations=500)
-    again = plan_path(checker, q_a, q_b, rng=np.random.default_rng(7), max_iterations=500)
-    assert first.path is not None and again.path is not None
+
+    def plan(planner: str, iterations: int) -> MotionResult:
+        rng = np.random.default_rng(0)
+        return plan_path(
+            checker,
+            q_a,
+            q_b,
+            rng=rng,
+            planner=planner,
+            max_iterations=iterations,
+            optimize_time_s=60.0,
+            simplify=False,
+        )
+
+    first = plan("rrtconnect", 1000)
+    early, best = plan("bitstar", 200), plan("bitstar", 1000)
+    assert first.ok and early.ok and best.ok
+    assert first.stats.iterations < 1000
+    assert (early.stats.iterations, best.stats.iterations) == (200, 1000)
+    assert length(best) <= length(early)  # the same search, run longer, keeps its best path
+    assert length(best) < length(first)
+    with pytest.raises(
+        SimError, match=r"unknown motion planner 'prm' \(known: rrtconnect, bitstar\)"
+    ):
+        plan_path(checker, q_a, q_b, rng=np.random.default_rng(0), planner="prm")
+
+
+@pytest.mark.parametrize(
+    ("planner", "settings"),
+    [
+        ("rrtconnect", {}),
+        # Deterministic only when its iteration budget, not its time, stops it.
+        ("bitstar", {"max_iterations": 200, "optimize_time_s": 60.0}),
+    ],
+)
+def test_planning_is_deterministic_given_the_seed(
+    wall_scene: tuple[CollisionChecker, np.ndarray, np.ndarray],
+    planner: str,
+    settings: dict[str, float],
+) -> None:
+    checker, q_a, q_b = wall_scene
+
+    def plan(seed: int) -> MotionResult:
+        rng = np.random.default_rng(seed)
+        return plan_path(checker, q_a, q_b, rng=rng, planner=planner, **settings)
+
+    first, again, other = plan(7), plan(7), plan(8)
+    assert first.path is not None and again.path is not None and other.path is not None
     np.testing.assert_array_equal(first.path, again.path)
     assert first.stats.collision_checks == again.stats.collision_checks
+    assert first.stats.iterations == again.stats.iterations
+    assert first.path.shape != other.path.shape or not np.array_equal(first.path, other.path)
 
 
-def test_smoothing_shortens_the_path(
+def test_optimize_time_stops_bitstar(
     wall_scene: tuple[CollisionChecker, np.ndarray, np.ndarray],
 ) -> None:
     checker, q_a, q_b = wall_scene
+    rng = np.random.default_rng(0)
+    result = plan_path(
+        checker, q_a, q_b, rng=rng, planner="bitstar", max_iterations=10**9, optimize_time_s=0.2
+    )
+    assert result.ok
+    assert 0 < result.stats.iterations < 10**9
 
-    def length(result: MotionResult) -> float:
-        assert result.path is not None
-        return float(np.linalg.norm(np.diff(result.path, axis=0), axis=1).sum())
 
-    raw = plan_path(checker, q_a, q_b, rng=np.random.default_rng(2), smoothing_iterations=0)
-    smooth = plan_path(checker, q_a, q_b, rng=np.random.default_rng(2), smoothing_iterations=60)
+def test_simplification_shortens_the_path(
+    wall_scene: tuple[CollisionChecker, np.ndarray, np.ndarray],
+) -> None:
+    checker, q_a, q_b = wall_scene
+    raw = plan_path(checker, q_a, q_b, rng=np.random.default_rng(2), simplify=False)
+    smooth = plan_path(checker, q_a, q_b, rng=np.random.default_rng(2), simplify=True)
     assert length(smooth) < length(raw)
+    assert smooth.stats.collision_checks > raw.stats.collision_checks
+    assert_valid_path(checker, raw, 0.05)
     assert_valid_path(checker, smooth, 0.05)
 
 
@@ -379,36 +460,59 @@ def test_free_straight_segment_needs_no_search(arm: PandaArm) -> None:
     assert_valid_path(checker, result, 0.02)
 
 
-def test_planning_failures(wall_scene: tuple[CollisionChecker, np.ndarray, np.ndarray]) -> None:
+@pytest.mark.parametrize("planner", PLANNERS)
+def test_planning_failures(
+    wall_scene: tuple[CollisionChecker, np.ndarray, np.ndarray], planner: str
+) -> None:
     checker, q_a, q_b = wall_scene
     rng = np.random.default_rng(0)
     inside = solve_ik(checker.arm, [0.5, 0.0, 0.15], DOWN, rng=rng)  # fingers in the wall
     assert inside is not None and checker.in_collision(inside)
-    goal = plan_path(checker, q_a, inside, rng=rng)
+    goal = plan_path(checker, q_a, inside, rng=rng, planner=planner)
     assert goal.failure is MotionFailure.GOAL_IN_COLLISION and goal.path is None
-    start = plan_path(checker, inside, q_b, rng=rng)
+    start = plan_path(checker, inside, q_b, rng=rng, planner=planner)
     assert start.failure is MotionFailure.START_IN_COLLISION
-    hopeless = plan_path(checker, q_a, q_b, rng=rng, max_iterations=0)
+    hopeless = plan_path(checker, q_a, q_b, rng=rng, planner=planner, max_iterations=0)
     assert hopeless.failure is MotionFailure.NO_PATH and not hopeless.ok
+    assert hopeless.stats.iterations == 0
+    # Too few iterations to get round the wall: the planner stops at its budget, with no path.
+    short = plan_path(
+        checker, q_a, q_b, rng=np.random.default_rng(0), planner=planner, max_iterations=2
+    )
+    assert short.failure is MotionFailure.NO_PATH
+    assert short.stats.iterations == 2
 
 
-def test_plan_path_rejects_configurations_outside_the_limits(arm: PandaArm) -> None:
+def test_plan_path_rejects_bad_settings(arm: PandaArm) -> None:
     checker = CollisionChecker(arm)
     outside = arm.home.copy()
     outside[3] = 0.5
+    rng = np.random.default_rng(0)
     with pytest.raises(SimError, match="outside the joint limits"):
-        plan_path(checker, arm.home, outside, rng=np.random.default_rng(0))
+        plan_path(checker, arm.home, outside, rng=rng)
     with pytest.raises(SimError, match="step"):
-        plan_path(checker, arm.home, arm.home, rng=np.random.default_rng(0), step=0.0)
+        plan_path(checker, arm.home, arm.home, rng=rng, step=0.0)
+    with pytest.raises(SimError, match="optimize_time_s"):
+        plan_path(checker, arm.home, arm.home, rng=rng, optimize_time_s=0.0)
+    with pytest.raises(SimError, match="max_iterations"):
+        plan_path(checker, arm.home, arm.home, rng=rng, max_iterations=-1)
 
 
+@pytest.mark.parametrize("planner", PLANNERS)
 def test_plan_to_pose_reaches_the_pose_behind_the_wall(
-    wall_scene: tuple[CollisionChecker, np.ndarray, np.ndarray],
+    wall_scene: tuple[CollisionChecker, np.ndarray, np.ndarray], planner: str
 ) -> None:
     checker, q_a, _ = wall_scene
     target = WALL_SIDES[1]
     result = plan_to_pose(
-        checker, target, DOWN, rng=np.random.default_rng(0), q_start=q_a, max_iterations=500
+        checker,
+        target,
+        DOWN,
+        rng=np.random.default_rng(0),
+        q_start=q_a,
+        planner=planner,
+        max_iterations=500,
+        **FAST[planner],
     )
     assert result.path is not None
     np.testing.assert_array_equal(result.path[0], q_a)

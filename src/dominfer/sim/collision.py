@@ -254,6 +254,8 @@ def interpolate(q1: ArrayLike, q2: ArrayLike, resolution: float = DEFAULT_RESOLU
     """Evenly spaced configurations from ``q1`` to ``q2``, both included, as an (n+1, 7) array.
 
     ``n`` is the fewest steps that keep every joint's change per step within ``resolution``.
+    ``interpolate(q2, q1)`` is the same points in reverse, bit for bit, so a segment checked in
+    one direction (planners check motions either way) is checked at the points it is run through.
     """
     if not (resolution > 0.0 and math.isfinite(resolution)):
         raise SimError(f"resolution must be a positive number of radians, got {resolution}")
@@ -262,9 +264,14 @@ def interpolate(q1: ArrayLike, q2: ArrayLike, resolution: float = DEFAULT_RESOLU
     if a.shape != b.shape or a.ndim != 1:
         raise SimError(f"cannot interpolate between shapes {a.shape} and {b.shape}")
     n = max(1, math.ceil(float(np.max(np.abs(b - a), initial=0.0)) / resolution - 1e-9))
-    t = np.arange(n + 1, dtype=np.float64)[:, None] / n
-    points: FloatArray = a + t * (b - a)
-    points[-1] = b
+    k = np.arange(n + 1)
+    # The first half is measured from q1, the second from q2, the middle is their mean: each
+    # point is computed alike whichever end the segment starts from.
+    from_b = 2 * k > n
+    points: FloatArray = a + (k / n)[:, None] * (b - a)
+    points[from_b] = b + ((n - k[from_b]) / n)[:, None] * (a - b)
+    if n % 2 == 0:
+        points[n // 2] = 0.5 * (a + b)
     return points
 
 

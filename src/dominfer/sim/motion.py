@@ -1,14 +1,26 @@
-"""Motion planning for the Panda: RRT-Connect in joint space, and planning to a TCP pose.
+"""Motion planning for the Panda: OMPL planners in joint space, and planning to a TCP pose.
 
 This module is the motion-planning API the skills call; it re-exports the arm
 (:mod:`dominfer.sim.ik`) and the collision checker (:mod:`dominfer.sim.collision`) it plans with.
 Every query returns a :class:`MotionResult` holding a path or the reason there is none, and the
-:class:`PlanningStats` that the TAMP loop counts. Planning is deterministic given the ``rng``
-unless a time limit cuts it short.
+:class:`PlanningStats` that the TAMP loop counts.
 
-RRT-Connect: J. J. Kuffner and S. M. LaValle, "RRT-Connect: An Efficient Approach to
-Single-Query Path Planning", ICRA 2000. Paths are then shortened by random shortcuts (Geraerts
-and Overmars, "Creating High-quality Paths for Motion Planning", IJRR 2007) and re-interpolated.
+The search runs in OMPL (I. A. Sucan, M. Moll and L. E. Kavraki, "The Open Motion Planning
+Library", IEEE Robotics & Automation Magazine 2012) over our PyBullet checks: a state is valid when
+:meth:`CollisionChecker.in_collision` finds it free, and a motion when
+:meth:`CollisionChecker.segment_free` does at the query's resolution, so that every row of a
+returned path is a configuration that was checked. The planners, by name (:data:`PLANNERS`):
+
+- ``rrtconnect`` (the default): RRT-Connect (J. J. Kuffner and S. M. LaValle, "RRT-Connect: An
+  Efficient Approach to Single-Query Path Planning", ICRA 2000), which stops at its first path.
+- ``bitstar``: Batch Informed Trees (J. D. Gammell, S. S. Srinivasa and T. D. Barfoot, "Batch
+  Informed Trees (BIT*)", ICRA 2015), asymptotically optimal in joint-space path length, which
+  keeps improving its path for ``optimize_time_s``.
+
+Either path is then shortened by OMPL's path simplifier (shortcuts, B-spline smoothing, vertex
+reduction). OMPL draws from one process-wide generator, which each query seeds from ``rng``, so a
+query is deterministic given the ``rng`` unless a time limit (``time_limit_s``, or bitstar's
+``optimize_time_s``) stops it.
 """
 
 from __future__ import annotations
@@ -17,17 +29,27 @@ import enum
 import itertools
 import math
 import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
+
+# ompl ships .pyi stubs but no py.typed marker, so to mypy its classes are Any.
+from ompl import base as ob  # type: ignore[import-untyped]
+from ompl import geometric as og
+from ompl import util as ou
 
 from dominfer.errors import SimError
 from dominfer.sim.collision import DEFAULT_RESOLUTION, Attachment, CollisionChecker, interpolate
 from dominfer.sim.ik import FloatArray, PandaArm, grasp_down_quaternion, solve_ik
 
 __all__ = [
+    "DEFAULT_PLANNER",
     "DEFAULT_RESOLUTION",
+    "PLANNERS",
     "Attachment",
     "CollisionChecker",
     "MotionFailure",
@@ -41,10 +63,39 @@ __all__ = [
     "solve_ik",
 ]
 
+DEFAULT_PLANNER = "rrtconnect"
 DEFAULT_STEP = 0.4  # radians (joint-space Euclidean) an RRT-Connect extension moves at most
-DEFAULT_MAX_ITERATIONS = 2000  # RRT-Connect iterations (sample, extend, connect) per query
-DEFAULT_SMOOTHING_ITERATIONS = 60  # random shortcut attempts on a found path
+DEFAULT_MAX_ITERATIONS = 2000  # planner iterations per query
+DEFAULT_OPTIMIZE_TIME_S = 1.0  # seconds an asymptotically optimal planner improves its path
 _DUPLICATE = 1e-2  # radians per joint under which two IK solutions count as one
+_SEEDS = 2**31 - 1  # OMPL seeds are positive 32-bit integers
+
+
+@dataclass(frozen=True)
+class _PlannerKind:
+    """How to build one OMPL planner, and whether it stops at its first path."""
+
+    # Builds the planner on an OMPL SpaceInformation, with the extension step in radians.
+    make: Callable[[Any, float], Any]
+    # An asymptotically optimal planner improves its path until its time or iteration limit.
+    optimizing: bool
+
+
+def _rrt_connect(si: Any, step: float) -> Any:
+    planner = og.RRTConnect(si)
+    planner.setRange(step)
+    return planner
+
+
+def _bit_star(si: Any, _step: float) -> Any:
+    return og.BITstar(si)  # batches of samples, not extensions: no step
+
+
+_PLANNERS = {
+    "rrtconnect": _PlannerKind(_rrt_connect, optimizing=False),
+    "bitstar": _PlannerKind(_bit_star, optimizing=True),
+}
+PLANNERS = tuple(_PLANNERS)  # the planner names plan_path and plan_to_pose accept
 
 
 class MotionFailure(enum.Enum):
@@ -60,7 +111,7 @@ class MotionFailure(enum.Enum):
 class PlanningStats:
     """The cost of one motion query (or, summed with ``+``, of several)."""
 
-    iterations: int = 0  # RRT-Connect iterations; 0 when the straight segment was free
+    iterations: int = 0  # planner iterations; 0 when the straight segment was free
     collision_checks: int = 0  # configurations checked for collision
     ik_attempts: int = 0  # IK restarts
     time_s: float = 0.0  # wall-clock seconds
@@ -105,23 +156,27 @@ def plan_path(
     q_goal: ArrayLike,
     *,
     rng: np.random.Generator,
+    planner: str = DEFAULT_PLANNER,
     max_iterations: int = DEFAULT_MAX_ITERATIONS,
     step: float = DEFAULT_STEP,
     resolution: float = DEFAULT_RESOLUTION,
-    smoothing_iterations: int = DEFAULT_SMOOTHING_ITERATIONS,
+    simplify: bool = True,
+    optimize_time_s: float = DEFAULT_OPTIMIZE_TIME_S,
     time_limit_s: float | None = None,
 ) -> MotionResult:
-    """A collision-free joint-space path from ``q_start`` to ``q_goal``, by RRT-Connect.
+    """A collision-free joint-space path from ``q_start`` to ``q_goal``, by an OMPL planner.
 
-    The straight segment is tried first. A found path is shortened by ``smoothing_iterations``
-    random shortcuts and interpolated so that no joint moves more than ``resolution`` radians
-    between rows; every interpolated row has been checked. The arm and any held body are left as
-    they were found.
+    The straight segment is tried first; otherwise ``planner`` (one of :data:`PLANNERS`) searches
+    for at most ``max_iterations`` iterations and ``time_limit_s`` seconds, an optimizing planner
+    for at most ``optimize_time_s`` too. With ``simplify`` the path found is shortened by OMPL's
+    simplifier. It is returned interpolated so that no joint moves more than ``resolution``
+    radians between rows; every row has been checked. The arm and any held body are left as they
+    were found.
     """
     started = time.perf_counter()
     checks = checker.num_checks
     arm = checker.arm
-    _check_settings(max_iterations, step, resolution, smoothing_iterations, time_limit_s)
+    _check_settings(planner, max_iterations, step, resolution, optimize_time_s, time_limit_s)
     start = _within_limits(arm, q_start, "q_start")
     goal = _within_limits(arm, q_goal, "q_goal")
     deadline = None if time_limit_s is None else started + time_limit_s
@@ -136,15 +191,18 @@ def plan_path(
         elif checker.segment_free(start, goal, resolution, check_start=False):
             waypoints = [start, goal]
         else:
-            waypoints, iterations = _rrt_connect(
-                checker, start, goal, rng, max_iterations, step, resolution, deadline
+            search = _Search(checker, resolution, _PLANNERS[planner], step)
+            waypoints, iterations = search.run(
+                start,
+                goal,
+                seed=int(rng.integers(1, _SEEDS)),
+                max_iterations=max_iterations,
+                optimize_time_s=optimize_time_s,
+                deadline=deadline,
+                simplify=simplify,
             )
             if waypoints is None:
                 failure = MotionFailure.NO_PATH
-            else:
-                waypoints = _shortcut(
-                    checker, waypoints, rng, smoothing_iterations, resolution, deadline
-                )
     stats = PlanningStats(
         iterations=iterations,
         collision_checks=checker.num_checks - checks,
@@ -164,24 +222,26 @@ def plan_to_pose(
     q_start: ArrayLike | None = None,
     ik_attempts: int = 20,
     ik_solutions: int = 3,
+    planner: str = DEFAULT_PLANNER,
     max_iterations: int = DEFAULT_MAX_ITERATIONS,
     step: float = DEFAULT_STEP,
     resolution: float = DEFAULT_RESOLUTION,
-    smoothing_iterations: int = DEFAULT_SMOOTHING_ITERATIONS,
+    simplify: bool = True,
+    optimize_time_s: float = DEFAULT_OPTIMIZE_TIME_S,
     time_limit_s: float | None = None,
 ) -> MotionResult:
     """A collision-free path from ``q_start`` (default: now) that ends with the TCP at the pose.
 
     IK restarts (at most ``ik_attempts``, the first seeded at ``q_start``, so the nearest solution
     tends to come first) yield goal configurations; each new, collision-free one is handed to
-    :func:`plan_path` (up to ``max_iterations`` each) until a path is found or ``ik_solutions``
-    goals have been tried. The failure is NO_IK when no configuration reaches the pose,
-    GOAL_IN_COLLISION when every one found collides, NO_PATH when goals were tried in vain.
+    :func:`plan_path` (with the planner settings given here) until a path is found or
+    ``ik_solutions`` goals have been tried. The failure is NO_IK when no configuration reaches the
+    pose, GOAL_IN_COLLISION when every one found collides, NO_PATH when goals were tried in vain.
     """
     started = time.perf_counter()
     checks = checker.num_checks
     arm = checker.arm
-    _check_settings(max_iterations, step, resolution, smoothing_iterations, time_limit_s)
+    _check_settings(planner, max_iterations, step, resolution, optimize_time_s, time_limit_s)
     if ik_attempts < 1 or ik_solutions < 1:
         raise SimError(
             f"ik_attempts ({ik_attempts}) and ik_solutions ({ik_solutions}) must be >= 1"
@@ -214,10 +274,12 @@ def plan_to_pose(
                 start,
                 goal,
                 rng=rng,
+                planner=planner,
                 max_iterations=max_iterations,
                 step=step,
                 resolution=resolution,
-                smoothing_iterations=smoothing_iterations,
+                simplify=simplify,
+                optimize_time_s=optimize_time_s,
                 time_limit_s=None
                 if deadline is None
                 else max(deadline - time.perf_counter(), 1e-9),
@@ -243,148 +305,132 @@ def plan_to_pose(
     return MotionResult(path, None, stats)
 
 
-# --- RRT-Connect -------------------------------------------------------------------------------
-
-_TRAPPED, _ADVANCED, _REACHED = 0, 1, 2
+# --- OMPL --------------------------------------------------------------------------------------
 
 
-class _Tree:
-    """A tree of configurations rooted at the start or the goal, stored in a growing array."""
+class _SegmentValidator(ob.MotionValidator):  # type: ignore[misc]
+    """OMPL's motion check, answered by :meth:`CollisionChecker.segment_free` at a resolution.
 
-    def __init__(self, root: FloatArray, capacity: int) -> None:
-        self.nodes = np.empty((max(capacity, 16), root.shape[0]), dtype=np.float64)
-        self.parents = np.empty(max(capacity, 16), dtype=np.intp)
-        self.nodes[0] = root
-        self.parents[0] = -1
-        self.size = 1
+    Like OMPL's own validators it takes the first state as valid: planners only extend from
+    states they have checked.
+    """
 
-    def add(self, q: FloatArray, parent: int) -> int:
-        if self.size == len(self.nodes):
-            self.nodes = np.concatenate([self.nodes, np.empty_like(self.nodes)])
-            self.parents = np.concatenate([self.parents, np.empty_like(self.parents)])
-        self.nodes[self.size] = q
-        self.parents[self.size] = parent
-        self.size += 1
-        return self.size - 1
+    def __init__(self, si: Any, checker: CollisionChecker, resolution: float) -> None:
+        super().__init__(si)
+        self._checker = checker
+        self._resolution = resolution
+        self._dof = checker.arm.dof
 
-    def nearest(self, q: FloatArray) -> int:
-        diff = self.nodes[: self.size] - q
-        return int(np.argmin(np.einsum("ij,ij->i", diff, diff)))
-
-    def branch(self, index: int) -> list[FloatArray]:
-        """The configurations from node ``index`` up to the root."""
-        out = []
-        while index != -1:
-            out.append(self.nodes[index].copy())
-            index = int(self.parents[index])
-        return out
+    def checkMotion(self, s1: Any, s2: Any) -> bool:  # noqa: N802 (OMPL's name)
+        q1 = np.array(s1[0 : self._dof], dtype=np.float64)
+        q2 = np.array(s2[0 : self._dof], dtype=np.float64)
+        return self._checker.segment_free(q1, q2, self._resolution, check_start=False)
 
 
-def _rrt_connect(
-    checker: CollisionChecker,
-    start: FloatArray,
-    goal: FloatArray,
-    rng: np.random.Generator,
-    max_iterations: int,
-    step: float,
-    resolution: float,
-    deadline: float | None,
-) -> tuple[list[FloatArray] | None, int]:
-    """Waypoints from start to goal (a tree path) and the iterations used, or None."""
-    arm = checker.arm
-    capacity = 2 * max_iterations + 2
-    tree_a, tree_b = _Tree(start, capacity), _Tree(goal, capacity)
-    a_is_start = True
-    for iteration in range(1, max_iterations + 1):
-        if _late(deadline):
-            return None, iteration - 1
-        target = arm.sample_configuration(rng)
-        status, new = _extend(checker, tree_a, target, step, resolution)
-        if status != _TRAPPED:
-            q_new = tree_a.nodes[new].copy()
-            status, other = _extend(checker, tree_b, q_new, step, resolution)
-            while status == _ADVANCED:
-                status, other = _extend(checker, tree_b, q_new, step, resolution)
-            if status == _REACHED:
-                half_a = tree_a.branch(new)[::-1]
-                half_b = tree_b.branch(other)[1:]  # its first node is q_new again
-                path = half_a + half_b
-                return (path if a_is_start else path[::-1]), iteration
-        tree_a, tree_b = tree_b, tree_a
-        a_is_start = not a_is_start
-    return None, max_iterations
+class _Search:
+    """One OMPL query in the arm's joint space, checked by a :class:`CollisionChecker`."""
+
+    def __init__(
+        self, checker: CollisionChecker, resolution: float, kind: _PlannerKind, step: float
+    ) -> None:
+        self.checker = checker
+        self.resolution = resolution
+        self.kind = kind
+        self.step = step
+
+    def run(
+        self,
+        start: FloatArray,
+        goal: FloatArray,
+        *,
+        seed: int,
+        max_iterations: int,
+        optimize_time_s: float,
+        deadline: float | None,
+        simplify: bool,
+    ) -> tuple[list[FloatArray] | None, int]:
+        """Waypoints from start to goal and the iterations used, or None and the iterations."""
+        checker, arm = self.checker, self.checker.arm
+        with _quiet():
+            # Every OMPL generator built from here on (samplers, the simplifier's) is seeded from
+            # this, in the order they are built, which is the same in every query.
+            ou.RNG.setSeed(seed)
+            space = ob.RealVectorStateSpace(arm.dof)
+            bounds = ob.RealVectorBounds(arm.dof)
+            for i, (low, high) in enumerate(zip(arm.lower, arm.upper, strict=True)):
+                bounds.setLow(i, float(low))
+                bounds.setHigh(i, float(high))
+            space.setBounds(bounds)
+            si = ob.SpaceInformation(space)
+            si.setStateValidityChecker(
+                lambda state: not checker.in_collision(np.array(state[0 : arm.dof]))
+            )
+            si.setMotionValidator(_SegmentValidator(si, checker, self.resolution))
+            si.setup()
+            problem = ob.ProblemDefinition(si)
+            problem.setStartAndGoalStates(_state(si, start), _state(si, goal))
+            problem.setOptimizationObjective(ob.PathLengthOptimizationObjective(si))
+            planner = self.kind.make(si, self.step)
+            planner.setProblemDefinition(problem)
+            planner.setup()
+            iterations = 0  # polls of the termination condition that let the planner go on
+            stop_at = math.inf if deadline is None else deadline
+            if self.kind.optimizing:
+                stop_at = min(stop_at, time.perf_counter() + optimize_time_s)
+
+            def stop() -> bool:
+                nonlocal iterations
+                if iterations >= max_iterations or time.perf_counter() >= stop_at:
+                    return True
+                iterations += 1
+                return False
+
+            planner.solve(ob.PlannerTerminationCondition(stop))
+            if not problem.hasExactSolution():
+                return None, iterations
+            path = problem.getSolutionPath()
+            if simplify and not _late(deadline):
+                path = _simplified(si, path, deadline)
+            return [_configuration(s, arm.dof) for s in path.getStates()], iterations
 
 
-def _extend(
-    checker: CollisionChecker, tree: _Tree, target: FloatArray, step: float, resolution: float
-) -> tuple[int, int]:
-    """Grow ``tree`` at most ``step`` towards ``target``: a status and the node it ended at."""
-    near = tree.nearest(target)
-    q_near = tree.nodes[near]
-    delta = target - q_near
-    distance = float(np.linalg.norm(delta))
-    if distance < 1e-12:
-        return _REACHED, near
-    if distance <= step:
-        q_new, status = target.copy(), _REACHED
+def _simplified(si: Any, path: Any, deadline: float | None) -> Any:
+    """``path`` shortened by OMPL's simplifier, or ``path`` if the simplified one is not free."""
+    shorter = og.PathGeometric(path)
+    if deadline is None:
+        stop = ob.plannerNonTerminatingCondition()
     else:
-        q_new, status = q_near + delta * (step / distance), _ADVANCED
-    if not checker.segment_free(q_near, q_new, resolution, check_start=False):
-        return _TRAPPED, near
-    return status, tree.add(q_new, near)
+        stop = ob.PlannerTerminationCondition(lambda: time.perf_counter() >= deadline)
+    free = og.PathSimplifier(si).simplify(shorter, stop)
+    # The simplifier splits segments it has checked whole (shortcuts from points inside them,
+    # B-spline subdivision), so they would run through points not checked; its last step checks
+    # every segment of the path as it will be interpolated, and repairs it, but a deadline may
+    # stop it before that step, so then the path is checked here.
+    if deadline is not None:
+        free = shorter.check()
+    return shorter if free else path
 
 
-# --- smoothing ---------------------------------------------------------------------------------
+@contextmanager
+def _quiet() -> Iterator[None]:
+    """Silence OMPL's log (library code prints nothing) while the block runs."""
+    ou.noOutputHandler()
+    try:
+        yield
+    finally:
+        ou.restorePreviousOutputHandler()
 
 
-def _shortcut(
-    checker: CollisionChecker,
-    waypoints: list[FloatArray],
-    rng: np.random.Generator,
-    iterations: int,
-    resolution: float,
-    deadline: float | None,
-) -> list[FloatArray]:
-    """``waypoints`` with random pieces replaced by straight, collision-free shortcuts."""
-    path = list(waypoints)
-    for _ in range(iterations):
-        if len(path) < 3 or _late(deadline):
-            break
-        lengths = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
-        s1, s2 = np.sort(rng.uniform(0.0, lengths[-1], size=2))
-        i = min(int(np.searchsorted(lengths, s1, side="right")) - 1, len(path) - 2)
-        j = min(int(np.searchsorted(lengths, s2, side="right")) - 1, len(path) - 2)
-        if i == j:
-            continue  # both points on one straight segment: nothing to gain
-        a = _point_on(path, lengths, i, s1)
-        b = _point_on(path, lengths, j, s2)
-        # The pieces kept on either side are re-interpolated later at other points than those
-        # checked along their old segments, so they are checked again: every segment of the
-        # result is checked exactly as it will be interpolated.
-        if (
-            checker.segment_free(a, b, resolution)
-            and checker.segment_free(path[i], a, resolution, check_start=False)
-            and checker.segment_free(b, path[j + 1], resolution, check_start=False)
-        ):
-            path = [*path[: i + 1], a, b, *path[j + 1 :]]
-    return _drop_repeats(path)
+def _state(si: Any, q: FloatArray) -> Any:
+    """An OMPL state holding configuration ``q``."""
+    state = si.allocState()
+    state[0 : len(q)] = [float(v) for v in q]
+    return state
 
 
-def _point_on(path: list[FloatArray], lengths: FloatArray, i: int, s: float) -> FloatArray:
-    """The configuration at arc length ``s`` on segment ``i`` of ``path``."""
-    span = float(lengths[i + 1] - lengths[i])
-    t = 0.0 if span <= 0.0 else (s - float(lengths[i])) / span
-    return path[i] + min(max(t, 0.0), 1.0) * (path[i + 1] - path[i])
-
-
-def _drop_repeats(path: list[FloatArray]) -> list[FloatArray]:
-    """``path`` without consecutive duplicates (the ends are kept)."""
-    out = [path[0]]
-    for q in path[1:-1]:
-        if float(np.max(np.abs(q - out[-1]))) > 1e-12:
-            out.append(q)
-    out.append(path[-1])
-    return out
+def _configuration(state: Any, dof: int) -> FloatArray:
+    """The configuration an OMPL state holds."""
+    return np.array(state[0:dof], dtype=np.float64)
 
 
 def _densify(waypoints: list[FloatArray], resolution: float) -> FloatArray:
@@ -399,20 +445,22 @@ def _densify(waypoints: list[FloatArray], resolution: float) -> FloatArray:
 
 
 def _check_settings(
+    planner: str,
     max_iterations: int,
     step: float,
     resolution: float,
-    smoothing_iterations: int,
+    optimize_time_s: float,
     time_limit_s: float | None,
 ) -> None:
     """A SimError naming the first planner setting out of range."""
-    if max_iterations < 0 or smoothing_iterations < 0:
-        raise SimError(
-            f"max_iterations ({max_iterations}) and smoothing_iterations "
-            f"({smoothing_iterations}) must be >= 0"
-        )
+    if planner not in _PLANNERS:
+        raise SimError(f"unknown motion planner {planner!r} (known: {', '.join(PLANNERS)})")
+    if max_iterations < 0:
+        raise SimError(f"max_iterations must be >= 0, got {max_iterations}")
     if not (step > 0 and math.isfinite(step)) or not (resolution > 0 and math.isfinite(resolution)):
         raise SimError(f"step ({step}) and resolution ({resolution}) must be positive radians")
+    if not optimize_time_s > 0:
+        raise SimError(f"optimize_time_s must be positive, got {optimize_time_s}")
     if time_limit_s is not None and not time_limit_s > 0:
         raise SimError(f"time_limit_s must be positive or None, got {time_limit_s}")
 
