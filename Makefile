@@ -3,7 +3,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 SRC := src tests benchmarks
 
-.PHONY: setup demo test lint typecheck pytest clean
+.PHONY: setup demo test lint typecheck pytest wheel-smoke clean
 
 setup:
 	@bash scripts/setup.sh
@@ -11,7 +11,7 @@ setup:
 demo: setup
 	@bash scripts/demo.sh
 
-test: setup lint typecheck pytest
+test: setup lint typecheck pytest wheel-smoke
 
 lint:
 	$(BIN)/ruff check $(SRC)
@@ -22,6 +22,10 @@ typecheck:
 
 pytest:
 	$(BIN)/pytest
+
+# Build the wheel, install it into a fresh environment and run dominfer from there (offline).
+wheel-smoke:
+	@VENV=$(VENV) bash scripts/wheel_smoke.sh
 
 clean:
 	rm -rf $(VENV) out .pytest_cache .mypy_cache .ruff_cache
