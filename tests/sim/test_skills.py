@@ -1,6 +1,7 @@
 from __future__ import annotations
 
 from collections.abc import Iterator
+from typing import Any
 
 import numpy as np
 import pytest
@@ -9,6 +10,8 @@ from dominfer.errors import SimError
 from dominfer.logic import Atom, GroundAction
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.planning import solve
+from dominfer.sim import skills
+from dominfer.sim.motion import MotionResult, plan_path
 from dominfer.sim.skills import SKILLS, SkillFailure, SkillRunner
 from dominfer.sim.tasks import sample_problem, task
 from dominfer.sim.world import Fidelity, World
@@ -163,6 +166,23 @@ def test_both_fidelities_reach_the_same_logical_outcome(name: str) -> None:
             finals.append({a for a in world.state(VOCAB) if a.predicate in domain.predicate_names})
     assert finals[0] == finals[1]
     assert sample.goal <= finals[0]
+
+
+def test_the_runner_names_the_motion_planner(monkeypatch: pytest.MonkeyPatch) -> None:
+    """FULL-fidelity moves are planned by the runner's planner; an unknown one is an error."""
+    asked: list[str] = []
+
+    def spy(*args: object, **kwargs: Any) -> MotionResult:
+        asked.append(kwargs["planner"])
+        return plan_path(*args, **kwargs)
+
+    monkeypatch.setattr(skills, "plan_path", spy)
+    with World(sample_problem("stacking", 3, seed=1), Fidelity.FULL) as world:
+        runner = SkillRunner(world, np.random.default_rng(0), motion_planner="bitstar")
+        assert runner.execute(act("pick(block0)")).success
+        assert asked and set(asked) == {"bitstar"}
+        with pytest.raises(SimError, match=r"unknown motion planner 'prm' \(known: rrtconnect"):
+            SkillRunner(world, np.random.default_rng(0), motion_planner="prm")
 
 
 def test_a_disk_does_not_rest_on_a_smaller_one() -> None:

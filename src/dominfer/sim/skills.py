@@ -7,8 +7,9 @@ put back: a skill that fails leaves the world as it was and reports a typed fail
 one motion-planner query.
 
 Two fidelities (:class:`~dominfer.sim.world.Fidelity`): FULL plans collision-free joint paths with
-RRT-Connect between the key poses and executes them; KINEMATIC solves collision-free IK at the key
-poses only and interpolates between them.
+an OMPL planner (:mod:`dominfer.sim.motion`, RRT-Connect unless the runner names another) between
+the key poses and executes them; KINEMATIC solves collision-free IK at the key poses only and
+interpolates between them.
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ from dominfer.logic.action import GroundAction
 from dominfer.logic.action_names import skill_name
 from dominfer.logic.task_problem import GRIPPER_OPEN
 from dominfer.sim.ik import grasp_down_quaternion, solve_ik
-from dominfer.sim.motion import MotionFailure, plan_path
+from dominfer.sim.motion import DEFAULT_PLANNER, PLANNERS, MotionFailure, plan_path
 from dominfer.sim.placement import (
     CLEARANCE,
     area_spot,
@@ -140,15 +141,24 @@ class SkillRunner:
 
     ``on_frame`` is called with the world every 1/``frame_hz`` s of sim time while skills execute
     (a recorder samples the world there); the world's clock advances as the arm moves.
+    ``motion_planner`` names the planner of FULL-fidelity paths, one of
+    :data:`dominfer.sim.motion.PLANNERS`.
     """
 
     world: World
     rng: np.random.Generator
     on_frame: FrameHook | None = None
     frame_hz: float = FRAME_HZ
+    motion_planner: str = DEFAULT_PLANNER
     queries: int = 0
     results: list[SkillResult] = field(default_factory=list)
     _next_frame_ns: int = 0
+
+    def __post_init__(self) -> None:
+        if self.motion_planner not in PLANNERS:
+            raise SimError(
+                f"unknown motion planner {self.motion_planner!r} (known: {', '.join(PLANNERS)})"
+            )
 
     def execute(self, action: GroundAction) -> SkillResult:
         """Run the skill of ``action``; the world changes only when it succeeds."""
@@ -158,7 +168,7 @@ class SkillRunner:
         self.queries += 1
         started = time.perf_counter()
         start_ns = self.world.clock_ns
-        planner = _Planner(self.world, self.rng)
+        planner = _Planner(self.world, self.rng, self.motion_planner)
         try:
             with self.world.preserved():
                 skill(planner, *action.objects)
@@ -248,9 +258,10 @@ class SkillRunner:
 class _Planner:
     """Plans one skill on the world (whose state is put back afterwards) into segments."""
 
-    def __init__(self, world: World, rng: np.random.Generator) -> None:
+    def __init__(self, world: World, rng: np.random.Generator, motion_planner: str) -> None:
         self.world = world
         self.rng = rng
+        self.motion_planner = motion_planner  # the name of the planner of FULL-fidelity paths
         self.segments: list[_Segment] = []
         self.checks = 0  # collision checks made while planning, for the skill's statistics
 
@@ -272,7 +283,14 @@ class _Planner:
             where = np.round(np.asarray(position, dtype=np.float64), 3).tolist()
             raise _FailedError(failure, f"{failure.value} at TCP {where}")
         if w.fidelity is Fidelity.FULL:
-            result = plan_path(checker, q_now, q_goal, rng=self.rng, max_iterations=1500)
+            result = plan_path(
+                checker,
+                q_now,
+                q_goal,
+                rng=self.rng,
+                planner=self.motion_planner,
+                max_iterations=1500,
+            )
             self.checks += result.stats.collision_checks
             if result.path is None:
                 failure = (
