@@ -24,6 +24,7 @@ from dominfer.planning import PlannerConfig, PlannerResult, PlanStatus, fd_worke
 from dominfer.planning import fast_downward as fd
 from tests.planning.blocksworld import (
     SUSSMAN_OPTIMAL_LENGTH,
+    blocksworld_domain,
     blocksworld_problem,
     sussman_anomaly,
     trivial_problem,
@@ -550,6 +551,57 @@ def test_a_worker_that_dies_mid_call_is_an_error_and_leaves_nothing(
     assert processes_mentioning(str(planner_dir)) == []  # the orphaned search was killed too
     assert list(planner_dir.iterdir()) == []
     assert solve(bw_domain, trivial_problem(), PlannerConfig(cache=False)).solved
+
+
+@linux_only
+def test_a_search_killed_by_a_signal_is_reported_alike_by_both_runners(
+    bw_domain: Domain, planner_dir: Path, runner: str
+) -> None:
+    killed: list[int] = []
+
+    def kill_search() -> None:
+        deadline = time.monotonic() + 20
+        while time.monotonic() < deadline and not killed:
+            for line in processes_mentioning(str(planner_dir)):
+                pid, args = line.split(": ", 1)
+                if "/downward " in args:
+                    os.kill(int(pid), signal.SIGKILL)
+                    killed.append(int(pid))
+            time.sleep(0.02)
+
+    killer = threading.Thread(target=kill_search)
+    killer.start()
+    config = PlannerConfig(optimal=True, timeout_s=30, temp_dir=planner_dir, runner=runner)
+    try:
+        result = solve(bw_domain, blocksworld_problem(20, seed=1), config)
+    finally:
+        killer.join()
+    assert killed
+    assert result.status is PlanStatus.ERROR
+    assert result.exit_code == 256 - signal.SIGKILL  # as the driver passes it on
+    assert "component was killed by signal 9" in result.message
+    assert list(planner_dir.iterdir()) == []
+
+
+@linux_only
+def test_a_forked_child_does_not_share_the_parents_worker(bw_domain: Domain) -> None:
+    import multiprocessing
+
+    solve(bw_domain, trivial_problem(), PlannerConfig(cache=False))
+    pids = idle_worker_pids()
+    with multiprocessing.get_context("fork").Pool(1) as pool:
+        lengths = pool.starmap(_plan_length_in_a_child, [(6, pids), (7, pids)])
+    assert lengths[0] is not None and lengths[1] is not None
+    assert idle_worker_pids() == pids  # the parent's idle worker is untouched ...
+    assert solve(bw_domain, sussman_anomaly(), PlannerConfig(cache=False)).solved  # ... and works
+
+
+def _plan_length_in_a_child(n_blocks: int, parents: list[int]) -> int | None:
+    inherited = set(idle_worker_pids()) & set(parents)
+    if inherited:
+        raise AssertionError(f"the child inherited the parent's workers {inherited}")
+    result = solve(blocksworld_domain(), blocksworld_problem(n_blocks, 0))
+    return None if result.plan is None else len(result.plan)
 
 
 def test_an_idle_worker_that_died_is_replaced(bw_domain: Domain, no_idle_workers: None) -> None:

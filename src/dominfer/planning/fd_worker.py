@@ -437,7 +437,8 @@ def _serve(
         return reply(_SEARCH_OUT_OF_MEMORY if exc.errno == errno.ENOMEM else _DRIVER_CRITICAL_ERROR)
     stdout += SEARCH_HEADER + log.read_text(encoding="utf-8", errors="replace")
     stderr += errors.read_text(encoding="utf-8", errors="replace")
-    return reply(code)
+    # The driver passes a search killed by signal s on as sys.exit(-s), an exit status of 256 - s.
+    return reply(code % 256)
 
 
 if __name__ == "__main__":
