@@ -1,7 +1,7 @@
 """IK, collision-check and motion-planner figures for the Panda in random tabletop scenes.
 
     python benchmarks/bench_motion.py [--scenes 5] [--boxes 6] [--queries 5] [--seed 0]
-                                      [--planners rrtconnect,bitstar,old]
+                                      [--planners rrtconnect,bitstar]
 
 Each scene is a table under the robot with ``--boxes`` random boxes on it in front of the robot
 and one random wall-like slab. Per scene it measures IK (``solve_ik``, 20 restarts, no collision
@@ -13,9 +13,9 @@ then gives every planner the same motion queries, each planner with a generator 
 - blocked: ``plan_path`` between two collision-free configurations whose straight segment
   collides, so that every planner must search.
 
-Planners: the OMPL ones of ``dominfer.sim.motion.PLANNERS`` (``rrtconnect`` stops at its first
-path, ``bitstar`` improves its path for its default 1 s), each followed by OMPL's simplifier, and
-``old``, the hand-written RRT-Connect with random shortcuts that OMPL replaced. Path length is the
+Planners: those of ``dominfer.sim.motion.PLANNERS`` (``rrtconnect`` stops at its first path,
+``bitstar`` improves its path for its default 1 s), each followed by OMPL's simplifier; commit
+faa90ee last compared them with the hand-written RRT-Connect they replaced. Path length is the
 joint-space (Euclidean, radians) length of the returned path. Medians are over all queries of all
 scenes; times are single-threaded PyBullet DIRECT on this CPU. Random boxes may overlap the slab,
 so some pose queries fail, rightly, with goal_in_collision.
@@ -34,7 +34,6 @@ from typing import Any
 import numpy as np
 import pybullet as p
 
-import old_rrt_connect
 from dominfer.sim.motion import (
     PLANNERS,
     CollisionChecker,
@@ -49,7 +48,7 @@ from dominfer.sim.motion import (
 Planner = Callable[[str, CollisionChecker, tuple[Any, ...], int], Any]
 
 
-def _ompl(name: str) -> Planner:
+def _planner(name: str) -> Planner:
     def run(kind: str, checker: CollisionChecker, query: tuple[Any, ...], seed: int) -> Any:
         rng = np.random.default_rng(seed)
         if kind == "free":
@@ -59,14 +58,7 @@ def _ompl(name: str) -> Planner:
     return run
 
 
-def _old(kind: str, checker: CollisionChecker, query: tuple[Any, ...], seed: int) -> Any:
-    rng = np.random.default_rng(seed)
-    if kind == "free":
-        return old_rrt_connect.plan_to_pose(checker, *query, rng=rng)
-    return old_rrt_connect.plan_path(checker, *query, rng=rng)
-
-
-PLANNER_FNS: dict[str, Planner] = {**{name: _ompl(name) for name in PLANNERS}, "old": _old}
+PLANNER_FNS: dict[str, Planner] = {name: _planner(name) for name in PLANNERS}
 
 
 @dataclass
