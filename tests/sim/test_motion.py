@@ -438,6 +438,29 @@ def test_optimize_time_stops_bitstar(
     assert 0 < result.stats.iterations < 10**9
 
 
+@pytest.mark.parametrize("planner", PLANNERS)
+def test_time_limit_bounds_the_query(
+    wall_scene: tuple[CollisionChecker, np.ndarray, np.ndarray], planner: str
+) -> None:
+    checker, q_a, q_b = wall_scene
+    roomy = plan_path(
+        checker,
+        q_a,
+        q_b,
+        rng=np.random.default_rng(0),
+        planner=planner,
+        time_limit_s=60.0,
+        **FAST[planner],
+    )
+    assert_valid_path(checker, roomy, 0.05)  # simplified under a deadline, then checked
+    assert roomy.stats.iterations > 0
+    hurried = plan_path(
+        checker, q_a, q_b, rng=np.random.default_rng(0), planner=planner, time_limit_s=1e-6
+    )
+    assert hurried.failure is MotionFailure.NO_PATH
+    assert hurried.stats.iterations == 0
+
+
 def test_simplification_shortens_the_path(
     wall_scene: tuple[CollisionChecker, np.ndarray, np.ndarray],
 ) -> None:

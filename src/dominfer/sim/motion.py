@@ -43,8 +43,9 @@ from ompl import geometric as og
 from ompl import util as ou
 
 from dominfer.errors import SimError
+from dominfer.logic.geometry import FloatArray
 from dominfer.sim.collision import DEFAULT_RESOLUTION, Attachment, CollisionChecker, interpolate
-from dominfer.sim.ik import FloatArray, PandaArm, grasp_down_quaternion, solve_ik
+from dominfer.sim.ik import PandaArm, grasp_down_quaternion, solve_ik
 
 __all__ = [
     "DEFAULT_PLANNER",
@@ -191,15 +192,18 @@ def plan_path(
         elif checker.segment_free(start, goal, resolution, check_start=False):
             waypoints = [start, goal]
         else:
-            search = _Search(checker, resolution, _PLANNERS[planner], step)
-            waypoints, iterations = search.run(
+            waypoints, iterations = _search(
+                checker,
                 start,
                 goal,
+                kind=_PLANNERS[planner],
                 seed=int(rng.integers(1, _SEEDS)),
                 max_iterations=max_iterations,
+                step=step,
+                resolution=resolution,
+                simplify=simplify,
                 optimize_time_s=optimize_time_s,
                 deadline=deadline,
-                simplify=simplify,
             )
             if waypoints is None:
                 failure = MotionFailure.NO_PATH
@@ -327,86 +331,78 @@ class _SegmentValidator(ob.MotionValidator):  # type: ignore[misc]
         return self._checker.segment_free(q1, q2, self._resolution, check_start=False)
 
 
-class _Search:
-    """One OMPL query in the arm's joint space, checked by a :class:`CollisionChecker`."""
+def _search(
+    checker: CollisionChecker,
+    start: FloatArray,
+    goal: FloatArray,
+    *,
+    kind: _PlannerKind,
+    seed: int,
+    max_iterations: int,
+    step: float,
+    resolution: float,
+    simplify: bool,
+    optimize_time_s: float,
+    deadline: float | None,
+) -> tuple[list[FloatArray] | None, int]:
+    """One OMPL query in joint space: waypoints from start to goal (or None), and iterations."""
+    arm = checker.arm
+    with _quiet():
+        # Every OMPL generator built from here on (samplers, the simplifier's) is seeded from
+        # this, in the order they are built, which is the same in every query.
+        ou.RNG.setSeed(seed)
+        space = ob.RealVectorStateSpace(arm.dof)
+        bounds = ob.RealVectorBounds(arm.dof)
+        for i, (low, high) in enumerate(zip(arm.lower, arm.upper, strict=True)):
+            bounds.setLow(i, float(low))
+            bounds.setHigh(i, float(high))
+        space.setBounds(bounds)
+        si = ob.SpaceInformation(space)
+        si.setStateValidityChecker(
+            lambda state: not checker.in_collision(np.array(state[0 : arm.dof]))
+        )
+        si.setMotionValidator(_SegmentValidator(si, checker, resolution))
+        si.setup()
+        problem = ob.ProblemDefinition(si)
+        problem.setStartAndGoalStates(_state(si, start), _state(si, goal))
+        problem.setOptimizationObjective(ob.PathLengthOptimizationObjective(si))
+        planner = kind.make(si, step)
+        planner.setProblemDefinition(problem)
+        planner.setup()
+        iterations = 0  # polls of the termination condition that let the planner go on
+        stop_at = math.inf if deadline is None else deadline
+        if kind.optimizing:
+            stop_at = min(stop_at, time.perf_counter() + optimize_time_s)
 
-    def __init__(
-        self, checker: CollisionChecker, resolution: float, kind: _PlannerKind, step: float
-    ) -> None:
-        self.checker = checker
-        self.resolution = resolution
-        self.kind = kind
-        self.step = step
+        def stop() -> bool:
+            nonlocal iterations
+            if iterations >= max_iterations or time.perf_counter() >= stop_at:
+                return True
+            iterations += 1
+            return False
 
-    def run(
-        self,
-        start: FloatArray,
-        goal: FloatArray,
-        *,
-        seed: int,
-        max_iterations: int,
-        optimize_time_s: float,
-        deadline: float | None,
-        simplify: bool,
-    ) -> tuple[list[FloatArray] | None, int]:
-        """Waypoints from start to goal and the iterations used, or None and the iterations."""
-        checker, arm = self.checker, self.checker.arm
-        with _quiet():
-            # Every OMPL generator built from here on (samplers, the simplifier's) is seeded from
-            # this, in the order they are built, which is the same in every query.
-            ou.RNG.setSeed(seed)
-            space = ob.RealVectorStateSpace(arm.dof)
-            bounds = ob.RealVectorBounds(arm.dof)
-            for i, (low, high) in enumerate(zip(arm.lower, arm.upper, strict=True)):
-                bounds.setLow(i, float(low))
-                bounds.setHigh(i, float(high))
-            space.setBounds(bounds)
-            si = ob.SpaceInformation(space)
-            si.setStateValidityChecker(
-                lambda state: not checker.in_collision(np.array(state[0 : arm.dof]))
-            )
-            si.setMotionValidator(_SegmentValidator(si, checker, self.resolution))
-            si.setup()
-            problem = ob.ProblemDefinition(si)
-            problem.setStartAndGoalStates(_state(si, start), _state(si, goal))
-            problem.setOptimizationObjective(ob.PathLengthOptimizationObjective(si))
-            planner = self.kind.make(si, self.step)
-            planner.setProblemDefinition(problem)
-            planner.setup()
-            iterations = 0  # polls of the termination condition that let the planner go on
-            stop_at = math.inf if deadline is None else deadline
-            if self.kind.optimizing:
-                stop_at = min(stop_at, time.perf_counter() + optimize_time_s)
-
-            def stop() -> bool:
-                nonlocal iterations
-                if iterations >= max_iterations or time.perf_counter() >= stop_at:
-                    return True
-                iterations += 1
-                return False
-
-            planner.solve(ob.PlannerTerminationCondition(stop))
-            if not problem.hasExactSolution():
-                return None, iterations
-            path = problem.getSolutionPath()
-            if simplify and not _late(deadline):
-                path = _simplified(si, path, deadline)
-            return [_configuration(s, arm.dof) for s in path.getStates()], iterations
+        planner.solve(ob.PlannerTerminationCondition(stop))
+        if not problem.hasExactSolution():
+            return None, iterations
+        path = problem.getSolutionPath()
+        if simplify and not _late(deadline):
+            path = _simplified(si, path, deadline)
+        return [_configuration(s, arm.dof) for s in path.getStates()], iterations
 
 
 def _simplified(si: Any, path: Any, deadline: float | None) -> Any:
     """``path`` shortened by OMPL's simplifier, or ``path`` if the simplified one is not free."""
     shorter = og.PathGeometric(path)
+    simplifier = og.PathSimplifier(si)
+    # The simplifier splits segments it has checked whole (shortcuts from points inside them,
+    # B-spline subdivision), which then run through points never checked; the last step of its
+    # pass checks every segment as it will be interpolated, and repairs it. A deadline may stop
+    # the pass before that step, so then the path is checked here.
     if deadline is None:
-        stop = ob.plannerNonTerminatingCondition()
+        free = simplifier.simplify(shorter, ob.plannerNonTerminatingCondition())
     else:
         stop = ob.PlannerTerminationCondition(lambda: time.perf_counter() >= deadline)
-    free = og.PathSimplifier(si).simplify(shorter, stop)
-    # The simplifier splits segments it has checked whole (shortcuts from points inside them,
-    # B-spline subdivision), so they would run through points not checked; its last step checks
-    # every segment of the path as it will be interpolated, and repairs it, but a deadline may
-    # stop it before that step, so then the path is checked here.
-    if deadline is not None:
+        simplifier.simplify(shorter, stop, False)  # False: stop at the deadline, even mid-pass
         free = shorter.check()
     return shorter if free else path
 
