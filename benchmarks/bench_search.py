@@ -20,11 +20,10 @@ import argparse
 import tempfile
 from pathlib import Path
 
-from dominfer.inference.priors import make_prior
-from dominfer.inference.search import SEARCHES, run_search
-from dominfer.inference.validation import sample_validation
+from dominfer.inference.pipeline import InferConfig, infer
+from dominfer.inference.search import SEARCHES
+from dominfer.ingest import ingest
 from dominfer.logic.vocabulary import Vocabulary
-from dominfer.planning.tamp import TampValidator
 from dominfer.rollout.demonstrator import record_demo
 from dominfer.sim.tasks import TASKS
 
@@ -50,17 +49,14 @@ def main() -> None:
     print("-" * len(header))
     with tempfile.TemporaryDirectory() as tmp:
         for name in args.tasks:
-            steps = [
-                t
+            demos = [
+                ingest(record_demo(name, 3, seed, Path(tmp) / f"{name}-{seed}.mcap").path)
                 for seed in range(args.demos)
-                for t in record_demo(name, 3, seed, Path(tmp) / f"{name}-{seed}.mcap").transitions
             ]
-            problems = sample_validation(name, args.validation, (3,))
-            scores = make_prior(args.prior).scores(vocabulary, name)
             ours: tuple[int, int] | None = None
             for method in args.methods:
-                with TampValidator(problems, vocabulary) as validator:
-                    r = run_search(method, vocabulary, steps, validator, scores)
+                config = InferConfig(search=method, prior=args.prior, validation=args.validation)
+                r = infer(demos, config, vocabulary=vocabulary).search
                 requested = r.queries + r.cached_queries
                 if method == "ours":
                     ours = (requested, r.queries)

@@ -19,11 +19,11 @@ import tempfile
 import time
 from pathlib import Path
 
-from dominfer.inference.priors import make_prior
-from dominfer.inference.search import run_search
-from dominfer.inference.validation import sample_validation
+from dominfer.inference.pipeline import InferConfig, infer
+from dominfer.ingest import ingest
 from dominfer.logic.vocabulary import Vocabulary
-from dominfer.planning.tamp import TampConfig, TampValidator
+from dominfer.planning.execute import TampConfig
+from dominfer.planning.tamp import TampValidator
 from dominfer.rollout.demonstrator import DemoConfig, record_demo
 from dominfer.sim.tasks import TASKS, sample_problem
 from dominfer.sim.world import Fidelity
@@ -56,14 +56,18 @@ def main() -> None:
     patient = TampConfig(fidelity=fidelity, timeout_s=600.0)
     with tempfile.TemporaryDirectory() as tmp:
         for name in args.tasks:
-            steps = [
-                t
+            demos = [
+                ingest(
+                    record_demo(
+                        name,
+                        3,
+                        seed,
+                        Path(tmp) / f"{name}-{seed}.mcap",
+                        DemoConfig(fidelity=fidelity),
+                    ).path
+                )
                 for seed in range(args.demos)
-                for t in record_demo(
-                    name, 3, seed, Path(tmp) / f"{name}-{seed}.mcap", DemoConfig(fidelity=fidelity)
-                ).transitions
             ]
-            q_v = sample_validation(name, args.validation, tuple(args.validation_objects))
             fresh = [
                 sample_problem(name, n, 7000 + 100 * n + i)
                 for n in args.sizes
@@ -71,17 +75,25 @@ def main() -> None:
             ]
             with TampValidator(fresh, vocabulary, patient) as judge:
                 for prior in args.priors:
-                    scores = make_prior(prior).scores(vocabulary, name)
                     started = time.perf_counter()
-                    with TampValidator(q_v, vocabulary, config) as validator:
-                        r = run_search("ours", vocabulary, steps, validator, scores)
+                    inferred = infer(
+                        demos,
+                        InferConfig(
+                            prior=prior,
+                            validation=args.validation,
+                            objects=tuple(args.validation_objects),
+                            tamp=config,
+                        ),
+                        vocabulary=vocabulary,
+                    )
+                    r = inferred.search
                     took = time.perf_counter() - started
                     outcome = judge.validate(r.domain)
                     per_size = []
                     for k, _ in enumerate(args.sizes):
                         chunk = outcome.problems[k * args.fresh : (k + 1) * args.fresh]
                         per_size.append(f"{sum(p.success for p in chunk):>3d}")
-                    reasons = sorted({p.reason for p in outcome.problems if not p.success})
+                    reasons = sorted({p.describe() for p in outcome.problems if not p.success})
                     print(
                         f"{name:15s} {prior:8s} {'yes' if r.success else 'no':>4s} "
                         f"{len(r.omega):4d} {len(r.trace):5d} {r.queries:6d} "

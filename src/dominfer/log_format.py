@@ -32,6 +32,7 @@ from typing import TYPE_CHECKING, Any, NamedTuple, TypeAlias
 
 from dominfer.errors import IngestError, LogicError
 from dominfer.logic.action import GroundAction
+from dominfer.logic.geometry import Pose
 from dominfer.logic.terms import check_name
 
 if TYPE_CHECKING:
@@ -67,10 +68,6 @@ RESERVED_FRAMES = frozenset({WORLD_FRAME, GRIPPER_FRAME})
 
 _QUATERNION_TOLERANCE = 1e-3  # |‖q‖ - 1| allowed; float32 sources are far inside it
 
-Vec3: TypeAlias = tuple[float, float, float]
-Quat: TypeAlias = tuple[float, float, float, float]
-Pose: TypeAlias = tuple[Vec3, Quat]
-"""A position ``(x, y, z)`` and a unit quaternion ``(x, y, z, w)``."""
 PoseLike: TypeAlias = tuple[Iterable[float], Iterable[float]]
 """Anything :func:`as_pose` accepts: two sequences or numpy arrays of 3 and 4 numbers."""
 

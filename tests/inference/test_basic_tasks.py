@@ -9,13 +9,12 @@ from pathlib import Path
 
 import pytest
 
-from dominfer.inference.priors import make_prior
-from dominfer.inference.search import run_search
-from dominfer.inference.validation import sample_validation
+from dominfer.inference.pipeline import InferConfig, infer
 from dominfer.ingest import ingest
 from dominfer.logic.task_problem import TaskProblem
 from dominfer.logic.vocabulary import Vocabulary
-from dominfer.planning.tamp import TampConfig, TampValidator
+from dominfer.planning.execute import TampConfig
+from dominfer.planning.tamp import TampValidator
 from dominfer.rollout.demonstrator import DemoConfig, record_demo
 from dominfer.sim.tasks import TASKS, sample_problem
 from dominfer.sim.world import Fidelity
@@ -35,19 +34,17 @@ def check_task(name: str, folder: Path, fidelity: Fidelity, fresh: int) -> None:
     record_demo(name, 3, 0, path, DemoConfig(fidelity=fidelity))
     demo = ingest(path, vocabulary=VOCAB)
     assert demo.method == "labels"
-    steps = demo.trajectory.steps
-    q_v = sample_validation(name, 3, objects=(3,))
     config = TampConfig(fidelity=fidelity)
     # the judge has time for 9-disk Hanoi (1022 skills) at full fidelity: it checks, not races
     patient = TampConfig(fidelity=fidelity, timeout_s=600.0)
     with TampValidator(fresh_problems(name, fresh), VOCAB, patient) as judge:
         for prior in ("oracle", "uniform"):
-            scores = make_prior(prior).scores(VOCAB, name)
-            with TampValidator(q_v, VOCAB, config) as validator:
-                found = run_search("ours", VOCAB, steps, validator, scores)
+            inferred = infer([demo], InferConfig(prior=prior, tamp=config), vocabulary=VOCAB)
+            found = inferred.search
+            assert len(inferred.problems) == 3 and inferred.task == name
             assert found.success, f"{name}, {prior} prior: no domain solved Q_v"
             outcome = judge.validate(found.domain)
-            failures = [f"{p.problem}: {p.reason}" for p in outcome.problems if not p.success]
+            failures = [f"{p.problem}: {p.describe()}" for p in outcome.problems if not p.success]
             assert not failures, f"{name}, {prior} prior, ω = {found.omega}: {failures}"
 
 

@@ -11,6 +11,7 @@ import typer
 
 from dominfer import __version__
 from dominfer.cli import capture, infer, ingest, learn, plan, sim, viz, vocab
+from dominfer.cli.output import print_error, reports_errors
 from dominfer.errors import DominferError
 
 app = typer.Typer(
@@ -20,14 +21,14 @@ app = typer.Typer(
     add_completion=False,
     pretty_exceptions_enable=False,
 )
-app.command("plan")(plan.plan)
-app.command("vocab")(vocab.vocab)
+app.command("plan")(reports_errors(plan.plan))
+app.command("vocab")(reports_errors(vocab.vocab))
 app.add_typer(sim.app, name="sim")
-app.command("ingest")(ingest.ingest)
+app.command("ingest")(reports_errors(ingest.ingest))
 app.add_typer(capture.app, name="capture")
-app.command("infer")(infer.infer)
-app.command("learn")(learn.learn)
-app.command("viz")(viz.viz)
+app.command("infer")(reports_errors(infer.infer))
+app.command("learn")(reports_errors(learn.learn))
+app.command("viz")(reports_errors(viz.viz))
 
 
 def _version(value: bool) -> None:
@@ -49,8 +50,8 @@ def main() -> None:
     """Run the CLI; a :class:`DominferError` becomes a one-line message and exit code 1."""
     try:
         app(standalone_mode=True)
-    except DominferError as exc:
-        typer.secho(f"error: {exc}", fg=typer.colors.RED, err=True)
+    except DominferError as exc:  # raised outside a command (a callback)
+        print_error(exc)
         sys.exit(1)
 
 

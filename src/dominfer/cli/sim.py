@@ -9,6 +9,7 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
+from dominfer.cli.output import reports_errors
 from dominfer.errors import DominferError
 
 app = typer.Typer(
@@ -18,6 +19,7 @@ app = typer.Typer(
 
 
 @app.command("tasks")
+@reports_errors
 def tasks() -> None:
     """List the 12 tasks: 9 basic ones and 3 composed ones never seen in training."""
     from dominfer.sim.tasks import MAX_OBJECTS, TASKS
@@ -35,6 +37,7 @@ def tasks() -> None:
 
 
 @app.command("demo")
+@reports_errors
 def demo(
     task: str = typer.Option(..., "--task", "-t", help="Task name (see `dominfer sim tasks`)."),
     objects: int = typer.Option(3, "--objects", "-n", help="Number of movable objects (2-9)."),

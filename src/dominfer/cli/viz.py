@@ -62,44 +62,34 @@ def viz(
     if out.suffix != ".rrd":
         raise typer.BadParameter(f"{out}: the recording must end in .rrd", param_hint="--out")
     console = Console(stderr=True)
-    try:
-        with console.status("") as status:
+    with console.status("") as status:
 
-            def progress(text: str) -> None:
-                status.update(text)
+        def progress(text: str) -> None:
+            status.update(text)
 
-            if inference is None:
-                made = write_log_recording(log, out, config, progress, with_import=with_import)
-                s = made.summary
-                ids = made.ids
-                lines = [
-                    f"{s.frames} frames ({s.pose_samples} transforms), {s.atoms} changing atoms "
-                    f"({s.switches} switches), {s.actions} action segments",
-                ]
-            else:
-                overlay = write_overlay(
-                    log, inference, out, config, progress, with_import=with_import
-                )
-                from dominfer.viz.recording_ids import recording_ids
+        if inference is None:
+            made = write_log_recording(log, out, config, progress, with_import=with_import)
+            s = made.summary
+            ids = made.ids
+            lines = [
+                f"{s.frames} frames ({s.pose_samples} transforms), {s.atoms} changing atoms "
+                f"({s.switches} switches), {s.actions} action segments",
+            ]
+        else:
+            overlay = write_overlay(log, inference, out, config, progress, with_import=with_import)
+            from dominfer.viz.recording_ids import recording_ids
 
-                ids = recording_ids(log)
-                lines = [
-                    f"{overlay.elements} scored elements, {overlay.candidates} search candidates, "
-                    f"{overlay.replays} validation plans replayed in simulation",
-                    *(f"note: {n}" for n in overlay.notes),
-                ]
-    except DominferError as exc:
-        typer.secho(f"error: {exc}", fg=typer.colors.RED, err=True)
-        raise typer.Exit(1) from None
+            ids = recording_ids(log)
+            lines = [
+                f"{overlay.elements} scored elements, {overlay.candidates} search candidates, "
+                f"{overlay.replays} validation plans replayed in simulation",
+                *(f"note: {n}" for n in overlay.notes),
+            ]
     typer.echo(
         f"wrote {out} (application id {ids.application_id}, recording id {ids.recording_id})"
     )
     for line in lines:
         typer.echo(f"  {line}")
     if spawn:
-        try:
-            open_viewer([out])
-        except DominferError as exc:
-            typer.secho(f"error: {exc}", fg=typer.colors.RED, err=True)
-            raise typer.Exit(1) from None
+        open_viewer([out])
         typer.echo("  opened the Rerun viewer")

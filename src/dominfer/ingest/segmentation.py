@@ -44,7 +44,8 @@ from dominfer.log_format import GRIPPER_FRAME, GRIPPER_WIDTH
 from dominfer.logic.action import GroundAction, State
 from dominfer.logic.atoms import Atom, LiftedAtom
 from dominfer.logic.classifiers import BoolArray
-from dominfer.logic.scene import FloatArray, SceneArrays
+from dominfer.logic.geometry import FloatArray
+from dominfer.logic.scene import SceneArrays
 from dominfer.logic.vocabulary import Vocabulary
 
 GRIPPER_PREDICATES = frozenset({"holding", "hand_empty"})

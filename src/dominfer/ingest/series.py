@@ -23,7 +23,8 @@ from dominfer.log_format import GRIPPER_FRAME, GRIPPER_WIDTH
 from dominfer.logic.action import State
 from dominfer.logic.atoms import Atom
 from dominfer.logic.classifiers import BoolArray
-from dominfer.logic.scene import PROPERTIES, FloatArray, SceneArrays
+from dominfer.logic.geometry import FloatArray
+from dominfer.logic.scene import PROPERTIES, SceneArrays
 from dominfer.logic.vocabulary import Vocabulary
 
 IntArray = NDArray[np.int64]

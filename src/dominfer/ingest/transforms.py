@@ -18,14 +18,13 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from dominfer.logic.geometry import quaternion_multiply
+from dominfer.logic.geometry import FloatArray, quaternion_multiply
 
 ALWAYS = int(np.iinfo(np.int64).min)
 """The time of a static transform's only sample: it holds from the beginning of time."""
 
 Pose7 = tuple[float, float, float, float, float, float, float]
 """A pose as decoded: position x, y, z then quaternion x, y, z, w."""
-FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
 

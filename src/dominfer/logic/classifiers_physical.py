@@ -10,7 +10,8 @@ from __future__ import annotations
 import numpy as np
 
 from dominfer.logic.classifiers import BoolArray, register_predicate
-from dominfer.logic.scene import FloatArray, IndexArray, SceneArrays
+from dominfer.logic.geometry import FloatArray
+from dominfer.logic.scene import IndexArray, SceneArrays
 
 # --- shared helpers ---------------------------------------------------------------------------
 

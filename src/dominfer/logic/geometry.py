@@ -9,6 +9,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 FloatArray = NDArray[np.float64]
+"""A float64 numpy array of any shape: the one alias every stage uses."""
+Vec3 = tuple[float, float, float]
+Quat = tuple[float, float, float, float]
+Pose = tuple[Vec3, Quat]
+"""A position ``(x, y, z)`` and a unit quaternion ``(x, y, z, w)``, as plain numbers."""
+ArrayPose = tuple[FloatArray, FloatArray]
+"""A position (3,) and a unit quaternion (4,) ``(x, y, z, w)``, as numpy arrays."""
 
 
 def quaternion_multiply(a: Any, b: Any) -> FloatArray:

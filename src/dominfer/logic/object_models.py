@@ -13,9 +13,9 @@ from dataclasses import dataclass
 from enum import Enum
 
 from dominfer.errors import LogicError, UnknownNameError
+from dominfer.logic.geometry import Vec3
 from dominfer.logic.scene import FIXTURE_TYPES, MOVABLE_TYPES
 
-Vec3 = tuple[float, float, float]
 Color = tuple[float, float, float, float]
 
 

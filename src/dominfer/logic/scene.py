@@ -16,10 +16,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dominfer.errors import LogicError, UnknownNameError
-from dominfer.logic.geometry import rotation_matrices
+from dominfer.logic.geometry import FloatArray, rotation_matrices
 from dominfer.logic.terms import ROOT_TYPE, Type, TypeHierarchy, check_name, check_unique
 
-FloatArray = NDArray[np.float64]
 IndexArray = NDArray[np.intp]
 
 MOVABLE_TYPES = ("block", "food", "plate", "pen", "paper", "disk")

@@ -38,7 +38,8 @@ from dominfer.errors import DominferError, LogicError, UnknownNameError
 from dominfer.logic.action import State
 from dominfer.logic.atoms import Atom
 from dominfer.logic.domain import Domain
-from dominfer.logic.object_models import TABLE_CENTER, Color, Vec3, model
+from dominfer.logic.geometry import Vec3
+from dominfer.logic.object_models import TABLE_CENTER, Color, model
 from dominfer.logic.problem import Problem
 from dominfer.logic.scene import FIXTURE_TYPES, SceneArrays
 from dominfer.logic.terms import Object

@@ -20,7 +20,8 @@ import pybullet as p
 from numpy.typing import ArrayLike
 
 from dominfer.errors import SimError
-from dominfer.sim.ik import FloatArray, PandaArm
+from dominfer.logic.geometry import FloatArray
+from dominfer.sim.ik import PandaArm
 
 DEFAULT_RESOLUTION = 0.05  # radians: the largest joint change between two checked configurations
 _SELF_DISTANCE = 0.0  # robot links (and the held object) collide with each other only on contact

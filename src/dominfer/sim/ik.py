@@ -17,15 +17,14 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pybullet as p
 import pybullet_data
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from dominfer.errors import SimError
+from dominfer.logic.geometry import ArrayPose, FloatArray
 
 if TYPE_CHECKING:
     from dominfer.sim.collision import CollisionChecker
 
-FloatArray = NDArray[np.float64]
-Pose = tuple[FloatArray, FloatArray]
 
 PANDA_URDF = "franka_panda/panda.urdf"
 ARM_JOINT_NAMES = tuple(f"panda_joint{i}" for i in range(1, 8))
@@ -149,7 +148,7 @@ class PandaArm:
         states = p.getJointStates(self.body, self.finger_joints, physicsClientId=self.client)
         return float(states[0][0] + states[1][0])
 
-    def tcp_pose(self) -> Pose:
+    def tcp_pose(self) -> ArrayPose:
         """The TCP's world position and xyzw quaternion in the current configuration."""
         state = p.getLinkState(
             self.body, self.tcp_link, computeForwardKinematics=True, physicsClientId=self.client
@@ -189,7 +188,7 @@ class PandaArm:
             raise SimError(f"{name} must be {self.dof} finite joint angles, got {values!r}")
         return values
 
-    def _tcp_link_target(self, position: FloatArray, quaternion: FloatArray) -> Pose:
+    def _tcp_link_target(self, position: FloatArray, quaternion: FloatArray) -> ArrayPose:
         """The pose of ``tcp_link`` that puts the TCP at the given pose."""
         if self.tcp_offset == (0.0, 0.0, 0.0):
             return position, quaternion

@@ -20,6 +20,7 @@ import numpy as np
 from dominfer.errors import SimError, UnknownNameError
 from dominfer.logic.atoms import Atom
 from dominfer.logic.domain import Domain
+from dominfer.logic.geometry import Vec3
 from dominfer.logic.object_models import (
     COLOR_NAMES,
     PALETTE,
@@ -28,7 +29,6 @@ from dominfer.logic.object_models import (
     WORKSPACE_X,
     WORKSPACE_Y,
     Color,
-    Vec3,
     disk_size,
     model,
     support_height,

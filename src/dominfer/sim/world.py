@@ -17,6 +17,7 @@ import pybullet as p
 
 from dominfer.errors import SimError, UnknownNameError
 from dominfer.logic.action import State
+from dominfer.logic.geometry import ArrayPose
 from dominfer.logic.object_models import (
     FLOOR_THICKNESS,
     PEG_HEIGHT,
@@ -31,7 +32,6 @@ from dominfer.logic.vocabulary import Vocabulary, true_atoms
 from dominfer.sim.collision import Attachment, CollisionChecker
 from dominfer.sim.ik import PandaArm
 
-Pose = tuple[np.ndarray, np.ndarray]
 PHYSICS_HZ = 240
 
 
@@ -48,7 +48,7 @@ class WorldState:
 
     arm: np.ndarray
     gripper_width: float
-    poses: Mapping[str, Pose]
+    poses: Mapping[str, ArrayPose]
     held: str | None
     attachment: Attachment | None
     properties: Mapping[str, Mapping[str, float]]
@@ -131,7 +131,7 @@ class World:
         except KeyError:
             raise UnknownNameError("object", name, self.objects) from None
 
-    def pose(self, name: str) -> Pose:
+    def pose(self, name: str) -> ArrayPose:
         """The object's box centre and orientation (xyzw) in the world frame."""
         pos, quat = p.getBasePositionAndOrientation(
             self.obj(name).body, physicsClientId=self.client
@@ -245,9 +245,9 @@ class World:
         """Every atom of the vocabulary true in the world now."""
         return true_atoms(vocabulary.evaluate(self.scene()), 0)
 
-    def poses(self) -> Mapping[str, Pose]:
+    def poses(self) -> Mapping[str, ArrayPose]:
         """The pose of every object and of the gripper (key ``gripper``)."""
-        out: dict[str, Pose] = {name: self.pose(name) for name in self.objects}
+        out: dict[str, ArrayPose] = {name: self.pose(name) for name in self.objects}
         out["gripper"] = self.arm.tcp_pose()
         return out
 

@@ -42,7 +42,8 @@ from dominfer.ingest.capture.rigid import (
     rotation_angle_deg,
 )
 from dominfer.ingest.capture.writer import CAMERA_FRAME, CaptureWriter
-from dominfer.log_format import WORLD_FRAME, Pose
+from dominfer.log_format import WORLD_FRAME
+from dominfer.logic.geometry import Pose
 
 Matrix = NDArray[np.float64]
 Progress = Callable[[int, int], None]

@@ -26,7 +26,8 @@ from numpy.typing import NDArray
 
 from dominfer.errors import IngestError
 from dominfer.ingest.capture.config_files import check_keys, expect_map, expect_numbers, read_config
-from dominfer.log_format import Pose, as_pose
+from dominfer.log_format import as_pose
+from dominfer.logic.geometry import Pose
 
 _MATRIX_KEYS = ("camera_matrix", "K")
 _DISTORTION_KEYS = ("distortion_coefficients", "distortion", "dist_coeffs", "D")

@@ -39,7 +39,8 @@ import numpy as np
 from dominfer.errors import IngestError
 from dominfer.ingest.capture.camera import read_pose
 from dominfer.ingest.capture.config_files import check_keys, expect_map, expect_numbers, read_config
-from dominfer.log_format import Pose, SceneInfo, SceneObject
+from dominfer.log_format import SceneInfo, SceneObject
+from dominfer.logic.geometry import Pose
 
 IDENTITY: Pose = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0))
 

@@ -12,8 +12,7 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from dominfer.log_format import Pose
-from dominfer.logic.geometry import rotation_matrices
+from dominfer.logic.geometry import Pose, rotation_matrices
 
 Matrix = NDArray[np.float64]
 

@@ -32,7 +32,8 @@ from dominfer.errors import IngestError
 from dominfer.ingest.capture.markers import MarkerLayout
 from dominfer.ingest.capture.rigid import matrix_to_pose
 from dominfer.ingest.capture.writer import CAMERA_FRAME, CaptureWriter
-from dominfer.log_format import WORLD_FRAME, Pose
+from dominfer.log_format import WORLD_FRAME
+from dominfer.logic.geometry import Pose
 
 COLUMNS = ("object", "x", "y", "z", "qx", "qy", "qz", "qw")
 _MIN_TIMESTAMP_NS = 10**9  # frame names below this are frame numbers, not timestamps
