@@ -1,4 +1,8 @@
-"""The capture package runs on a machine without the simulator or a model loaded."""
+"""The capture package runs on a machine without the simulator or a model loaded.
+
+Its renderer of test data (:mod:`dominfer.ingest.capture.render`) uses PyBullet; nothing else in
+:mod:`dominfer.ingest` imports it.
+"""
 
 from __future__ import annotations
 
@@ -12,8 +16,10 @@ def test_capture_imports_neither_the_simulator_nor_torch() -> None:
         "import dominfer.ingest.capture as c\n"
         "from dominfer.ingest.capture import aruco, geometry, tracker_import, writer\n"
         "import dominfer.cli.capture\n"
+        "import dominfer.ingest\n"
         "c.ArucoConfig()\n"
-        "bad = [m for m in ('pybullet', 'torch', 'dominfer.sim', 'cv2', 'open3d') "
+        "bad = [m for m in ('pybullet', 'torch', 'dominfer.sim', 'cv2', 'open3d', "
+        "'dominfer.ingest.capture.render') "
         "if m in sys.modules]\n"
         "assert not bad, bad\n"
     )

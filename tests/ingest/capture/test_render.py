@@ -8,16 +8,16 @@ import cv2
 import numpy as np
 import pytest
 
-from dominfer.errors import SimError
+from dominfer.errors import IngestError
 from dominfer.ingest.capture import load_camera, load_markers
-from dominfer.rollout.demonstrator import DemoConfig, DemoResult, record_demo
-from dominfer.sim.render import (
+from dominfer.ingest.capture.render import (
     RenderCamera,
     RenderConfig,
     RenderedDemo,
     _matrix,
     render_demo,
 )
+from dominfer.rollout.demonstrator import DemoConfig, DemoResult, record_demo
 
 
 @pytest.fixture(scope="module")
@@ -88,12 +88,12 @@ def test_camera_fit_and_bad_settings() -> None:
     assert np.linalg.norm(np.subtract(closer.eye, closer.target)) > np.linalg.norm(
         np.subtract(fitted.eye, fitted.target)
     )
-    with pytest.raises(SimError, match="fov_y_deg"):
+    with pytest.raises(IngestError, match="fov_y_deg"):
         RenderCamera(fov_y_deg=0.5)
-    with pytest.raises(SimError, match="unknown face"):
+    with pytest.raises(IngestError, match="unknown face"):
         RenderConfig(faces=("top", "inside"))
 
 
 def test_a_log_without_poses_is_an_error(tmp_path: Path) -> None:
-    with pytest.raises(SimError, match="no such log"):
+    with pytest.raises(IngestError, match="no such log"):
         render_demo(tmp_path / "none.mcap", tmp_path / "out")

@@ -10,6 +10,13 @@ without the camera's pose, which capture finds from the table markers) and ``mar
 (which marker sits where), and it returns the ground truth: each object's pose at each frame and
 whether each of its markers could be seen.
 
+The files are written with the capture's own writers (:meth:`Camera.to_yaml
+<dominfer.ingest.capture.camera.Camera.to_yaml>`,
+:func:`~dominfer.ingest.capture.markers.layout_to_yaml`), so they are what capture reads.
+
+This module imports PyBullet; nothing in :mod:`dominfer.ingest` imports it, so real logs still
+ingest without the simulator: import it where test data is made.
+
 Textures: PyBullet maps a texture over the whole of a built-in box, so each object is an OBJ
 cube written to the output folder, with texture coordinates that put one tile of a 3×2 atlas on
 each face; the marker frames of markers.yaml come from the same face table as the OBJ.
@@ -27,7 +34,9 @@ import pybullet as p
 from numpy.typing import NDArray
 
 from dominfer.atomic import atomic_path, atomic_write_text
-from dominfer.errors import SimError
+from dominfer.errors import IngestError
+from dominfer.ingest.capture.camera import Camera
+from dominfer.ingest.capture.markers import Marker, MarkerLayout, TrackedObject, layout_to_yaml
 from dominfer.log_format import (
     SCENE_METADATA,
     TF_TOPIC,
@@ -35,8 +44,7 @@ from dominfer.log_format import (
     SceneObject,
     decode_frame_transforms,
 )
-
-Pose = tuple[tuple[float, float, float], tuple[float, float, float, float]]
+from dominfer.logic.geometry import Pose
 
 # Faces of a box: (name, outward normal axis, marker right axis, marker up axis), in the
 # object frame. The marker frame is OpenCV's: x right, y up as printed, z out of the face.
@@ -73,13 +81,15 @@ class RenderCamera:
 
     def __post_init__(self) -> None:
         if not 1.0 < self.fov_y_deg < 170.0:
-            raise SimError(f"fov_y_deg must lie in (1, 170), got {self.fov_y_deg}")
+            raise IngestError(f"fov_y_deg must lie in (1, 170), got {self.fov_y_deg}")
         if self.width < 16 or self.height < 16:
-            raise SimError(f"image must be at least 16×16 pixels, got {self.width}×{self.height}")
+            raise IngestError(
+                f"image must be at least 16×16 pixels, got {self.width}×{self.height}"
+            )
         if not 1 <= self.supersample <= 4:
-            raise SimError(f"supersample must lie in 1..4, got {self.supersample}")
+            raise IngestError(f"supersample must lie in 1..4, got {self.supersample}")
         if np.linalg.norm(np.subtract(self.target, self.eye)) < 1e-6:
-            raise SimError("the camera's eye and target coincide")
+            raise IngestError("the camera's eye and target coincide")
 
     @property
     def focal(self) -> float:
@@ -167,7 +177,7 @@ class RenderCamera:
         while not fits(high):
             high *= 2
             if high > 100:
-                raise SimError("no camera distance shows every point: widen the field of view")
+                raise IngestError("no camera distance shows every point: widen the field of view")
         while high - low > tolerance:
             mid = (low + high) / 2
             low, high = (low, mid) if fits(mid) else (mid, high)
@@ -207,13 +217,13 @@ class RenderConfig:
 
     def __post_init__(self) -> None:
         if not 0.2 <= self.marker_ratio <= 0.95:
-            raise SimError(f"marker_ratio must lie in [0.2, 0.95], got {self.marker_ratio}")
+            raise IngestError(f"marker_ratio must lie in [0.2, 0.95], got {self.marker_ratio}")
         known = {f[0] for f in FACES}
         bad = sorted(set(self.faces) - known)
         if bad:
-            raise SimError(f"unknown face(s) {bad} (faces: {', '.join(sorted(known))})")
+            raise IngestError(f"unknown face(s) {bad} (faces: {', '.join(sorted(known))})")
         if not 0 <= self.world_markers <= 4:
-            raise SimError(f"world_markers must lie in 0..4, got {self.world_markers}")
+            raise IngestError(f"world_markers must lie in 0..4, got {self.world_markers}")
 
 
 @dataclass(frozen=True)
@@ -262,19 +272,19 @@ def read_ground_truth(log: str | Path) -> tuple[SceneInfo, list[tuple[int, dict[
 
     path = Path(log)
     if not path.is_file():
-        raise SimError(f"{path}: no such log")
+        raise IngestError(f"{path}: no such log")
     samples: list[tuple[int, dict[str, Pose]]] = []
     with path.open("rb") as stream:
         reader = make_reader(stream, decoder_factories=[DecoderFactory()])
         metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
         if SCENE_METADATA not in metadata:
-            raise SimError(f"{path}: no {SCENE_METADATA} metadata record")
+            raise IngestError(f"{path}: no {SCENE_METADATA} metadata record")
         scene = SceneInfo.from_metadata(metadata[SCENE_METADATA])
         for _, _, message, decoded in reader.iter_decoded_messages(topics=[TF_TOPIC]):
             poses = {t.child: t.pose for t in decode_frame_transforms(decoded)}
             samples.append((int(message.log_time), poses))
     if not samples:
-        raise SimError(f"{path}: no {TF_TOPIC} samples to render")
+        raise IngestError(f"{path}: no {TF_TOPIC} samples to render")
     return scene, samples
 
 
@@ -301,7 +311,7 @@ def render_demo(
 
     cfg = config or RenderConfig()
     if every < 1:
-        raise SimError(f"every must be at least 1, got {every}")
+        raise IngestError(f"every must be at least 1, got {every}")
     scene, samples = read_ground_truth(log)
     samples = samples[::every]
     folder = Path(out_dir)
@@ -318,7 +328,7 @@ def render_demo(
 
     client = p.connect(p.DIRECT)
     if client < 0:
-        raise SimError("could not start a PyBullet DIRECT client for rendering")
+        raise IngestError("could not start a PyBullet DIRECT client for rendering")
     try:
         bodies, markers = _build_scene(client, folder, scene, world_markers, samples[0][1], cfg)
         big = camera.enlarged()
@@ -334,7 +344,7 @@ def render_demo(
             fps = 1e9 / max(1, samples[1][0] - samples[0][0]) if len(samples) > 1 else 10.0
             writer = cv2.VideoWriter(str(video_path), fourcc, fps, (camera.width, camera.height))
             if not writer.isOpened():
-                raise SimError(f"{video_path}: OpenCV cannot write an FFV1 video here")
+                raise IngestError(f"{video_path}: OpenCV cannot write an FFV1 video here")
         else:
             (folder / "frames").mkdir(exist_ok=True)
         if depth:
@@ -372,7 +382,7 @@ def render_demo(
             else:
                 frame = folder / "frames" / f"{index:06d}.png"
                 if not cv2.imwrite(str(frame), bgr):
-                    raise SimError(f"{frame}: could not write the image")
+                    raise IngestError(f"{frame}: could not write the image")
                 frames.append(frame)
         if writer is not None:
             writer.release()
@@ -383,10 +393,11 @@ def render_demo(
     timestamps = (folder if video_path is not None else folder / "frames") / "timestamps.txt"
     atomic_write_text(timestamps, "".join(f"{t}\n" for t in times))
     camera_file = folder / "camera.yaml"
-    atomic_write_text(camera_file, camera_yaml(camera))
+    atomic_write_text(camera_file, render_camera(camera).to_yaml())
     markers_file = folder / "markers.yaml"
     fixtures = {n: samples[0][1][n] for n in fixed if n in samples[0][1]}
-    atomic_write_text(markers_file, markers_yaml(scene, markers, cfg.dictionary, fixtures))
+    layout = render_layout(scene, markers, cfg.dictionary, fixtures)
+    atomic_write_text(markers_file, layout_to_yaml(layout))
     return RenderedDemo(
         folder,
         tuple(frames),
@@ -418,7 +429,7 @@ def _demo_area(
                 points.append(np.asarray(pos) + half * [1, 1, 1])
                 points.append(np.asarray(pos) - half * [1, 1, 1])
     if not points:
-        raise SimError("the log has no poses of movable objects to render")
+        raise IngestError("the log has no poses of movable objects to render")
     return np.vstack(points)
 
 
@@ -524,7 +535,7 @@ def _write_box(
         vertex += 4
     texture = folder / f"{stem}.png"
     if not cv2.imwrite(str(texture), atlas):
-        raise SimError(f"{texture}: could not write the texture")
+        raise IngestError(f"{texture}: could not write the texture")
     (folder / f"{stem}.mtl").write_text(
         f"newmtl {stem}\nKa 1 1 1\nKd 1 1 1\nmap_Kd {stem}.png\n", encoding="utf-8"
     )
@@ -539,7 +550,7 @@ def _textured_body(client: int, mesh: Path, texture: Path, pose: Pose) -> int:
         p.GEOM_MESH, fileName=str(mesh), meshScale=[1, 1, 1], physicsClientId=client
     )
     if visual < 0:
-        raise SimError(f"{mesh}: PyBullet could not load the mesh")
+        raise IngestError(f"{mesh}: PyBullet could not load the mesh")
     body = int(
         p.createMultiBody(
             baseMass=0,
@@ -551,7 +562,7 @@ def _textured_body(client: int, mesh: Path, texture: Path, pose: Pose) -> int:
     )
     tex = p.loadTexture(str(texture), physicsClientId=client)
     if tex < 0:
-        raise SimError(f"{texture}: PyBullet could not load the texture")
+        raise IngestError(f"{texture}: PyBullet could not load the texture")
     p.changeVisualShape(
         body, -1, textureUniqueId=tex, rgbaColor=[1, 1, 1, 1], physicsClientId=client
     )
@@ -680,7 +691,7 @@ def _write_depth(path: Path, zbuffer: object, big: RenderCamera, camera: RenderC
     z = z[s // 2 :: s, s // 2 :: s][: camera.height, : camera.width]
     millimetres = np.clip(np.round(z * 1000), 0, 65535).astype(np.uint16)
     if not cv2.imwrite(str(path), millimetres):
-        raise SimError(f"{path}: could not write the depth image")
+        raise IngestError(f"{path}: could not write the depth image")
 
 
 def _matrix(pose: Pose) -> NDArray[np.float64]:
@@ -704,61 +715,25 @@ def _quaternion(r: NDArray[np.float64]) -> tuple[float, float, float, float]:
 # --- the files a person would write ------------------------------------------------------------
 
 
-def camera_yaml(camera: RenderCamera) -> str:
-    """camera.yaml of the rendered images: the intrinsics, no distortion, no pose."""
-    k = camera.intrinsics().reshape(-1)
-    data = ", ".join(f"{v!r}" for v in k.tolist())
-    return (
-        "# intrinsics of dominfer's renderer (PyBullet TinyRenderer), OpenCV layout\n"
-        f"image_width: {camera.width}\n"
-        f"image_height: {camera.height}\n"
-        f"camera_matrix: {{rows: 3, cols: 3, data: [{data}]}}\n"
-        "distortion_coefficients: [0.0, 0.0, 0.0, 0.0, 0.0]\n"
-    )
+def render_camera(camera: RenderCamera) -> Camera:
+    """The capture's :class:`Camera` of the rendered images: intrinsics, no distortion, no pose
+    (capture finds it from the table markers)."""
+    return Camera(camera.intrinsics(), np.zeros(5), camera.width, camera.height)
 
 
-def markers_yaml(
+def render_layout(
     scene: SceneInfo,
     markers: Iterable[MarkerTruth],
     dictionary: str,
     fixtures: Mapping[str, Pose] | None = None,
-) -> str:
-    """markers.yaml of the rendered scene: world markers, objects and their markers, and the
-    fixed pose of each fixture in ``fixtures`` (the table: it carries no marker)."""
-
-    def line(m: MarkerTruth) -> str:
-        (x, y, z), q = m.pose
-        return (
-            f"{{id: {m.id}, size: {m.size!r}, position: [{x!r}, {y!r}, {z!r}], "
-            f"quaternion: [{', '.join(repr(v) for v in q)}]}}"
-        )
-
-    by_owner: dict[str, list[MarkerTruth]] = {}
+) -> MarkerLayout:
+    """The marker layout of the rendered scene: world markers, objects and their markers, and
+    the fixed pose of each fixture in ``fixtures`` (the table: it carries no marker)."""
+    by_owner: dict[str, list[Marker]] = {}
     for m in markers:
-        by_owner.setdefault(m.owner, []).append(m)
-    out = ["# markers of dominfer's rendered scene", f"dictionary: {dictionary}"]
-    if scene.task:
-        out.append(f"task: {scene.task}")
-    world = by_owner.get("world", [])
-    out.append("world:" if world else "world: []")
-    out.extend(f"  - {line(m)}" for m in world)
-    out.append("objects:")
-    for obj in scene.objects:
-        out.append(f"  - name: {obj.name}")
-        out.append(f"    type: {obj.type}")
-        out.append(f"    size: [{', '.join(repr(s) for s in obj.size)}]")
-        if obj.color is not None:
-            out.append(f"    color: [{', '.join(repr(c) for c in obj.color)}]")
-        if obj.fixture:
-            out.append("    fixture: true")
-        if fixtures and obj.name in fixtures:
-            (x, y, z), q = fixtures[obj.name]
-            out.append(
-                f"    pose: {{position: [{x!r}, {y!r}, {z!r}], "
-                f"quaternion: [{', '.join(repr(v) for v in q)}]}}"
-            )
-        own = by_owner.get(obj.name, [])
-        if own:
-            out.append("    markers:")
-            out.extend(f"      - {line(m)}" for m in own)
-    return "\n".join(out) + "\n"
+        by_owner.setdefault(m.owner, []).append(Marker(m.id, m.size, m.pose))
+    objects = tuple(
+        TrackedObject(obj, tuple(by_owner.get(obj.name, ())), pose=(fixtures or {}).get(obj.name))
+        for obj in scene.objects
+    )
+    return MarkerLayout(dictionary, tuple(by_owner.get("world", ())), objects, scene.task)
