@@ -1,1 +1,79 @@
-"""Versioned, immutable, content-hashed datasets built from logs."""
+"""Versioned, immutable, content-hashed datasets of demonstrations and labelled problems.
+
+A version lives in ``<root>/<name>/<MAJOR.MINOR.PATCH>/``: ``manifest.json``
+(:mod:`~dominfer.datasets.manifest`), six Parquet tables (:mod:`~dominfer.datasets.tables`:
+episodes, transitions, atoms, poses, problems, labels) and the source logs in ``logs/``. It is
+written into a hidden folder beside it and renamed into place in one step, and never changed
+after (:mod:`~dominfer.datasets.store`).
+
+The API, the contract that training code relies on:
+
+``Dataset.open(root, "name@1.0.0")`` → :class:`~dominfer.datasets.dataset.Dataset`
+    opens and verifies a version; ``.table(name)``, ``.scan(name)``, ``.manifest``,
+    ``.log_path(i)``, ``.verify()``.
+``verify(folder)`` → :class:`~dominfer.datasets.store.VerifyReport`
+    every sha256, size and row count rechecked; ``.problems`` names each file that differs.
+``generate(root, name, GenerateConfig(tasks=...), executor=ExecutorConfig(...))``
+    samples, demonstrates, ingests and labels problems in the simulator; resumable
+    (:mod:`~dominfer.datasets.build`); labels by the paper's procedure
+    (:mod:`~dominfer.datasets.labels`).
+``build(root, name, logs, BuildConfig())``
+    the same from existing MCAP logs.
+``load_training_view(root, "name@1.0.0", split="task:stacking:train")``
+    the labelled problems of a split as PyTorch Geometric graph pairs with ``y_p``/``y_a``
+    (:mod:`~dominfer.datasets.training`); the graphs and their feature layout are
+    :mod:`dominfer.datasets.graphs` (``scene_graph``, ``problem_graphs``, ``FeatureLayout``),
+    the splits :mod:`dominfer.datasets.splits` (``Split``, ``leave_one_task_out``).
+
+``generate``, ``build`` and ``load_training_view`` are imported on first use: opening a
+dataset needs neither the simulator nor torch.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+from dominfer.datasets.dataset import Dataset
+from dominfer.datasets.manifest import Manifest
+from dominfer.datasets.splits import Split, leave_one_task_out
+from dominfer.datasets.store import VerifyReport, verify
+
+if TYPE_CHECKING:
+    from dominfer.datasets.build import BuildConfig, BuildResult, GenerateConfig, build, generate
+    from dominfer.datasets.executors import ExecutorConfig
+    from dominfer.datasets.training import load_training_view
+
+__all__ = [
+    "BuildConfig",
+    "BuildResult",
+    "Dataset",
+    "ExecutorConfig",
+    "GenerateConfig",
+    "Manifest",
+    "Split",
+    "VerifyReport",
+    "build",
+    "generate",
+    "leave_one_task_out",
+    "load_training_view",
+    "verify",
+]
+
+_LAZY = {
+    "BuildConfig": "dominfer.datasets.build",
+    "BuildResult": "dominfer.datasets.build",
+    "GenerateConfig": "dominfer.datasets.build",
+    "build": "dominfer.datasets.build",
+    "generate": "dominfer.datasets.build",
+    "ExecutorConfig": "dominfer.datasets.executors",
+    "load_training_view": "dominfer.datasets.training",
+}
+
+
+def __getattr__(name: str) -> Any:
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'dominfer.datasets' has no attribute {name!r}")
+    import importlib
+
+    return getattr(importlib.import_module(module), name)
