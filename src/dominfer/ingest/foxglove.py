@@ -12,9 +12,11 @@ A ``PoseInFrame`` is the pose of one object, named by the reader (the topic's la
 by default), in frame ``frame_id``; the i-th pose of a ``PosesInFrame`` is object ``names[i]``,
 or ``name_i`` when one name is given. A timestamp of zero means the message's log time.
 
-Each decoder appends to a :class:`~dominfer.ingest.transforms.TransformColumns` and raises a
-bare :class:`~dominfer.errors.IngestError` (the reader adds file, topic and time) when a message
-is not what its schema says.
+Each decoder appends to a :class:`~dominfer.ingest.transforms.TransformColumns`; a message that
+is not what its schema says is a :class:`~dominfer.ingest.transforms.MessageError` wrapping a
+bare :class:`~dominfer.errors.IngestError` (the reader adds file, topic and time). Protobuf
+``FrameTransforms``, the messages of dominfer's own logs, are decoded many at once
+(:mod:`dominfer.ingest.protobuf_frames`); the others one by one.
 """
 
 from __future__ import annotations
@@ -25,10 +27,15 @@ from collections.abc import Callable
 from typing import Any
 
 from dominfer.errors import IngestError
-from dominfer.ingest.transforms import Pose7, TransformColumns
-
-Decoder = Callable[[bytes, int], None]
-"""Decodes one message (its bytes and log time) and appends its transforms."""
+from dominfer.ingest.protobuf_frames import FrameTransformsDecoder, Row, has_foxglove_layout
+from dominfer.ingest.transforms import (
+    BatchDecoder,
+    Decoder,
+    Pose7,
+    TransformColumns,
+    each,
+    stamp_ns,
+)
 
 FRAME_TRANSFORMS = "foxglove.FrameTransforms"
 FRAME_TRANSFORM = "foxglove.FrameTransform"
@@ -40,8 +47,6 @@ SCHEMAS = (FRAME_TRANSFORMS, FRAME_TRANSFORM, POSE_IN_FRAME, POSES_IN_FRAME)
 NAMED_SCHEMAS = (POSE_IN_FRAME, POSES_IN_FRAME)
 """Schemas whose messages do not name the object they pose: the reader names it."""
 
-_NS = 1_000_000_000
-
 
 def decoder(
     message_encoding: str,
@@ -49,7 +54,7 @@ def decoder(
     topic: int,
     names: str | tuple[str, ...],
     columns: TransformColumns,
-) -> Decoder | None:
+) -> BatchDecoder | None:
     """A decoder for messages of ``schema`` (an MCAP Schema record), or None if not accepted.
 
     ``topic`` is the topic's code in ``columns``; ``names`` the object name(s) of a
@@ -59,13 +64,15 @@ def decoder(
         return None
     if message_encoding == "protobuf" and schema.encoding == "protobuf":
         parse = _protobuf_parser(schema)
+        if schema.name == FRAME_TRANSFORMS and has_foxglove_layout(schema):
+            return FrameTransformsDecoder(topic, columns, _pb_rows(parse))
         make = _PROTOBUF[schema.name]
     elif message_encoding == "json" and schema.encoding in ("jsonschema", ""):
         parse = _parse_json
         make = _JSON[schema.name]
     else:
         return None
-    return make(parse, topic, names, columns)
+    return each(make(parse, topic, names, columns))
 
 
 def _protobuf_parser(schema: Any) -> Callable[[bytes], Any]:
@@ -97,24 +104,30 @@ def _protobuf_parser(schema: Any) -> Callable[[bytes], Any]:
 def _pb_frame_transforms(
     parse: Callable[[bytes], Any], topic: int, names: object, columns: TransformColumns
 ) -> Decoder:
-    # the hot loop of reading a dominfer log: appends inlined, attributes read once
-    topics, times = columns.topic.append, columns.t_ns.append
-    parents, children = columns.parents.append, columns.children.append
-    values = columns.values.extend
+    rows = _pb_rows(parse)
 
     def decode(data: bytes, log_time: int) -> None:
+        for t, parent, child, pose in rows(data, log_time):
+            columns.add(topic, t, parent, child, pose)
+
+    return decode
+
+
+def _pb_rows(parse: Callable[[bytes], Any]) -> Callable[[bytes, int], list[Row]]:
+    """The transforms of one FrameTransforms message, as rows."""
+
+    def rows(data: bytes, log_time: int) -> list[Row]:
+        out = []
         for tf in parse(data).transforms:
             parent, child = tf.parent_frame_id, tf.child_frame_id
             if not parent or not child:
                 raise IngestError(_no_frame_id(parent, child))
             stamp, tr, rot = tf.timestamp, tf.translation, tf.rotation
-            topics(topic)
-            times(stamp.seconds * _NS + stamp.nanos or log_time)
-            parents(parent)
-            children(child)
-            values((tr.x, tr.y, tr.z, rot.x, rot.y, rot.z, rot.w))
+            t = stamp_ns(stamp.seconds, stamp.nanos, log_time)
+            out.append((t, parent, child, (tr.x, tr.y, tr.z, rot.x, rot.y, rot.z, rot.w)))
+        return out
 
-    return decode
+    return rows
 
 
 def _pb_frame_transform(
@@ -136,7 +149,7 @@ def _pb_transform(tf: Any, topic: int, log_time: int, add: Callable[..., None]) 
     tr, rot = tf.translation, tf.rotation
     add(
         topic,
-        stamp.seconds * _NS + stamp.nanos or log_time,
+        stamp_ns(stamp.seconds, stamp.nanos, log_time),
         parent,
         child,
         (tr.x, tr.y, tr.z, rot.x, rot.y, rot.z, rot.w),
@@ -159,7 +172,7 @@ def _pb_pose_in_frame(
         p, q = msg.pose.position, msg.pose.orientation
         add(
             topic,
-            stamp.seconds * _NS + stamp.nanos or log_time,
+            stamp_ns(stamp.seconds, stamp.nanos, log_time),
             parent,
             name,
             (p.x, p.y, p.z, q.x, q.y, q.z, q.w),
@@ -180,7 +193,7 @@ def _pb_poses_in_frame(
         msg = parse(data)
         parent = _frame_id(msg.frame_id)
         stamp = msg.timestamp
-        t = stamp.seconds * _NS + stamp.nanos or log_time
+        t = stamp_ns(stamp.seconds, stamp.nanos, log_time)
         for i, pose in enumerate(msg.poses):
             p, q = pose.position, pose.orientation
             add(topic, t, parent, _nth(names, i), (p.x, p.y, p.z, q.x, q.y, q.z, q.w))
@@ -197,6 +210,8 @@ def _parse_json(data: bytes) -> Any:
     except (UnicodeDecodeError, ValueError) as exc:
         shown = bytes(data[:60])
         raise IngestError(f"message is not valid JSON ({exc}): {shown!r}") from None
+    except RecursionError:
+        raise IngestError("message is JSON nested too deeply to read") from None
 
 
 def _js_frame_transforms(
@@ -291,9 +306,7 @@ def _js_time(stamp: object, log_time: int) -> int:
     for key, value in (("sec", sec), ("nsec", nsec)):
         if type(value) is not int:
             raise IngestError(f"timestamp.{key} must be an integer, got {value!r}")
-    if not 0 <= nsec < _NS:
-        raise IngestError(f"timestamp.nsec must lie in [0, 1e9), got {nsec}")
-    return sec * _NS + nsec or log_time
+    return stamp_ns(sec, nsec, log_time)
 
 
 def _js_vector(obj: dict[str, Any], key: str) -> tuple[float, float, float]:

@@ -18,10 +18,7 @@ from collections.abc import Callable
 from typing import Any
 
 from dominfer.errors import IngestError
-from dominfer.ingest.transforms import TransformColumns
-
-Decoder = Callable[[bytes, int], None]
-"""Decodes one message (its bytes and log time) and appends its transforms."""
+from dominfer.ingest.transforms import BatchDecoder, TransformColumns, each, stamp_ns
 
 TF_MESSAGE = "tf2_msgs/msg/TFMessage"
 POSE_STAMPED = "geometry_msgs/msg/PoseStamped"
@@ -36,7 +33,6 @@ _ALIASES = {
     POSE_STAMPED: POSE_STAMPED,
     "geometry_msgs/PoseStamped": POSE_STAMPED,
 }
-_NS = 1_000_000_000
 _BASE = 4  # the encapsulation header: 2 bytes of kind, 2 of options
 
 
@@ -47,7 +43,7 @@ def canonical(schema_name: str) -> str | None:
 
 def decoder(
     message_encoding: str, schema: Any, topic: int, name: str, columns: TransformColumns
-) -> Decoder | None:
+) -> BatchDecoder | None:
     """A decoder for messages of ``schema`` (an MCAP Schema record), or None if not accepted.
 
     ``topic`` is the topic's code in ``columns``; ``name`` the object a ``PoseStamped`` poses.
@@ -67,7 +63,7 @@ def decoder(
         except (struct.error, UnicodeDecodeError) as exc:
             raise IngestError(f"message is not a CDR {kind} ({exc})") from None
 
-    return decode
+    return each(decode)
 
 
 class _Layout:
@@ -99,7 +95,7 @@ def _layout(data: bytes) -> _Layout:
 def _tf_message(topic: int, columns: TransformColumns) -> Callable[[bytes, int], None]:
     topics, times = columns.topic.append, columns.t_ns.append
     parents, children = columns.parents.append, columns.children.append
-    values = columns.values.extend
+    values, code = columns.values.extend, columns.frame_code
 
     def read(data: bytes, log_time: int) -> None:
         layout = _layout(data)
@@ -122,11 +118,12 @@ def _tf_message(topic: int, columns: TransformColumns) -> Callable[[bytes, int],
                     f"a transform has header.frame_id {parent!r} and child_frame_id {child!r}: "
                     "both must be non-empty frame names"
                 )
+            t, found = stamp_ns(sec, nanosec, log_time), pose(data, pos)
             topics(topic)
-            times(sec * _NS + nanosec or log_time)
-            parents(parent)
-            children(child)
-            values(pose(data, pos))
+            times(t)
+            parents(code(parent))
+            children(code(child))
+            values(found)
             pos += 56
 
     return read
@@ -145,8 +142,7 @@ def _pose_stamped(topic: int, name: str, columns: TransformColumns) -> Callable[
             )
         pos += n
         pos += (4 - pos) % 8
-        columns.add(
-            topic, sec * _NS + nanosec or log_time, parent, name, layout.pose.unpack_from(data, pos)
-        )
+        t = stamp_ns(sec, nanosec, log_time)
+        columns.add(topic, t, parent, name, layout.pose.unpack_from(data, pos))
 
     return read

@@ -52,6 +52,10 @@ class SeriesConfig:
     # for as long as it is gone. A number: a longer gap is an IngestError (fixtures and frames
     # with a single pose are static and exempt).
     max_gap_s: float | None = None
+    # Most clock ticks a log may have (at 30 Hz, 1,000,000 ticks are 9.3 hours). A log that
+    # would need more is an IngestError before anything is allocated: usually a timestamp far
+    # off (one object stamped years before the others); memory grows with ticks × atoms.
+    max_ticks: int = 1_000_000
 
     def __post_init__(self) -> None:
         if not (isinstance(self.rate_hz, int | float) and math.isfinite(self.rate_hz)):
@@ -64,6 +68,9 @@ class SeriesConfig:
             math.isfinite(self.max_gap_s) and self.max_gap_s > 0
         ):
             raise IngestError(f"max_gap_s must be a positive number or None, got {self.max_gap_s}")
+        ticks = self.max_ticks
+        if isinstance(ticks, bool) or not isinstance(ticks, int) or ticks < 1:
+            raise IngestError(f"max_ticks must be a positive integer, got {ticks!r}")
 
     @property
     def period_ns(self) -> int:
@@ -80,7 +87,11 @@ class SeriesConfig:
 
 
 def clock(log: IngestedLog, config: SeriesConfig | None = None) -> IntArray:
-    """The clock ticks (int64 ns): from the first to the last pose time, at ``config.rate_hz``."""
+    """The clock ticks (int64 ns): from the first to the last pose time, at ``config.rate_hz``.
+
+    IngestError when that takes more than ``config.max_ticks`` ticks, naming the frames whose
+    poses lie farthest apart.
+    """
     cfg = config or SeriesConfig()
     poses = _tracked_poses(log)
     if poses.height == 0:
@@ -89,8 +100,29 @@ def clock(log: IngestedLog, config: SeriesConfig | None = None) -> IntArray:
     start, end = int(times.min()), int(times.max())  # type: ignore[arg-type]
     period = cfg.period_ns
     count = (end - start) // period + 1
+    if count > cfg.max_ticks:
+        raise IngestError(_too_long(log.source, poses, count, cfg))
     ticks: IntArray = start + np.arange(count, dtype=np.int64) * period
     return ticks
+
+
+def _too_long(source: object, poses: pl.DataFrame, count: int, cfg: SeriesConfig) -> str:
+    """Why a clock of ``count`` ticks is refused, with the frames that span it."""
+    spans = poses.group_by("frame").agg(
+        pl.col("t_ns").min().alias("first"), pl.col("t_ns").max().alias("last")
+    )
+    first = spans.sort(["first", "frame"]).row(0, named=True)
+    last = spans.sort(["last", "frame"], descending=[True, False]).row(0, named=True)
+    span_s = (last["last"] - first["first"]) / 1e9
+    years = span_s / (365.25 * 86400)
+    length = f"{years:.1f} years" if years >= 1 else f"{span_s / 3600:.1f} hours"
+    return (
+        f"{source}: the poses span {length}, from t={first['first']} ns (the first pose of "
+        f"{first['frame']!r}) to t={last['last']} ns (the last pose of {last['frame']!r}): "
+        f"{count} ticks at {cfg.rate_hz:g} Hz, more than max_ticks={cfg.max_ticks} (a timestamp "
+        "is likely far off: check the recorder's clock; for a log this long raise "
+        "SeriesConfig.max_ticks or lower rate_hz)"
+    )
 
 
 def align(log: IngestedLog, config: SeriesConfig | None = None) -> tuple[IntArray, SceneArrays]:
@@ -163,39 +195,46 @@ def _tracked_poses(log: IngestedLog) -> pl.DataFrame:
     return log.poses.filter(pl.col("frame").is_in(wanted))
 
 
-def _grid(ticks: IntArray, keys: pl.DataFrame) -> pl.DataFrame:
-    """Every tick for every row of ``keys``: column ``_key`` (the row index), the key columns and
-    ``t_ns``."""
-    times = pl.DataFrame({"t_ns": pl.Series(ticks, dtype=pl.Int64)})
-    return keys.with_row_index("_key").join(times, how="cross")
-
-
 def _asof(
-    grid: pl.DataFrame, samples: pl.DataFrame, by: list[str], values: tuple[str, ...]
-) -> pl.DataFrame:
-    """Each grid row joined with its key's newest sample at or before it, and before the key's
-    first sample with that first sample (back-filled); sorted by ``_key``, ``t_ns``."""
-    right = samples.select([*by, "t_ns", *values]).sort([*by, "t_ns"], maintain_order=True)
-    joined = grid.sort([*by, "t_ns"]).join_asof(
-        right, on="t_ns", by=by, strategy="backward", check_sortedness=False
-    )
-    return joined.sort(["_key", "t_ns"]).with_columns(
-        pl.col(list(values)).fill_null(strategy="backward").over("_key")
-    )
+    keys: IntArray, t_ns: IntArray, values: FloatArray, count: int, ticks: IntArray
+) -> FloatArray:
+    """(count, T, V): for each key ``k`` in ``range(count)`` and each tick, the ``values`` row
+    of the key's newest sample at or before the tick; before the key's first sample, its first
+    sample (back-filled). Rows are sample ``i`` of key ``keys[i]`` at ``t_ns[i]``; of several at
+    one time the last one given counts. Every key needs a sample."""
+    order = np.lexsort((t_ns, keys))  # stable: equal times keep their order
+    keys, t_ns, values = keys[order], t_ns[order], values[order]
+    bounds = np.searchsorted(keys, np.arange(count + 1))
+    out = np.empty((count, len(ticks), values.shape[1]))
+    for key in range(count):
+        lo, hi = int(bounds[key]), int(bounds[key + 1])
+        index = np.searchsorted(t_ns[lo:hi], ticks, side="right") - 1
+        out[key] = values[lo + np.maximum(index, 0)]
+    return out
+
+
+def _codes(column: pl.Series, names: tuple[str, ...]) -> IntArray:
+    """The index in ``names`` of each value of ``column`` (each is one of them)."""
+    codes: IntArray = column.replace_strict(
+        {n: i for i, n in enumerate(names)}, return_dtype=pl.Int64
+    ).to_numpy()
+    return codes
 
 
 def _poses_at(
     log: IngestedLog, ticks: IntArray, frames: tuple[str, ...], cfg: SeriesConfig
 ) -> FloatArray:
     """(F, T, 7) position and quaternion of every frame at every tick."""
-    grid = _grid(ticks, pl.DataFrame({"frame": list(frames)}, schema={"frame": pl.String}))
     samples = log.poses.filter(pl.col("frame").is_in(list(frames)))
-    joined = _asof(grid, samples, ["frame"], _POSE_COLUMNS)
     if cfg.max_gap_s is not None:
         _check_gaps(log, samples, int(ticks[-1]), cfg.max_gap_s)
-    array = joined.select(_POSE_COLUMNS).to_numpy().astype(np.float64)
-    result: FloatArray = array.reshape(len(frames), len(ticks), len(_POSE_COLUMNS))
-    return result
+    return _asof(
+        _codes(samples.get_column("frame"), frames),
+        samples.get_column("t_ns").to_numpy(),
+        samples.select(_POSE_COLUMNS).to_numpy().astype(np.float64),
+        len(frames),
+        ticks,
+    )
 
 
 def _check_gaps(log: IngestedLog, samples: pl.DataFrame, end_ns: int, max_gap_s: float) -> None:
@@ -234,10 +273,16 @@ def _properties_at(
     if samples.height == 0:
         return {}
     pairs = samples.select("object", "property").unique().sort(["object", "property"])
-    joined = _asof(_grid(ticks, pairs), samples, ["object", "property"], ("value",))
-    values = joined.get_column("value").to_numpy().astype(np.float64)
-    table = values.reshape(pairs.height, len(ticks))
-    return {(obj, prop): table[i] for i, (obj, prop) in enumerate(pairs.iter_rows())}
+    keys = [f"{o}\x00{p}" for o, p in pairs.iter_rows()]
+    key = samples.select(pl.concat_str("object", pl.lit("\x00"), "property")).to_series()
+    table = _asof(
+        _codes(key, tuple(keys)),
+        samples.get_column("t_ns").to_numpy(),
+        samples.get_column("value").to_numpy().astype(np.float64)[:, None],
+        len(keys),
+        ticks,
+    )
+    return {(obj, prop): table[i, :, 0] for i, (obj, prop) in enumerate(pairs.iter_rows())}
 
 
 # --- evaluation --------------------------------------------------------------------------------
@@ -418,8 +463,19 @@ def remove_flickers(values: BoolArray, min_ticks: int) -> BoolArray:
     """
     values = np.asarray(values, dtype=np.bool_)
     steps, count = values.shape
+    out = values.copy()
     if min_ticks <= 1 or steps == 0 or count == 0:
-        return values.copy()
+        return out
+    # a column that never changes is one run, left as it is: only the others are filtered
+    changing = np.flatnonzero((values[1:] != values[:-1]).any(axis=0))
+    if len(changing):
+        out[:, changing] = _filter_runs(values[:, changing], min_ticks)
+    return out
+
+
+def _filter_runs(values: BoolArray, min_ticks: int) -> BoolArray:
+    """:func:`remove_flickers` of ``values`` (T, A), ``min_ticks`` > 1."""
+    steps, count = values.shape
     by_atom = np.ascontiguousarray(values.T)  # (A, T): runs never cross a column start
     change = np.ones((count, steps), dtype=np.bool_)
     change[:, 1:] = by_atom[:, 1:] != by_atom[:, :-1]

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Literal
 
 import polars as pl
 
@@ -85,6 +86,8 @@ class IngestedLog:
     properties: pl.DataFrame  # PROPERTY_SCHEMA, sorted by object, property, t_ns
     actions: tuple[ActionLabel, ...] = ()  # empty for a log without labels
     warnings: tuple[IngestWarning, ...] = field(default=())
+    # how the file was read: through its summary and chunk index, or from the start
+    read_method: Literal["index", "linear"] = "linear"
 
     @property
     def frames(self) -> tuple[str, ...]:

@@ -18,6 +18,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from dominfer.errors import IngestError
+from dominfer.ingest.mcap_records import MAX_TIME_NS, Messages
 from dominfer.logic.geometry import FloatArray, quaternion_multiply
 
 ALWAYS = int(np.iinfo(np.int64).min)
@@ -31,25 +33,85 @@ IntArray = NDArray[np.int64]
 # --- collecting --------------------------------------------------------------------------------
 
 
-class TransformColumns:
-    """Transforms as decoded, one row each, kept as columns of plain lists until :meth:`arrays`.
+_NS = 1_000_000_000
 
-    Decoders append to the lists directly (``topic`` code, ``t_ns``, ``parents``, ``children``
-    and 7 ``values`` per row: x, y, z, qx, qy, qz, qw) or through :meth:`add`; rows keep the
-    order they were read in. Frame names are coded when the columns become arrays.
+
+def stamp_ns(seconds: int, nanos: int, log_time: int) -> int:
+    """A message's own time, ``seconds`` and ``nanos``, in ns; its ``log_time`` when that is zero.
+
+    IngestError when ``nanos`` is outside ``[0, 1e9)`` or the time outside ``[0, 2^63)`` ns
+    (from 1970 to 2262: the times an int64 column holds).
+    """
+    if not 0 <= nanos < _NS:
+        raise IngestError(f"the timestamp's nanoseconds must lie in [0, 1e9), got {nanos}")
+    t = seconds * _NS + nanos
+    if t == 0:
+        return log_time
+    if not 0 < t <= MAX_TIME_NS:
+        raise IngestError(
+            f"timestamp {seconds} s {nanos} ns is outside the times dominfer holds, from 1970 "
+            "to 2262 (0 to 2^63 ns); the recorder's clock, or the message, is wrong"
+        )
+    return t
+
+
+class MessageError(Exception):
+    """Message ``index`` of a batch did not decode: ``error`` says why (an IngestError, or the
+    AttributeError or TypeError of a protobuf schema without the fields a decoder reads)."""
+
+    def __init__(self, index: int, error: Exception) -> None:
+        super().__init__(str(error))
+        self.index = index
+        self.error = error
+
+
+Decoder = Callable[[bytes, int], None]
+"""Decodes one message (its bytes and log time) and appends its transforms."""
+BatchDecoder = Callable[[Messages], None]
+"""Decodes messages read together and appends their transforms, in order; MessageError names
+the first that does not decode."""
+
+
+def each(decode: Decoder) -> BatchDecoder:
+    """A batch decoder that decodes the messages one by one with ``decode``."""
+
+    def decode_all(batch: Messages) -> None:
+        data = batch.data
+        rows = zip(batch.start.tolist(), batch.end.tolist(), batch.log_time.tolist(), strict=True)
+        for i, (start, end, log_time) in enumerate(rows):
+            try:
+                decode(data[start:end], log_time)
+            except (IngestError, AttributeError, TypeError) as exc:
+                raise MessageError(i, exc) from None
+
+    return decode_all
+
+
+class TransformColumns:
+    """Transforms as decoded, one row each, in the order they were read, until :meth:`arrays`.
+
+    A decoder of single messages appends rows to the plain lists (``topic`` code, ``t_ns``,
+    ``parents`` and ``children`` frame codes, 7 ``values`` per row: x, y, z, qx, qy, qz, qw)
+    directly or through :meth:`add`; a decoder of many messages adds numpy blocks with
+    :meth:`add_block`. Topics and frames are coded by :meth:`topic_code` and
+    :meth:`frame_code` in the order they are first seen.
     """
 
     def __init__(self) -> None:
         self.topic_names: list[str] = []
         self._topic_codes: dict[str, int] = {}
+        self.frame_names: list[str] = []
+        self._frame_codes: dict[str, int] = {}
         self.topic: list[int] = []
         self.t_ns: list[int] = []
-        self.parents: list[str] = []
-        self.children: list[str] = []
+        self.parents: list[int] = []
+        self.children: list[int] = []
         self.values: list[float] = []
+        self._blocks: list[tuple[IntArray, IntArray, IntArray, IntArray, FloatArray]] = []
+        self._in_blocks = 0
 
     def __len__(self) -> int:
-        return len(self.t_ns)
+        return self._in_blocks + len(self.t_ns)
 
     def topic_code(self, topic: str) -> int:
         """The code of ``topic``, assigned on first use."""
@@ -59,28 +121,74 @@ class TransformColumns:
             self.topic_names.append(topic)
         return code
 
+    def frame_code(self, frame: str) -> int:
+        """The code of frame ``frame``, assigned on first use."""
+        code = self._frame_codes.get(frame)
+        if code is None:
+            code = self._frame_codes[frame] = len(self.frame_names)
+            self.frame_names.append(frame)
+        return code
+
     def add(self, topic: int, t_ns: int, parent: str, child: str, pose: Pose7) -> None:
         """One transform: ``child``'s pose (x, y, z, qx, qy, qz, qw) in ``parent`` at ``t_ns``."""
         self.topic.append(topic)
         self.t_ns.append(t_ns)
-        self.parents.append(parent)
-        self.children.append(child)
+        self.parents.append(self.frame_code(parent))
+        self.children.append(self.frame_code(child))
         self.values.extend(pose)
 
-    def arrays(self) -> RawTransforms:
-        """The rows as numpy columns, frames coded in the order they first appear."""
+    def add_block(
+        self, topic: int, t_ns: IntArray, parent: IntArray, child: IntArray, values: FloatArray
+    ) -> None:
+        """Rows after those added so far: ``child[i]`` in ``parent[i]`` (frame codes) at
+        ``t_ns[i]`` with pose ``values[i]`` (7 numbers), all on ``topic``."""
+        self._flush()
+        n = len(t_ns)
+        self._blocks.append((np.full(n, topic, dtype=np.int64), t_ns, parent, child, values))
+        self._in_blocks += n
+
+    def _flush(self) -> None:
+        """The rows in the lists as a block (the lists are emptied in place: decoders hold their
+        bound methods)."""
         n = len(self.t_ns)
-        codes: dict[str, int] = {}
-        parent = np.fromiter((codes.setdefault(f, len(codes)) for f in self.parents), np.int64, n)
-        child = np.fromiter((codes.setdefault(f, len(codes)) for f in self.children), np.int64, n)
-        values = np.asarray(self.values, dtype=np.float64).reshape(n, 7)
+        if not n:
+            return
+        self._blocks.append(
+            (
+                np.asarray(self.topic, dtype=np.int64),
+                np.asarray(self.t_ns, dtype=np.int64),
+                np.asarray(self.parents, dtype=np.int64),
+                np.asarray(self.children, dtype=np.int64),
+                np.asarray(self.values, dtype=np.float64).reshape(n, 7),
+            )
+        )
+        self._in_blocks += n
+        for column in (self.topic, self.t_ns, self.parents, self.children, self.values):
+            column.clear()
+
+    def arrays(self) -> RawTransforms:
+        """The rows as numpy columns, frames coded in the order they first appear among the
+        parents, then among the children."""
+        self._flush()
+        blocks = self._blocks
+        if not blocks:
+            empty = np.zeros(0, np.int64)
+            blocks = [(empty, empty, empty, empty, np.zeros((0, 7)))]
+        topic, t_ns, parent, child, values = (
+            np.concatenate([b[k] for b in blocks]) for k in range(5)
+        )
+        self._blocks = [(topic, t_ns, parent, child, values)]
+        codes, first = np.unique(np.concatenate([parent, child]), return_index=True)
+        order = codes[np.argsort(first, kind="stable")]
+        recode = np.zeros(len(self.frame_names), dtype=np.int64)
+        recode[order] = np.arange(len(order))
         return RawTransforms(
-            topic=np.asarray(self.topic, dtype=np.int64),
-            t_ns=np.asarray(self.t_ns, dtype=np.int64),
-            parent=parent,
-            child=child,
-            values=values,
-            frame_names=tuple(codes),
+            topic=topic,
+            t_ns=t_ns,
+            parent=recode[parent],
+            child=recode[child],
+            values=values.reshape(-1, 7),
+            frame_names=tuple(self.frame_names[c] for c in order.tolist()),
             topic_names=tuple(self.topic_names),
         )
 
