@@ -10,7 +10,7 @@ import sys
 import typer
 
 from dominfer import __version__
-from dominfer.cli import capture, infer, ingest, learn, plan, sim, viz, vocab
+from dominfer.cli import capture, dataset, infer, ingest, learn, plan, sim, viz, vocab
 from dominfer.cli.output import print_error, reports_errors
 from dominfer.errors import DominferError
 
@@ -26,6 +26,7 @@ app.command("vocab")(reports_errors(vocab.vocab))
 app.add_typer(sim.app, name="sim")
 app.command("ingest")(reports_errors(ingest.ingest))
 app.add_typer(capture.app, name="capture")
+app.add_typer(dataset.app, name="dataset")
 app.command("infer")(reports_errors(infer.infer))
 app.command("learn")(reports_errors(learn.learn))
 app.command("viz")(reports_errors(viz.viz))

@@ -14,6 +14,7 @@ Jobs run in worker processes (local pool or Ray), so they are plain picklable va
 
 from __future__ import annotations
 
+import copyreg
 import dataclasses
 import enum
 import json
@@ -21,6 +22,7 @@ import math
 import os
 import shutil
 import tempfile
+import types
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -40,6 +42,10 @@ RECORD = "record.json"
 LOG = "log.mcap"
 POSES = "poses.parquet"
 ATOMS = "atoms.parquet"
+# How far a log's first poses and sizes may be from the sampled problem of its task and seed for
+# the log to count as a demonstration of that problem (tracker noise), metres.
+POSE_TOLERANCE_M = 0.02
+SIZE_TOLERANCE_M = 0.002
 
 
 @dataclass(frozen=True)
@@ -69,6 +75,19 @@ class EpisodeConfig:
     labels: bool = True
     # The fingerprint the workers' vocabulary must have (the default vocabulary's).
     vocabulary_fingerprint: str = ""
+
+
+def _mappingproxy(items: dict[Any, Any]) -> types.MappingProxyType[Any, Any]:
+    return types.MappingProxyType(items)
+
+
+def _pickle_mappingproxy(proxy: types.MappingProxyType[Any, Any]) -> tuple[Any, ...]:
+    return _mappingproxy, (dict(proxy),)
+
+
+# The frozen configs keep their mappings read-only as MappingProxyType, which pickle cannot send
+# to a worker process as it is: send it as the dict it wraps, rewrapped on arrival.
+copyreg.pickle(types.MappingProxyType, _pickle_mappingproxy)
 
 
 def jsonable(value: Any) -> Any:
@@ -181,6 +200,15 @@ def _known_problem(result: IngestResult) -> TaskProblem | None:
         (o.name, o.type) for o in scene.objects
     ):
         return None
+    first = result.log.poses.sort("t_ns").group_by("frame", maintain_order=True).first()
+    at = {row["frame"]: (row["x"], row["y"], row["z"]) for row in first.iter_rows(named=True)}
+    sizes = {o.name: o.size for o in scene.objects}
+    for o in problem.objects:
+        if max(abs(a - b) for a, b in zip(o.size, sizes[o.name], strict=True)) > SIZE_TOLERANCE_M:
+            return None
+        seen = at.get(o.name)
+        if not o.fixture and (seen is None or math.dist(seen, o.position) > POSE_TOLERANCE_M):
+            return None
     return problem
 
 

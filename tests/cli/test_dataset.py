@@ -1,0 +1,113 @@
+"""``dominfer dataset``: generate, show, list, verify, diff, build, and the greedy list options."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from dominfer.cli.dataset import _expand
+from dominfer.cli.main import app
+
+runner = CliRunner()
+
+
+def run(*args: str | Path) -> tuple[int, str]:
+    result = runner.invoke(app, ["dataset", *map(str, args)], terminal_width=200)
+    return result.exit_code, result.output
+
+
+@pytest.fixture(scope="module")
+def root(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A root with ``cli@1.0.0``: two stacking problems of 2 and 3 objects."""
+    base = tmp_path_factory.mktemp("datasets")
+    code, out = run(
+        "generate", "cli", "--tasks", "stacking", "--per-task", "2", "--objects", "2", "3",
+        "--root", base,
+    )  # fmt: skip
+    assert code == 0, out
+    assert "cli@1.0.0: 2 episodes" in out and "labelled 2" in out
+    return base
+
+
+def test_greedy_options_take_several_values() -> None:
+    args = ["n", "--tasks", "a", "b", "--per-task", "3", "--objects", "2", "3", "4", "--seed", "1"]
+    assert _expand(args, ("--tasks", "--objects")) == [
+        "n", "--tasks", "a", "--tasks", "b", "--per-task", "3",
+        "--objects", "2", "--objects", "3", "--objects", "4", "--seed", "1",
+    ]  # fmt: skip
+    assert _expand(["--tasks", "--seed", "1"], ("--tasks",)) == ["--tasks", "--seed", "1"]
+
+
+def test_show_prints_counts_and_label_sets(root: Path) -> None:
+    code, out = run("show", "cli", "--root", root)
+    assert code == 0, out
+    assert "cli@1.0.0" in out and "2 episodes" in out
+    assert "stacking: 2 problems (labelled 2)" in out
+    assert "predicates {" in out and "actions    {" in out and "stack" in out
+
+
+def test_list_names_the_version_and_generate_again_reuses_it(root: Path) -> None:
+    code, out = run("list", "--root", root)
+    assert code == 0 and out.startswith("cli@1.0.0  2 episodes")
+    code, out = run(
+        "generate", "cli", "--tasks", "stacking", "--per-task", "2", "--objects", "2", "3",
+        "--root", root,
+    )  # fmt: skip
+    assert code == 0 and "built from this config before" in out
+    assert run("list", "--root", root)[1].count("cli@") == 1
+
+
+def test_verify_names_a_tampered_file(root: Path, tmp_path: Path) -> None:
+    code, out = run("verify", "cli@1.0.0", "--root", root)
+    assert code == 0 and out.startswith("ok: cli@1.0.0")
+    copy = tmp_path / "cli"
+    shutil.copytree(root / "cli", copy)
+    labels = copy / "1.0.0" / "labels.parquet"
+    data = bytearray(labels.read_bytes())
+    data[len(data) // 2] ^= 0xFF
+    labels.write_bytes(bytes(data))
+    code, out = run("verify", "cli", "--root", tmp_path)
+    assert code == 1
+    assert "labels.parquet: sha256 differs" in out
+    code, out = run("show", "cli", "--root", tmp_path)  # loading fails the same way
+    assert code == 1 and "labels.parquet" in out
+
+
+def test_diff_reports_same_content_and_differences(root: Path, tmp_path: Path) -> None:
+    code, out = run("diff", "cli@1.0.0", "cli@1.0.0", "--root", root)
+    assert code == 0 and "same content" in out
+    code, out = run(
+        "generate", "cli", "--tasks", "stacking", "--per-task", "1", "--objects", "2",
+        "--root", root, "--version", "2.0.0",
+    )  # fmt: skip
+    assert code == 0, out
+    code, out = run("diff", "cli@1.0.0", "cli@2.0.0", "--root", root)
+    assert code == 1
+    assert "~ episodes.parquet" in out and "- logs/episode_000001.mcap" in out
+    assert "stacking: 2 → 1 problems" in out
+
+
+def test_build_from_logs_keeps_unknown_ones_unlabelled_and_skips_bad_ones(
+    root: Path, tmp_path: Path
+) -> None:
+    logs = tmp_path / "logs"
+    shutil.copytree(root / "cli" / "1.0.0" / "logs", logs)
+    (logs / "broken.mcap").write_bytes(b"not an mcap file")
+    code, out = run("build", "from-logs", "--from", logs, "--root", tmp_path / "ds")
+    assert code == 0, out
+    assert "from-logs@1.0.0: 2 episodes" in out and "labelled 2" in out
+    assert "skipped broken.mcap" in out
+    code, out = run("verify", "from-logs", "--root", tmp_path / "ds")
+    assert code == 0, out
+
+
+def test_errors_exit_1_with_a_message(tmp_path: Path) -> None:
+    code, out = run("show", "nothing", "--root", tmp_path)
+    assert code == 1 and "no dataset 'nothing'" in out
+    code, out = run("generate", "x", "--tasks", "juggling", "--root", tmp_path)
+    assert code == 1 and "unknown task 'juggling'" in out
+    code, out = run("generate", "x", "--tasks", "stacking", "--executor", "spark")
+    assert code == 2
