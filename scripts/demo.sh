@@ -2,8 +2,8 @@
 # The main job, end to end, on generated and bundled data. It grows as the pipeline's stages land;
 # today: list the vocabulary, record a simulated demonstration to MCAP, write it as a Rerun
 # recording (merged with Rerun's own MCAP import), ingest it into a logical trajectory, infer and
-# validate a domain from it, overlay the inference results on the recording, and solve the bundled
-# example problem with the real Fast Downward.
+# validate a domain from it, overlay the inference results on the recording, evaluate the domain on
+# fresh problems, and solve the bundled example problem with the real Fast Downward.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 OUT=${DOMINFER_DEMO_OUT:-out/demo}
@@ -45,6 +45,12 @@ echo "== the inference results overlaid on the recording =="
     --out "$OUT/overlay.rrd"
 
 echo
+echo "== evaluation: the inferred domain on fresh problems of 2, 4 and 6 cubes, in simulation =="
+"$BIN/dominfer" eval domain "$OUT/infer/domain.pddl" --task stacking -n 2 -n 4 -n 6 \
+    --problems 1 --out "$OUT/eval" 2> "$OUT/eval.log" \
+    || echo "   (not every fresh problem was solved: see the table; log in $OUT/eval.log)"
+
+echo
 echo "== task planning: bundled 6-block blocksworld with Fast Downward (lama-first) =="
 "$BIN/dominfer" plan examples/blocksworld/domain.pddl examples/blocksworld/problem.pddl \
     | tee "$OUT/plan.txt"
@@ -57,4 +63,5 @@ echo "  overlay.rrd     the inferred domain, scores, search trace and validation
 echo "                  $BIN/rerun $OUT/stacking.rrd $OUT/overlay.rrd shows one recording"
 echo "  ingest/         poses.parquet, atoms.parquet (atom intervals), trajectory.json"
 echo "  infer/          domain.pddl (the inferred domain), report.json (search trace and costs)"
+echo "  eval/           results.parquet: the domain on fresh problems (dominfer eval report)"
 echo "  plan.txt        the example plan; vocabulary.txt the vocabulary"

@@ -1,0 +1,307 @@
+"""The cases of the evaluation and how one is run, in a worker process.
+
+Two kinds of job run in parallel: a :class:`Preparation` gets a method ready for a task (records
+the one demonstration and infers a domain from it, or trains a policy) and leaves what it made in
+its folder; a :class:`Case` then solves one fresh problem with it, or (``search-cost``) runs one
+search. Both are plain frozen data, so they pickle to a process pool or a Ray cluster, and both
+write nothing but their own folder: a killed run leaves no half-made preparation behind
+(``prepared.json`` is written last).
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from dominfer.atomic import atomic_write_text
+from dominfer.errors import DominferError
+from dominfer.eval.results import EvalError, ResultRow
+
+if TYPE_CHECKING:
+    from dominfer.sim.world import Fidelity
+
+DONE = "prepared.json"
+DEMO_OBJECTS = 3  # objects of the one demonstration per task (as in the paper's set-up)
+
+
+@dataclass(frozen=True)
+class Method:
+    """A way to solve a task's problems, as the evaluation compares them."""
+
+    name: str
+    kind: str  # "domain": infer a domain and plan with it; "policy": a BC policy; "given"
+    prior: str = "uniform"  # domain methods: the prior of the search
+    search: str = "ours"
+    policy: str = ""  # policy methods: "logical", "continuous" or "hybrid"
+
+
+METHODS: dict[str, Method] = {
+    m.name: m
+    for m in (
+        Method("ours-gat", "domain", prior="gat"),
+        Method("ours-uniform", "domain", prior="uniform"),
+        Method("ours-oracle", "domain", prior="oracle"),
+        Method("bc-logical", "policy", policy="logical"),
+        Method("bc-continuous", "policy", policy="continuous"),
+        Method("bc-hybrid", "policy", policy="hybrid"),
+        Method("given", "given"),  # a domain given as a file (see eval.experiments.given_domain)
+    )
+}
+
+
+def method(name: str) -> Method:
+    """The method called ``name``."""
+    try:
+        return METHODS[name]
+    except KeyError:
+        raise EvalError(
+            f"unknown method {name!r}", hint=f"known: {', '.join(sorted(METHODS))}"
+        ) from None
+
+
+@dataclass(frozen=True)
+class Preparation:
+    """Get ``method`` ready for ``task``: its artefacts go into ``folder``."""
+
+    method: str
+    task: str
+    folder: str
+    validation: int = 3  # |Q_v| of the inference
+    seed: int = 0  # the demonstration's and the search's seed
+    fidelity: str = "kinematic"
+    dataset: str = ""  # policy methods: the training dataset, ``ROOT:NAME@VERSION``
+
+
+@dataclass(frozen=True)
+class Case:
+    """One row of the results table to compute."""
+
+    experiment: str
+    method: str
+    task: str
+    objects: int
+    seed: int
+    prepared: str = ""  # the preparation's folder ("" for a search-cost case)
+    limit_s: float = 30.0  # the paper's limit per problem
+    fidelity: str = "kinematic"
+    validation: int = 3
+    demo: str = ""  # search-cost: the demonstration log
+    prior: str = "uniform"  # search-cost: the prior of every method's search
+
+    @property
+    def key(self) -> str:
+        """The row's key."""
+        return ResultRow(
+            self.experiment, self.method, self.task, self.objects, self.seed, False, 0, 0, 0, 0, ""
+        ).key
+
+
+def fresh_seed(objects: int, index: int) -> int:
+    """Seeds of fresh problems: away from the demonstrations' (0…) and Q_v's (1000…)."""
+    return 7000 + 100 * objects + index
+
+
+def is_prepared(folder: str | Path) -> bool:
+    """Whether a preparation finished in ``folder``."""
+    return (Path(folder) / DONE).is_file()
+
+
+def prepare(job: Preparation) -> str:
+    """Run a preparation (in a worker); returns its folder. Errors are kept in ``prepared.json``
+    (the method then fails its cases with that reason) rather than raised."""
+    from dominfer.sim.world import Fidelity
+
+    folder = Path(job.folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    started = time.perf_counter()
+    info: dict[str, object] = {"method": job.method, "task": job.task}
+    try:
+        chosen = method(job.method)
+        if chosen.kind == "domain":
+            info |= _infer(job, chosen, folder, Fidelity(job.fidelity))
+        elif chosen.kind == "given":
+            raise EvalError("a given domain is copied in, not prepared", file=folder)
+        else:
+            info |= _train_policy(job, chosen, folder)
+        info["error"] = ""
+    except DominferError as exc:
+        info["error"] = str(exc)
+    info["time_s"] = round(time.perf_counter() - started, 3)
+    atomic_write_text(folder / DONE, json.dumps(info, indent=2) + "\n")
+    return str(folder)
+
+
+def _infer(job: Preparation, chosen: Method, folder: Path, mode: Fidelity) -> dict[str, object]:
+    from dominfer.inference.pipeline import InferConfig, infer
+    from dominfer.planning.execute import TampConfig
+    from dominfer.rollout.demonstrator import DemoConfig, record_demo
+    from dominfer.sim.tasks import task as find_task
+
+    n = max(DEMO_OBJECTS, find_task(job.task).min_objects)
+    demo = record_demo(job.task, n, job.seed, folder / "demo.mcap", DemoConfig(fidelity=mode))
+    config = InferConfig(
+        search=chosen.search,
+        prior=chosen.prior,
+        validation=job.validation,
+        objects=(n,),
+        seed=job.seed,
+        tamp=TampConfig(fidelity=mode),
+    )
+    result = infer([demo.path], config)
+    result.write(folder)
+    totals = result.report.totals
+    return {
+        "success": result.success,
+        "omega": list(result.report.omega),
+        "candidates": totals.candidates,
+        "queries": totals.queries,
+        "requested": totals.requested_queries,
+        "search_s": totals.time_s,
+    }
+
+
+def _train_policy(job: Preparation, chosen: Method, folder: Path) -> dict[str, object]:
+    try:
+        bc = _bc()
+    except ImportError:
+        raise EvalError(
+            f"{chosen.name}: the behaviour-cloning policies are not available in this build"
+        ) from None
+    if not job.dataset:
+        raise EvalError(
+            f"{chosen.name} trains on a dataset", hint="give --dataset ROOT:NAME@VERSION"
+        )
+    trained = bc.train_for_eval(job.dataset, job.task, chosen.policy, folder)
+    return dict(trained)
+
+
+def _bc() -> Any:
+    """The behaviour-cloning module (``dominfer.models.bc``), imported when a policy is asked."""
+    return importlib.import_module("dominfer.models.bc")
+
+
+def run_case(case: Case) -> ResultRow:
+    """Compute one row (in a worker)."""
+    started = time.perf_counter()
+    try:
+        if case.experiment == "search-cost":
+            return _search_case(case)
+        info = json.loads((Path(case.prepared) / DONE).read_text(encoding="utf-8"))
+        if info.get("error"):
+            return _failed(case, "preparation failed", str(info["error"]), started)
+        chosen = method(case.method)
+        if chosen.kind in ("domain", "given"):
+            return _domain_case(case, info, started)
+        return _policy_case(case, started)
+    except DominferError as exc:
+        return _failed(case, "error", str(exc), started)
+
+
+def _failed(case: Case, reason: str, detail: str, started: float) -> ResultRow:
+    return ResultRow(
+        case.experiment,
+        case.method,
+        case.task,
+        case.objects,
+        case.seed,
+        False,
+        round(time.perf_counter() - started, 3),
+        0,
+        0,
+        0,
+        reason,
+        detail[:500],
+        validation=case.validation,
+    )
+
+
+def _domain_case(case: Case, info: dict[str, object], started: float) -> ResultRow:
+    from dominfer.logic.pddl_io import read_domain
+    from dominfer.logic.vocabulary import Vocabulary
+    from dominfer.planning.execute import TampConfig
+    from dominfer.planning.tamp import TampValidator
+    from dominfer.sim.tasks import sample_problem
+    from dominfer.sim.world import Fidelity
+
+    domain = read_domain(Path(case.prepared) / "domain.pddl")
+    problem = sample_problem(case.task, case.objects, case.seed)
+    config = TampConfig(fidelity=Fidelity(case.fidelity), timeout_s=case.limit_s)
+    with TampValidator([problem], Vocabulary.default(), config) as validator:
+        (outcome,) = validator.validate(domain).problems
+    omega = info.get("omega")
+    return ResultRow(
+        case.experiment,
+        case.method,
+        case.task,
+        case.objects,
+        case.seed,
+        outcome.success,
+        round(time.perf_counter() - started, 3),
+        outcome.queries,
+        outcome.queries + outcome.cached_queries,
+        len(outcome.plan),
+        str(outcome.reason),
+        outcome.detail[:500],
+        omega_size=len(omega) if isinstance(omega, list) else 0,
+        validation=case.validation,
+    )
+
+
+def _policy_case(case: Case, started: float) -> ResultRow:
+    from dominfer.sim.tasks import sample_problem
+
+    problem = sample_problem(case.task, case.objects, case.seed)
+    run = _bc().run_for_eval(case.prepared, problem, case.limit_s)
+    return ResultRow(
+        case.experiment,
+        case.method,
+        case.task,
+        case.objects,
+        case.seed,
+        bool(run["success"]),
+        round(time.perf_counter() - started, 3),
+        int(run["skills"]),
+        int(run["skills"]),
+        int(run["steps"]),
+        str(run["reason"]),
+        str(run.get("detail", ""))[:500],
+    )
+
+
+def _search_case(case: Case) -> ResultRow:
+    from dominfer.inference.pipeline import InferConfig, infer
+    from dominfer.planning.execute import TampConfig
+    from dominfer.sim.world import Fidelity
+
+    config = InferConfig(
+        search=case.method,
+        prior=case.prior,
+        validation=case.validation,
+        objects=(case.objects,),
+        seed=case.seed,
+        tamp=TampConfig(fidelity=Fidelity(case.fidelity)),
+    )
+    started = time.perf_counter()
+    result = infer([case.demo], config)
+    totals = result.report.totals
+    return ResultRow(
+        case.experiment,
+        case.method,
+        case.task,
+        case.objects,
+        case.seed,
+        result.success,
+        round(time.perf_counter() - started, 3),
+        totals.queries,
+        totals.requested_queries,
+        0,
+        "solved" if result.success else "no domain solved Q_v",
+        " ".join(result.report.omega),
+        candidates=totals.candidates,
+        omega_size=len(result.report.omega),
+        validation=case.validation,
+    )

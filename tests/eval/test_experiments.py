@@ -1,0 +1,102 @@
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+
+from dominfer.errors import UnknownNameError
+from dominfer.eval.experiments import EvalConfig, plan_eval, preset, run_eval
+from dominfer.eval.figures import PAPER_LABEL, summary_markdown, write_figures
+from dominfer.eval.results import EvalError, ResultRow, ResultStore
+
+
+def test_the_success_plan_covers_every_task_method_and_count(tmp_path: Path) -> None:
+    config = EvalConfig(
+        "success", ("stacking", "labeling"), ("ours-uniform", "bc-hybrid"), objects=(2, 3, 4),
+        problems=2,
+    )  # fmt: skip
+    plan = plan_eval(config, tmp_path)
+    by = {(c.method, c.task): [] for c in plan.cases}  # type: dict[tuple[str, str], list[int]]
+    for c in plan.cases:
+        by[(c.method, c.task)].append(c.objects)
+    assert by[("ours-uniform", "stacking")] == [2, 2, 3, 3, 4, 4]
+    assert by[("ours-uniform", "labeling")] == [3, 3, 4, 4]  # composed tasks from 3 objects
+    assert by[("bc-hybrid", "stacking")] == [2, 2, 3, 3, 4, 4]
+    assert ("bc-hybrid", "labeling") not in by  # policies are trained per basic task
+    assert any("bc-hybrid on labeling" in s for s in plan.skipped)
+    assert len(plan.preparations) == 3  # one per (method, task) the cases need
+    assert len({c.key for c in plan.cases}) == len(plan.cases)
+    # fresh problems are neither the demonstration (seed 0) nor Q_v (seeds 1000…)
+    assert all(c.seed >= 7000 for c in plan.cases)
+
+
+def test_search_cost_runs_rib_with_several_seeds_and_sizes_share_preparations(
+    tmp_path: Path,
+) -> None:
+    plan = plan_eval(preset("quick", "search-cost"), tmp_path)
+    rib = [c.seed for c in plan.cases if c.method == "rib" and c.task == "stacking"]
+    assert rib == [0, 1] and not plan.preparations
+    sizes = replace(preset("quick", "validation-size"), tasks=("stacking",), sizes=(1, 3))
+    plan = plan_eval(sizes, tmp_path)
+    assert sorted({c.method for c in plan.cases}) == ["ours-uniform-qv1", "ours-uniform-qv3"]
+    assert sorted(p.validation for p in plan.preparations) == [1, 3]
+    # the success experiment's inference (|Q_v| = 3) is the validation-size one for k = 3
+    success = plan_eval(replace(preset("quick", "success"), tasks=("stacking",)), tmp_path)
+    assert success.preparations[0].folder in {p.folder for p in plan.preparations}
+
+
+def test_bad_configs_are_refused() -> None:
+    with pytest.raises(EvalError, match="unknown experiment"):
+        EvalConfig("speed", ("stacking",), ("ours-uniform",))
+    with pytest.raises(EvalError, match="unknown method 'magic'"):
+        EvalConfig("success", ("stacking",), ("magic",))
+    with pytest.raises(EvalError, match=r"unknown method 'ours-uniform'.*known: ours, rib"):
+        EvalConfig("search-cost", ("stacking",), ("ours-uniform",))
+    with pytest.raises(UnknownNameError, match="unknown task 'juggling'"):
+        EvalConfig("success", ("juggling",), ("ours-uniform",))
+    with pytest.raises(EvalError, match=r"object counts \[16\] outside 2…15"):
+        EvalConfig("success", ("stacking",), ("ours-uniform",), objects=(16,))
+    with pytest.raises(EvalError, match="no preset 'huge'"):
+        preset("huge", "success")
+
+
+def test_a_run_resumes_without_redoing_finished_cases(tmp_path: Path) -> None:
+    config = EvalConfig("success", ("stacking",), ("ours-uniform",), objects=(2, 3), problems=1,
+                        workers=1)  # fmt: skip
+    rows: list[ResultRow] = []
+    table = run_eval(config, tmp_path, on_row=rows.append)
+    assert len(table) == 2 and len(rows) == 2
+    assert table["success"].all(), table.select("objects", "reason", "detail")
+    assert (tmp_path / "prepared" / "ours-uniform" / "stacking" / "qv3" / "domain.pddl").is_file()
+    again: list[ResultRow] = []
+    assert len(run_eval(config, tmp_path, on_row=again.append)) == 2
+    assert again == []  # nothing left to do
+    lost = ResultStore(tmp_path).rows_dir / f"{rows[0].key}.json"
+    lost.unlink()  # as if the run had been killed before this case finished
+    run_eval(config, tmp_path, on_row=again.append)
+    assert [r.key for r in again] == [rows[0].key]
+
+
+def test_figures_and_summary_from_a_table(tmp_path: Path) -> None:
+    store = ResultStore(tmp_path)
+    for n in (3, 4):
+        for seed, ok in ((1, True), (2, n == 3)):
+            store.add(ResultRow("success", "ours-uniform", "labeling", n, seed, ok, 1, 1, 1, 1, ""))
+    store.add(ResultRow("validation-size", "ours-uniform-qv1", "labeling", 3, 1, True, 1, 1, 1,
+                        1, "", validation=1))  # fmt: skip
+    for method, requested in (("ours", 100), ("rib", 2000)):
+        store.add(ResultRow("search-cost", method, "labeling", 3, 0, True, 5, 20, requested, 0,
+                            "", candidates=9, omega_size=6))  # fmt: skip
+    table = store.table()
+    written = write_figures(table, tmp_path / "figures")
+    names = sorted(p.name for p in written)
+    assert names == [
+        "search_cost.png", "search_cost.svg", "success.png", "success.svg", "summary.md",
+        "validation_size.png", "validation_size.svg",
+    ]  # fmt: skip
+    assert all(p.stat().st_size > 1000 for p in written if p.suffix in (".png", ".svg"))
+    summary = summary_markdown(table)
+    assert "| labeling | ours-uniform | 100 (2) | 50 (2) |" in summary
+    assert f"| labeling | {PAPER_LABEL} | 100 | 100 |" in summary  # the paper's table beside
+    assert "| labeling | rib | 1/1 | 9 | 2000 | 20 |" in summary
