@@ -20,7 +20,9 @@ app = typer.Typer(
 def aruco(
     source: Path = typer.Argument(..., help="A video file, or a folder of frames (PNG/JPEG)."),
     camera: Path = typer.Option(..., "--camera", "-c", help="camera.yaml: intrinsics K, D."),
-    markers: Path = typer.Option(..., "--markers", "-m", help="markers.yaml: who wears which."),
+    markers: Path = typer.Option(
+        ..., "--markers", "-m", help="markers.yaml: the scene file with who wears which marker."
+    ),
     out: Path = typer.Option(..., "--out", "-o", help="Output .mcap log."),
     images: bool = typer.Option(
         False, "--images", help="Also write the frames (JPEG) on /camera/image."
@@ -98,7 +100,7 @@ def poses(
     ),
     out: Path = typer.Option(..., "--out", "-o", help="Output .mcap log."),
     scene: Path | None = typer.Option(
-        None, "--scene", help="Scene file (markers.yaml layout); default SOURCE/scene.yaml."
+        None, "--scene", help="Scene file (objects, sizes, fixture poses); default DIR/scene.yaml."
     ),
     fps: float | None = typer.Option(
         None, "--fps", help="Frame names are frame numbers at this rate (else nanoseconds)."
@@ -119,8 +121,8 @@ def _poses(
     source: Path, out: Path, scene: Path | None, fps: float | None, object_name: str | None
 ) -> None:
     from dominfer.errors import IngestError
-    from dominfer.ingest.capture.markers import load_markers
     from dominfer.ingest.capture.tracker_import import import_poses
+    from dominfer.ingest.scene_file import read_scene
 
     scene_file = scene
     if scene_file is None:
@@ -131,7 +133,7 @@ def _poses(
                 f"{scene_file}: no scene file: list the objects (name, type, size) in "
                 "scene.yaml beside the poses, or pass --scene"
             )
-    layout = load_markers(scene_file, require_markers=False)
+    layout = read_scene(scene_file)
     summary = import_poses(source, out, layout, fps=fps, object_name=object_name)
     counts = ", ".join(f"{name} {n}" for name, n in sorted(summary.samples.items()))
     typer.echo(f"{summary.path}: {summary.layout}, {summary.frames} frames; samples: {counts}")

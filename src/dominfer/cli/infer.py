@@ -8,6 +8,8 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
+from dominfer.cli.scene_option import SCENE_HELP, reader_with_scene
+
 
 def infer(
     demos: list[Path] = typer.Argument(..., help="Demonstration logs (.mcap).", exists=True),
@@ -29,6 +31,7 @@ def infer(
     fidelity: str = typer.Option("kinematic", "--fidelity", help="kinematic or full skills."),
     seed: int = typer.Option(0, "--seed", help="Seed of the validation sampler and the search."),
     out: Path = typer.Option(..., "--out", "-o", help="Output folder: domain.pddl, report.json."),
+    scene: Path | None = typer.Option(None, "--scene", help=SCENE_HELP),
 ) -> None:
     """Ingest the demos, search the smallest domain that solves the validation problems with
     Fast Downward and the motion planners, and write domain.pddl and report.json."""
@@ -36,7 +39,7 @@ def infer(
     from dominfer.inference.pipeline import infer as run
     from dominfer.inference.priors import PRIORS
     from dominfer.inference.search import SEARCHES, Candidate
-    from dominfer.ingest import IngestResult
+    from dominfer.ingest import IngestConfig, IngestResult
     from dominfer.logic.task_problem import read_problems
     from dominfer.planning.execute import TampConfig
     from dominfer.sim.world import Fidelity
@@ -59,6 +62,7 @@ def infer(
         seed=seed,
         probes=probes,
         tamp=TampConfig(fidelity=mode),
+        ingest=IngestConfig(reader=reader_with_scene(scene)),
     )
     console = Console(stderr=True)
 

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import traceback
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -11,26 +10,11 @@ import typer
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
+from dominfer.cli.scene_option import SCENE_HELP, reader_with_scene
 from dominfer.errors import DominferError
 
 if TYPE_CHECKING:
     from dominfer.ingest.pipeline import IngestConfig
-    from dominfer.log_format import SceneInfo
-
-
-def _scene_override(path: Path | None) -> SceneInfo | None:
-    if path is None:
-        return None
-    from dominfer.log_format import SceneInfo, SceneObject
-
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-        objects = tuple(SceneObject.from_dict(o, str(path)) for o in data["objects"])
-        return SceneInfo(objects, task=data.get("task"), seed=data.get("seed"))
-    except (OSError, ValueError, KeyError, TypeError) as exc:
-        raise typer.BadParameter(
-            f"{path}: not a scene file ({exc})", param_hint="--scene"
-        ) from None
 
 
 def _one(
@@ -79,9 +63,7 @@ def ingest(
     ignore_labels: bool = typer.Option(
         False, "--ignore-labels", help="Segment from the data even where labels exist."
     ),
-    scene: Path | None = typer.Option(
-        None, "--scene", help="Scene JSON for logs without dominfer.scene metadata."
-    ),
+    scene: Path | None = typer.Option(None, "--scene", help=SCENE_HELP),
 ) -> None:
     """Read logs, evaluate every predicate over time, extract the logical trajectories.
 
@@ -89,7 +71,6 @@ def ingest(
     prints a summary. A bad log is reported and skipped, and so is a log that makes dominfer fail
     unexpectedly (a bug: the message says so); the exit code is then 1.
     """
-    from dominfer.ingest.mcap_reader import ReaderConfig
     from dominfer.ingest.pipeline import IngestConfig
     from dominfer.ingest.series import SeriesConfig
 
@@ -102,7 +83,7 @@ def ingest(
         raise typer.BadParameter("no .mcap files found", param_hint="LOGS")
     try:
         config = IngestConfig(
-            reader=ReaderConfig(scene=_scene_override(scene)),
+            reader=reader_with_scene(scene),
             series=SeriesConfig(rate_hz=rate, min_duration_s=min_duration),
             ignore_labels=ignore_labels,
         )

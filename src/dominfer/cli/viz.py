@@ -7,6 +7,7 @@ from pathlib import Path
 import typer
 from rich.console import Console
 
+from dominfer.cli.scene_option import SCENE_HELP, reader_with_scene
 from dominfer.errors import DominferError
 
 
@@ -35,6 +36,7 @@ def viz(
     spawn: bool = typer.Option(
         False, "--spawn", help="Open the Rerun viewer on OUT when it is written."
     ),
+    scene: Path | None = typer.Option(None, "--scene", help=SCENE_HELP),
 ) -> None:
     """Write a Rerun recording (.rrd) of LOG, or with --inference an overlay of an inference run.
 
@@ -52,7 +54,10 @@ def viz(
 
     try:
         config = VizConfig(
-            ingest=IngestConfig(series=SeriesConfig(rate_hz=rate, min_duration_s=min_duration)),
+            ingest=IngestConfig(
+                reader=reader_with_scene(scene),
+                series=SeriesConfig(rate_hz=rate, min_duration_s=min_duration),
+            ),
             replay=replay,
         )
     except DominferError as exc:

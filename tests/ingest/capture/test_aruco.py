@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+from dataclasses import replace
 from pathlib import Path
 
 import cv2
@@ -20,8 +21,8 @@ from dominfer.ingest.capture import (
     load_markers,
 )
 from dominfer.ingest.capture.aruco import JitterFilter, refine_edges
-from dominfer.ingest.capture.markers import MarkerLayout, TrackedObject
 from dominfer.ingest.capture.writer import CALIBRATION_TOPIC, IMAGE_TOPIC
+from dominfer.ingest.scene_file import SceneEntry
 from dominfer.log_format import TF_STATIC_TOPIC, TF_TOPIC
 from dominfer.sim.tasks import task
 from tests.ingest.capture.conftest import Rendered, accuracy
@@ -114,7 +115,7 @@ def test_depth_and_meshes_correct_mis_measured_markers(rendered: Rendered, tmp_p
     camera = load_camera(r.camera_file)
     layout = load_markers(with_meshes(r.markers_file, 0.004))
     assert layout.objects[1].mesh is not None
-    assert np.allclose(layout.objects[1].scene.size, 0.04)  # read from the mesh
+    assert np.allclose(layout.objects[1].object.size, 0.04)  # read from the mesh
     plain, refined = tmp_path / "plain.mcap", tmp_path / "icp.mcap"
     capture_aruco(r.folder / "frames", camera, layout, plain)
     capture_aruco(r.folder / "frames", camera, layout, refined, depth=r.folder / "depth")
@@ -194,12 +195,12 @@ def test_unseen_objects_are_left_out_and_unknown_ids_counted(
     r = rendered.render
     layout = load_markers(r.markers_file)
     stripped = tuple(
-        TrackedObject(o.scene, (), o.mesh, o.pose or ((0.0, 0.0, -1.0), (0.0, 0.0, 0.0, 1.0)))
+        SceneEntry(o.object, (), o.mesh, o.pose or ((0.0, 0.0, -1.0), (0.0, 0.0, 0.0, 1.0)))
         if o.name == "block1"
         else o
         for o in layout.objects
     )
-    partial = MarkerLayout(layout.dictionary, layout.world, stripped, layout.task, "partial")
+    partial = replace(layout, objects=stripped, source="partial")
     out = tmp_path / "partial.mcap"
     summary = capture_aruco(r.folder / "frames", load_camera(r.camera_file), partial, out)
     lost = {m.id for m in layout.objects[2].markers}
@@ -213,8 +214,8 @@ def test_an_object_never_seen_is_a_counted_warning(rendered: Rendered, tmp_path:
     r = rendered.render
     layout = load_markers(r.markers_file)
     hidden = tuple(
-        TrackedObject(
-            o.scene,
+        SceneEntry(
+            o.object,
             tuple(type(m)(m.id + 30, m.size, m.pose) for m in o.markers),  # ids not in the video
             o.mesh,
             o.pose,
@@ -226,7 +227,7 @@ def test_an_object_never_seen_is_a_counted_warning(rendered: Rendered, tmp_path:
     summary = capture_aruco(
         r.folder / "frames",
         load_camera(r.camera_file),
-        MarkerLayout(layout.dictionary, layout.world, hidden, layout.task, "hidden"),
+        replace(layout, objects=hidden, source="hidden"),
         tmp_path / "hidden.mcap",
     )
     assert "block0" not in summary.seen
@@ -237,7 +238,7 @@ def test_an_object_never_seen_is_a_counted_warning(rendered: Rendered, tmp_path:
 def test_no_world_marker_is_an_error_and_writes_nothing(rendered: Rendered, tmp_path: Path) -> None:
     r = rendered.render
     layout = load_markers(r.markers_file)
-    no_world = MarkerLayout(layout.dictionary, (), layout.objects, layout.task, "no-world")
+    no_world = replace(layout, world=(), source="no-world")
     out = tmp_path / "x.mcap"
     with pytest.raises(IngestError, match="world frame is never seen"):
         capture_aruco(r.folder / "frames", load_camera(r.camera_file), no_world, out)

@@ -10,7 +10,6 @@ import pytest
 
 from dominfer.errors import IngestError
 from dominfer.ingest.capture import load_markers
-from dominfer.ingest.capture.markers import layout_to_yaml
 
 LAYOUT = """\
 dictionary: DICT_4X4_50
@@ -54,7 +53,7 @@ def test_layout_scene_and_marker_geometry(tmp_path: Path) -> None:
 
 def test_yaml_round_trip(tmp_path: Path) -> None:
     layout = load_markers(write(tmp_path, LAYOUT))
-    again = load_markers(write(tmp_path, layout_to_yaml(layout), "again.yaml"))
+    again = load_markers(write(tmp_path, layout.to_yaml(), "again.yaml"))
     assert again.scene_info() == layout.scene_info()
     assert again.world == layout.world
     for a, b in zip(again.objects, layout.objects, strict=True):
@@ -71,7 +70,7 @@ def test_size_from_a_mesh(tmp_path: Path) -> None:
     text = text.replace("position: [0, 0, 0.02]}", "position: [0.03, 0.02, 0.02]}")
     layout = load_markers(write(tmp_path, text))
     block = layout.objects[0]
-    assert np.allclose(block.scene.size, (0.06, 0.04, 0.02))
+    assert np.allclose(block.object.size, (0.06, 0.04, 0.02))
     assert block.mesh == (tmp_path / "box.stl").resolve()
     # the marker on the mesh's top face centre sits on the box's top face centre
     assert np.allclose(block.markers[0].pose[0], (0.0, 0.0, 0.01))

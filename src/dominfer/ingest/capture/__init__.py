@@ -2,7 +2,8 @@
 
 - :func:`~dominfer.ingest.capture.aruco.capture_aruco`: a video or a folder of frames, the
   camera (:func:`~dominfer.ingest.capture.camera.load_camera`) and the marker layout
-  (:func:`~dominfer.ingest.capture.markers.load_markers`) into a dominfer MCAP log;
+  (:func:`~dominfer.ingest.capture.markers.load_markers`, a scene file with the markers) into
+  a dominfer MCAP log;
 - :func:`~dominfer.ingest.capture.tracker_import.import_poses`: FoundationPose matrices or a
   CSV/JSON pose table into the same format;
 - :func:`~dominfer.ingest.capture.geometry.mesh_geometry` and
@@ -17,8 +18,9 @@ from dominfer.ingest.capture.aruco import ArucoConfig, CaptureSummary, capture_a
 from dominfer.ingest.capture.camera import Camera, load_camera
 from dominfer.ingest.capture.frames import FrameSource
 from dominfer.ingest.capture.geometry import MeshGeometry, mesh_geometry, refine_pose
-from dominfer.ingest.capture.markers import Marker, MarkerLayout, TrackedObject, load_markers
+from dominfer.ingest.capture.markers import load_markers
 from dominfer.ingest.capture.tracker_import import ImportSummary, import_poses
+from dominfer.ingest.scene_file import Marker, SceneEntry, SceneFile, read_scene
 
 __all__ = [
     "ArucoConfig",
@@ -27,13 +29,14 @@ __all__ = [
     "FrameSource",
     "ImportSummary",
     "Marker",
-    "MarkerLayout",
     "MeshGeometry",
-    "TrackedObject",
+    "SceneEntry",
+    "SceneFile",
     "capture_aruco",
     "import_poses",
     "load_camera",
     "load_markers",
     "mesh_geometry",
+    "read_scene",
     "refine_pose",
 ]

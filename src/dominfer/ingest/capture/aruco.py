@@ -32,7 +32,6 @@ from numpy.typing import NDArray
 from dominfer.errors import IngestError
 from dominfer.ingest.capture.camera import Camera
 from dominfer.ingest.capture.frames import Frame, FrameSource
-from dominfer.ingest.capture.markers import Marker, MarkerLayout, TrackedObject
 from dominfer.ingest.capture.rigid import (
     invert,
     matrix_to_pose,
@@ -42,6 +41,7 @@ from dominfer.ingest.capture.rigid import (
     rotation_angle_deg,
 )
 from dominfer.ingest.capture.writer import CAMERA_FRAME, CaptureWriter
+from dominfer.ingest.scene_file import Marker, SceneEntry, SceneFile
 from dominfer.log_format import WORLD_FRAME
 from dominfer.logic.geometry import Pose
 
@@ -139,7 +139,7 @@ class MarkerPoser:
     """Detects the markers of a layout in images and poses their owners in the camera frame."""
 
     def __init__(
-        self, camera: Camera, layout: MarkerLayout, config: ArucoConfig | None = None
+        self, camera: Camera, layout: SceneFile, config: ArucoConfig | None = None
     ) -> None:
         import cv2
 
@@ -392,7 +392,7 @@ def average_pose(matrices: Sequence[Matrix]) -> Matrix:
 def capture_aruco(
     source: str | Path | FrameSource,
     camera: Camera,
-    layout: MarkerLayout,
+    layout: SceneFile,
     out: str | Path,
     config: ArucoConfig | None = None,
     *,
@@ -544,7 +544,7 @@ def _depth_for(folder: Path, frame: Frame) -> NDArray[Any] | None:
 
 
 def _refined(
-    obj: TrackedObject, matrix: Matrix, depth: NDArray[Any], camera: Camera, scale: float
+    obj: SceneEntry, matrix: Matrix, depth: NDArray[Any], camera: Camera, scale: float
 ) -> Matrix:
     from dominfer.ingest.capture.geometry import mesh_geometry, refine_pose
 
@@ -556,11 +556,11 @@ def _refined(
 
 
 def _warnings(
-    tracked: Sequence[TrackedObject],
+    tracked: Sequence[SceneEntry],
     seen: Mapping[str, int],
     rejected: Mapping[str, int],
     unknown: Mapping[int, int],
-    layout: MarkerLayout,
+    layout: SceneFile,
 ) -> tuple[str, ...]:
     out = []
     never = [o.name for o in tracked if not seen.get(o.name)]

@@ -25,7 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dominfer.errors import IngestError
-from dominfer.ingest.capture.config_files import check_keys, expect_map, expect_numbers, read_config
+from dominfer.ingest.config_files import check_keys, expect_numbers, read_config, read_pose
 from dominfer.log_format import as_pose
 from dominfer.logic.geometry import Pose
 
@@ -174,29 +174,3 @@ def _matrix_data(value: object, n: int | None, where: str) -> list[float]:
             raise IngestError(f"{where} must be a list of numbers or a map with 'data'")
         value = value["data"]
     return expect_numbers(value, n, where)
-
-
-def read_pose(value: object, where: str) -> Pose:
-    """A pose given as ``{position: [x, y, z], quaternion: [x, y, z, w]}`` or with
-    ``rpy_deg: [roll, pitch, yaw]`` (degrees) instead of the quaternion, or as a 4×4 matrix."""
-    from dominfer.ingest.capture.rigid import matrix_to_pose, rpy_to_quaternion
-
-    if isinstance(value, list):
-        numbers = expect_numbers(value, 16, f"{where} (a 4×4 matrix)")
-        return matrix_to_pose(np.array(numbers).reshape(4, 4))
-    data = expect_map(value, where)
-    check_keys(data, {"position", "quaternion", "rpy_deg"}, where)
-    position = expect_numbers(data.get("position", [0.0, 0.0, 0.0]), 3, f"{where}: position")
-    if "quaternion" in data and "rpy_deg" in data:
-        raise IngestError(f"{where}: give either quaternion or rpy_deg, not both")
-    if "quaternion" in data:
-        q = expect_numbers(data["quaternion"], 4, f"{where}: quaternion")
-        norm = float(np.linalg.norm(q))
-        if not 0.9 < norm < 1.1:
-            raise IngestError(f"{where}: quaternion {q} is not a unit quaternion (x, y, z, w)")
-        quaternion = tuple(v / norm for v in q)
-    elif "rpy_deg" in data:
-        quaternion = rpy_to_quaternion(*expect_numbers(data["rpy_deg"], 3, f"{where}: rpy_deg"))
-    else:
-        quaternion = (0.0, 0.0, 0.0, 1.0)
-    return as_pose((position, quaternion), where)

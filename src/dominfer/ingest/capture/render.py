@@ -10,9 +10,9 @@ without the camera's pose, which capture finds from the table markers) and ``mar
 (which marker sits where), and it returns the ground truth: each object's pose at each frame and
 whether each of its markers could be seen.
 
-The files are written with the capture's own writers (:meth:`Camera.to_yaml
-<dominfer.ingest.capture.camera.Camera.to_yaml>`,
-:func:`~dominfer.ingest.capture.markers.layout_to_yaml`), so they are what capture reads.
+The files are written with the capture's own writers
+(:meth:`~dominfer.ingest.capture.camera.Camera.to_yaml`,
+:meth:`~dominfer.ingest.scene_file.SceneFile.to_yaml`), so they are what capture reads.
 
 This module imports PyBullet; nothing in :mod:`dominfer.ingest` imports it, so real logs still
 ingest without the simulator: import it where test data is made.
@@ -36,7 +36,7 @@ from numpy.typing import NDArray
 from dominfer.atomic import atomic_path, atomic_write_text
 from dominfer.errors import IngestError
 from dominfer.ingest.capture.camera import Camera
-from dominfer.ingest.capture.markers import Marker, MarkerLayout, TrackedObject, layout_to_yaml
+from dominfer.ingest.scene_file import Marker, SceneEntry, SceneFile
 from dominfer.log_format import (
     SCENE_METADATA,
     TF_TOPIC,
@@ -397,7 +397,7 @@ def render_demo(
     markers_file = folder / "markers.yaml"
     fixtures = {n: samples[0][1][n] for n in fixed if n in samples[0][1]}
     layout = render_layout(scene, markers, cfg.dictionary, fixtures)
-    atomic_write_text(markers_file, layout_to_yaml(layout))
+    atomic_write_text(markers_file, layout.to_yaml())
     return RenderedDemo(
         folder,
         tuple(frames),
@@ -726,14 +726,16 @@ def render_layout(
     markers: Iterable[MarkerTruth],
     dictionary: str,
     fixtures: Mapping[str, Pose] | None = None,
-) -> MarkerLayout:
+) -> SceneFile:
     """The marker layout of the rendered scene: world markers, objects and their markers, and
     the fixed pose of each fixture in ``fixtures`` (the table: it carries no marker)."""
     by_owner: dict[str, list[Marker]] = {}
     for m in markers:
         by_owner.setdefault(m.owner, []).append(Marker(m.id, m.size, m.pose))
     objects = tuple(
-        TrackedObject(obj, tuple(by_owner.get(obj.name, ())), pose=(fixtures or {}).get(obj.name))
+        SceneEntry(obj, tuple(by_owner.get(obj.name, ())), pose=(fixtures or {}).get(obj.name))
         for obj in scene.objects
     )
-    return MarkerLayout(dictionary, tuple(by_owner.get("world", ())), objects, scene.task)
+    return SceneFile(
+        objects, scene.task, dictionary=dictionary, world=tuple(by_owner.get("world", ()))
+    )

@@ -29,9 +29,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dominfer.errors import IngestError
-from dominfer.ingest.capture.markers import MarkerLayout
 from dominfer.ingest.capture.rigid import matrix_to_pose
 from dominfer.ingest.capture.writer import CAMERA_FRAME, CaptureWriter
+from dominfer.ingest.scene_file import SceneFile
 from dominfer.log_format import WORLD_FRAME
 from dominfer.logic.geometry import Pose
 
@@ -171,7 +171,7 @@ def read_table(path: Path) -> dict[int, dict[str, Pose]]:
 def import_poses(
     source: str | Path,
     out: str | Path,
-    scene: MarkerLayout,
+    scene: SceneFile,
     *,
     fps: float | None = None,
     object_name: str | None = None,

@@ -1,4 +1,4 @@
-"""Read the capture's YAML and JSON files (camera.yaml, markers.yaml) into plain Python values.
+"""Read ingest's YAML and JSON files (scene files, camera.yaml) into plain Python values.
 
 The files are read with OpenCV's ``FileStorage``, which already ships with the capture's
 dependencies and reads the calibration files OpenCV's own tools write (``!!opencv-matrix``
@@ -14,6 +14,8 @@ from pathlib import Path
 from typing import Any
 
 from dominfer.errors import IngestError
+from dominfer.log_format import as_pose
+from dominfer.logic.geometry import Pose
 
 _SUFFIXES = (".yaml", ".yml", ".json")
 
@@ -120,3 +122,37 @@ def check_keys(data: Mapping[str, Any], known: set[str], where: str) -> None:
             f"{where}: unknown key(s) {', '.join(map(repr, unknown))} "
             f"(known: {', '.join(sorted(known))})"
         )
+
+
+def read_pose(value: object, where: str) -> Pose:
+    """A pose given as ``{position: [x, y, z], quaternion: [x, y, z, w]}`` or with
+    ``rpy_deg: [roll, pitch, yaw]`` (degrees) instead of the quaternion, or as a 4×4 matrix."""
+    import numpy as np
+
+    from dominfer.ingest.capture.rigid import matrix_to_pose, rpy_to_quaternion
+
+    if isinstance(value, list):
+        numbers = expect_numbers(value, 16, f"{where} (a 4×4 matrix)")
+        return matrix_to_pose(np.array(numbers).reshape(4, 4))
+    data = expect_map(value, where)
+    check_keys(data, {"position", "quaternion", "rpy_deg"}, where)
+    position = expect_numbers(data.get("position", [0.0, 0.0, 0.0]), 3, f"{where}: position")
+    if "quaternion" in data and "rpy_deg" in data:
+        raise IngestError(f"{where}: give either quaternion or rpy_deg, not both")
+    if "quaternion" in data:
+        q = expect_numbers(data["quaternion"], 4, f"{where}: quaternion")
+        norm = float(np.linalg.norm(q))
+        if not 0.9 < norm < 1.1:
+            raise IngestError(f"{where}: quaternion {q} is not a unit quaternion (x, y, z, w)")
+        quaternion = tuple(v / norm for v in q)
+    elif "rpy_deg" in data:
+        quaternion = rpy_to_quaternion(*expect_numbers(data["rpy_deg"], 3, f"{where}: rpy_deg"))
+    else:
+        quaternion = (0.0, 0.0, 0.0, 1.0)
+    return as_pose((position, quaternion), where)
+
+
+def pose_text(pose: Pose) -> str:
+    """The flow-YAML keys of ``pose`` that :func:`read_pose` reads back exactly."""
+    (x, y, z), q = pose
+    return f"position: [{x!r}, {y!r}, {z!r}], quaternion: [{', '.join(map(repr, q))}]"
