@@ -97,3 +97,30 @@ def test_capture_poses_without_a_scene_exits_1(tmp_path: Path) -> None:
     (tmp_path / "poses.csv").write_text("t,object,x,y,z,qx,qy,qz,qw\n")
     result = runner.invoke(app, ["capture", "poses", str(tmp_path), "--out", str(tmp_path / "a")])
     assert result.exit_code == 1 and "no scene file" in result.output
+
+
+def test_capture_poses_from_one_foundationpose_run_per_object(tmp_path: Path) -> None:
+    """<object>/ob_in_cam/ per object, the mug's size from the quad-face mesh beside its run."""
+    import numpy as np
+
+    from tests.ingest.capture.test_tracker_import import QUAD_BOX
+
+    (tmp_path / "scene.yaml").write_text(
+        "objects:\n  - {name: mug, type: block}\n"
+        "  - {name: box, type: block, size: [0.05, 0.05, 0.05]}\n"
+    )
+    for name in ("mug", "box"):
+        (tmp_path / name / "ob_in_cam").mkdir(parents=True)
+        for i in range(3):
+            pose = np.eye(4)
+            pose[:3, 3] = (0.1 * i, 0.0, 0.6)
+            np.savetxt(tmp_path / name / "ob_in_cam" / f"{i:06d}.txt", pose)
+    (tmp_path / "mug" / "mesh.obj").write_text(QUAD_BOX)
+    np.savetxt(tmp_path / "cam_K.txt", np.eye(3))
+    np.savetxt(tmp_path / "cam_in_world.txt", np.eye(4))
+    out = tmp_path / "demo.mcap"
+    args = ["capture", "poses", str(tmp_path), "--fps", "30", "--out", str(out)]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.output
+    assert "foundationpose, 3 frames; samples: box 3, mug 3" in result.output
+    assert read_log(out).scene.object_named("mug").size == (0.08, 0.08, 0.1)

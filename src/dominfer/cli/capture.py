@@ -95,7 +95,8 @@ def _aruco(
 def poses(
     source: Path = typer.Argument(
         ...,
-        help="FoundationPose output folder (ob_in_cam/, cam_K.txt, cam_in_world.txt), "
+        help="FoundationPose output folder (ob_in_cam/<object>/ or one run per object, "
+        "<object>/ob_in_cam/ with <object>/mesh.obj; cam_K.txt, cam_in_world.txt), "
         "or a folder with poses.csv / poses.json, or that file.",
     ),
     out: Path = typer.Option(..., "--out", "-o", help="Output .mcap log."),
@@ -121,7 +122,7 @@ def _poses(
     source: Path, out: Path, scene: Path | None, fps: float | None, object_name: str | None
 ) -> None:
     from dominfer.errors import IngestError
-    from dominfer.ingest.capture.tracker_import import import_poses
+    from dominfer.ingest.capture.tracker_import import import_poses, run_meshes
     from dominfer.ingest.scene_file import read_scene
 
     scene_file = scene
@@ -133,7 +134,7 @@ def _poses(
                 f"{scene_file}: no scene file: list the objects (name, type, size) in "
                 "scene.yaml beside the poses, or pass --scene"
             )
-    layout = read_scene(scene_file)
+    layout = read_scene(scene_file, meshes=run_meshes(source))  # FoundationPose's per-run meshes
     summary = import_poses(source, out, layout, fps=fps, object_name=object_name)
     counts = ", ".join(f"{name} {n}" for name, n in sorted(summary.samples.items()))
     typer.echo(f"{summary.path}: {summary.layout}, {summary.frames} frames; samples: {counts}")

@@ -10,6 +10,7 @@ import pytest
 
 from dominfer.errors import IngestError
 from dominfer.ingest.capture import Camera, mesh_geometry, refine_pose
+from dominfer.ingest.capture.obj_file import read_obj
 from dominfer.ingest.capture.rigid import pose_to_matrix, rotation_angle_deg, rpy_to_quaternion
 
 CAMERA = Camera(np.array([[580.0, 0, 320], [0, 580.0, 240], [0, 0, 1]]), width=640, height=480)
@@ -104,3 +105,39 @@ def test_icp_keeps_the_pose_without_depth_near_it(tmp_path: Path) -> None:
     initial = pose_to_matrix(((0.0, 0.0, 0.5), (0.0, 0.0, 0.0, 1.0)))
     result = refine_pose(mesh, initial, np.zeros((480, 640), np.uint16), CAMERA)
     assert not result.accepted and np.array_equal(result.matrix, initial)
+
+
+def test_obj_quads_and_polygons_are_triangulated(tmp_path: Path) -> None:
+    """Blender writes quads; open3d alone would read them as no triangles at all."""
+    cube = ["v 0 0 0", "v .04 0 0", "v .04 .04 0", "v 0 .04 0"]
+    cube += ["v 0 0 .04", "v .04 0 .04", "v .04 .04 .04", "v 0 .04 .04"]
+    quads = ["f 1 4 3 2", "f 5 6 7 8", "f 1 2 6 5", "f 2 3 7 6", "f 3 4 8 7", "f 4 1 5 8"]
+    path = tmp_path / "quads.obj"
+    path.write_text("\n".join([*cube, *quads]) + "\n")
+    geometry = mesh_geometry(path)
+    assert geometry.triangles == 12 and geometry.vertices == 8
+    assert np.allclose(geometry.extents, 0.04)
+    # an L-shaped prism: two concave hexagons (n-gons) and six quads, negative indices too
+    l_shape = [(0, 0), (0.06, 0), (0.06, 0.02), (0.02, 0.02), (0.02, 0.05), (0, 0.05)]
+    lines = [f"v {x} {y} 0" for x, y in l_shape] + [f"v {x} {y} 0.01" for x, y in l_shape]
+    lines.append("f 6 5 4 3 2 1")  # bottom, facing down
+    lines.append("f -6 -5 -4 -3 -2 -1")  # top, counted back from the last vertex
+    lines += [f"f {i + 1} {(i + 1) % 6 + 1} {(i + 1) % 6 + 7} {i + 7}" for i in range(6)]
+    path = tmp_path / "l.obj"
+    path.write_text("\n".join(lines) + "\n")
+    points, triangles = read_obj(path)
+    mesh_l = o3d.geometry.TriangleMesh(
+        o3d.utility.Vector3dVector(points), o3d.utility.Vector3iVector(triangles)
+    )
+    assert len(mesh_l.triangles) == 2 * 4 + 6 * 2
+    assert mesh_l.is_watertight() and mesh_l.get_volume() == pytest.approx(
+        (0.06 * 0.02 + 0.02 * 0.03) * 0.01
+    )
+    assert mesh_geometry(path).support_area == pytest.approx(0.06 * 0.05 - 0.04 * 0.03 / 2)  # hull
+
+
+def test_a_malformed_obj_says_where(tmp_path: Path) -> None:
+    path = tmp_path / "bad.obj"
+    path.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n")
+    with pytest.raises(IngestError, match=r"bad\.obj:4: a face names a vertex"):
+        mesh_geometry(path)

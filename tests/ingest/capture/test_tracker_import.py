@@ -172,3 +172,96 @@ def test_foundationpose_without_camera_in_world(tmp_path: Path) -> None:
     np.savetxt(folder / "cam_in_world.txt", np.ones((3, 3)))
     with pytest.raises(IngestError, match="expected a 4×4 matrix"):
         import_poses(folder, tmp_path / "a.mcap", scene)
+
+
+QUAD_BOX = """\
+# a box exported the way Blender does: quads, corner at the origin (not centred)
+o Box
+v 0 0 0
+v 0.08 0 0
+v 0.08 0.08 0
+v 0 0.08 0
+v 0 0 0.1
+v 0.08 0 0.1
+v 0.08 0.08 0.1
+v 0 0.08 0.1
+vt 0 0
+vn 0 0 1
+f 1/1/1 4/1/1 3/1/1 2/1/1
+f 5/1/1 6/1/1 7/1/1 8/1/1
+f 1/1/1 2/1/1 6/1/1 5/1/1
+f 2/1/1 3/1/1 7/1/1 6/1/1
+f 3/1/1 4/1/1 8/1/1 7/1/1
+f 4/1/1 1/1/1 5/1/1 8/1/1
+"""
+
+
+def write_runs(folder: Path, poses: dict[int, dict[str, np.ndarray]]) -> None:
+    """One FoundationPose run per object: <object>/ob_in_cam/<t>.txt, the camera in each run."""
+    camera_from_world = invert(WORLD_FROM_CAMERA)
+    for t, objects in poses.items():
+        for name, world_pose in objects.items():
+            (folder / name / "ob_in_cam").mkdir(parents=True, exist_ok=True)
+            np.savetxt(folder / name / "ob_in_cam" / f"{t}.txt", camera_from_world @ world_pose)
+    for name in {n for objects in poses.values() for n in objects}:
+        np.savetxt(folder / name / "cam_in_world.txt", WORLD_FROM_CAMERA)
+    np.savetxt(folder / "cam_K.txt", np.array([[600.0, 0, 320], [0, 600.0, 240], [0, 0, 1]]))
+
+
+def test_one_foundationpose_run_per_object_round_trips(tmp_path: Path) -> None:
+    folder = write_scene(tmp_path / "runs")
+    poses = known_poses()
+    write_runs(folder, poses)
+    scene = load_markers(folder / "scene.yaml", require_markers=False)
+    summary = import_poses(folder, tmp_path / "runs.mcap", scene)
+    assert summary.layout == "foundationpose" and summary.samples == {"mug": 5, "box": 5}
+    check(tmp_path / "runs.mcap", poses)
+    # a lost frame is a missing file: the object has no pose there, the others do
+    (folder / "box" / "ob_in_cam" / f"{T0}.txt").unlink()
+    again = import_poses(folder, tmp_path / "lost.mcap", scene)
+    assert again.samples == {"mug": 5, "box": 4} and again.frames == 5
+
+
+def test_a_run_brings_its_mesh_for_an_object_the_scene_gives_no_size(tmp_path: Path) -> None:
+    from dominfer.ingest.capture.tracker_import import run_meshes
+    from dominfer.ingest.scene_file import read_scene
+
+    folder = tmp_path / "runs"
+    folder.mkdir()
+    (folder / "scene.yaml").write_text(
+        SCENE.replace("size: [0.08, 0.08, 0.1]", "color: [1, 1, 1, 1]")
+    )
+    poses = known_poses()
+    write_runs(folder, poses)
+    (folder / "mug" / "mesh.obj").write_text(QUAD_BOX)
+    with pytest.raises(IngestError, match=r"\(mug\): an object needs a size"):
+        read_scene(folder / "scene.yaml")
+    assert run_meshes(folder) == {"mug": folder / "mug" / "mesh.obj"}
+    scene = read_scene(folder / "scene.yaml", meshes=run_meshes(folder))
+    mug = scene.entry("mug")
+    assert mug.mesh == (folder / "mug" / "mesh.obj").resolve()
+    assert np.allclose(mug.object.size, (0.08, 0.08, 0.1))  # read from the quads
+    assert np.allclose(mug.box_offset, (0.04, 0.04, 0.05))
+    out = tmp_path / "mesh.mcap"
+    import_poses(folder, out, scene)
+    # FoundationPose posed the mesh frame; the log holds the box centre, as the classifiers read it
+    centre = np.eye(4)
+    centre[:3, 3] = (0.04, 0.04, 0.05)
+    moved = {t: {"mug": o["mug"] @ centre, "box": o["box"]} for t, o in poses.items()}
+    check(out, moved)
+
+
+def test_both_layouts_at_once_must_not_pose_an_object_twice(tmp_path: Path) -> None:
+    folder = write_scene(tmp_path / "both")
+    write_runs(folder, known_poses())
+    (folder / "ob_in_cam" / "mug").mkdir(parents=True)
+    np.savetxt(folder / "ob_in_cam" / "mug" / f"{T0}.txt", np.eye(4))
+    scene = load_markers(folder / "scene.yaml", require_markers=False)
+    with pytest.raises(IngestError, match="both in"):
+        import_poses(folder, tmp_path / "a.mcap", scene)
+    np.savetxt(folder / "box" / "cam_in_world.txt", np.eye(4))
+    (folder / "ob_in_cam" / "mug" / f"{T0}.txt").unlink()
+    (folder / "ob_in_cam" / "mug").rmdir()
+    (folder / "ob_in_cam").rmdir()
+    with pytest.raises(IngestError, match="share one camera"):
+        import_poses(folder, tmp_path / "a.mcap", scene)

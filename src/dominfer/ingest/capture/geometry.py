@@ -1,6 +1,7 @@
 """Object geometry from meshes, and ICP refinement of a marker pose against a depth image.
 
-Meshes (OBJ, PLY, STL, anything open3d reads) are in the object's own frame, metres. What the
+Meshes (OBJ, PLY, STL, anything open3d reads) are in the object's own frame, metres; OBJ faces
+of any number of corners are triangulated (:mod:`dominfer.ingest.capture.obj_file`). What the
 predicate classifiers need of them is a box: :func:`mesh_geometry` gives the axis-aligned extents
 in the object frame (the scene's ``size``), the box centre, the oriented bounding box and the
 support surface (the part of the mesh it stands on). :func:`refine_pose` corrects an object's
@@ -20,6 +21,7 @@ from numpy.typing import NDArray
 
 from dominfer.errors import IngestError
 from dominfer.ingest.capture.camera import Camera
+from dominfer.ingest.capture.obj_file import read_obj
 from dominfer.ingest.capture.rigid import invert
 
 MESH_SUFFIXES = (".obj", ".ply", ".stl", ".off", ".gltf", ".glb")
@@ -58,8 +60,14 @@ def _read_mesh(path: Path) -> Any:
         raise IngestError(
             f"{path}: not a mesh file open3d reads (suffixes: {', '.join(MESH_SUFFIXES)})"
         )
-    with o3d.utility.VerbosityContextManager(o3d.utility.VerbosityLevel.Error):
-        mesh = o3d.io.read_triangle_mesh(path)
+    if path.suffix.lower() == ".obj":  # open3d would drop every face that is not a triangle
+        points, triangles = read_obj(path)
+        mesh = o3d.geometry.TriangleMesh(
+            o3d.utility.Vector3dVector(points), o3d.utility.Vector3iVector(triangles)
+        )
+    else:
+        with o3d.utility.VerbosityContextManager(o3d.utility.VerbosityLevel.Error):
+            mesh = o3d.io.read_triangle_mesh(path)
     if len(mesh.vertices) < 4 or len(mesh.triangles) < 1:
         raise IngestError(
             f"{path}: the mesh could not be read or has no triangles "

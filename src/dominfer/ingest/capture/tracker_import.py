@@ -1,19 +1,31 @@
 """Tracker import: poses another tool already produced, into a dominfer log.
 
-Two layouts of a folder ``DIR`` are read:
+Two kinds of input in a folder ``DIR`` are read:
 
-- **FoundationPose output**: ``DIR/ob_in_cam/<object>/<frame>.txt`` holds the 4×4
-  object-in-camera matrix of one object in one frame, as FoundationPose writes it with
-  ``np.savetxt`` (a folder per object; FoundationPose's own single-object ``ob_in_cam/<frame>.txt``
-  is read with ``object=NAME``), ``DIR/cam_K.txt`` the 3×3 intrinsics and ``DIR/cam_in_world.txt``
-  the 4×4 camera-in-world matrix. Frame names are integers: nanosecond timestamps (as the
-  frames of FoundationPose's demo data are named), or frame numbers when ``fps`` is given.
+- **FoundationPose output**, in either layout it is run in:
+
+  - one run for all objects: ``DIR/ob_in_cam/<object>/<frame>.txt`` (FoundationPose's own
+    single-object ``DIR/ob_in_cam/<frame>.txt`` is read with ``object=NAME``);
+  - one run per object: ``DIR/<object>/ob_in_cam/<frame>.txt``, with the object's mesh beside
+    its run (``DIR/<object>/mesh.obj``, ``.ply`` or ``.stl``, or the one mesh in
+    ``DIR/<object>/mesh/``), which :func:`run_meshes` finds and the scene file takes as that
+    object's mesh when it names none (:func:`~dominfer.ingest.scene_file.read_scene`'s
+    ``meshes``).
+
+  Each ``<frame>.txt`` holds the 4×4 object-in-camera matrix of one object in one frame, as
+  FoundationPose writes it with ``np.savetxt``; ``cam_K.txt`` the 3×3 intrinsics and
+  ``cam_in_world.txt`` the 4×4 camera-in-world matrix, in ``DIR`` or in each run's folder (one
+  camera: they must agree). Frame names are integers: nanosecond timestamps (as the frames of
+  FoundationPose's demo data are named), or frame numbers when ``fps`` is given. A frame where
+  the tracker lost an object simply has no file for it. FoundationPose poses the mesh's frame;
+  where the mesh's origin is not its box centre, the pose is moved to the box centre (the
+  scene entry's ``box_offset``), which is what the classifiers take an object's pose to be.
 - **Pose tables**: ``DIR/poses.csv`` or ``DIR/poses.json`` (or the file itself) with columns
   ``t`` (seconds) or ``t_ns`` (integer nanoseconds), ``object``, ``x, y, z, qx, qy, qz, qw``,
   poses in the world frame. JSON is a list of such records.
 
-The scene (types and sizes of the objects) comes from a markers.yaml-style file, by default
-``DIR/scene.yaml``, whose objects need no markers (fixtures need their ``pose``).
+The scene (types and sizes of the objects, fixture poses) comes from a scene file
+(:mod:`dominfer.ingest.scene_file`), by default ``DIR/scene.yaml``.
 """
 
 from __future__ import annotations
@@ -29,7 +41,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dominfer.errors import IngestError
-from dominfer.ingest.capture.rigid import matrix_to_pose
+from dominfer.ingest.capture.rigid import matrix_to_pose, pose_to_matrix
 from dominfer.ingest.capture.writer import CAMERA_FRAME, CaptureWriter
 from dominfer.ingest.scene_file import SceneFile
 from dominfer.log_format import WORLD_FRAME
@@ -87,15 +99,75 @@ def _frame_time(stem: str, fps: float | None, path: Path) -> int:
     return number
 
 
+MESH_NAMES = ("mesh.obj", "mesh.ply", "mesh.stl")
+"""The file names of an object's mesh beside its FoundationPose run."""
+
+
+@dataclass(frozen=True)
+class FoundationPoseRun:
+    """What a FoundationPose folder holds: per frame time, object → pose in the camera; the
+    camera in the world; the intrinsics K; and the mesh of each run that brought one."""
+
+    frames: dict[int, dict[str, Pose]]
+    camera: Pose
+    intrinsics: NDArray[np.float64]
+    meshes: dict[str, Path]
+
+
+def is_foundationpose(folder: Path) -> bool:
+    """Whether ``folder`` holds FoundationPose output in either layout."""
+    return (folder / "ob_in_cam").is_dir() or bool(_runs(folder))
+
+
+def _runs(folder: Path) -> list[Path]:
+    """The per-object run folders ``DIR/<object>/`` that hold an ``ob_in_cam/``."""
+    if not folder.is_dir():
+        return []
+    return sorted(p for p in folder.iterdir() if p.is_dir() and (p / "ob_in_cam").is_dir())
+
+
+def run_meshes(folder: str | Path) -> dict[str, Path]:
+    """The mesh of each per-object run in ``folder`` that has one (object → mesh file)."""
+    out: dict[str, Path] = {}
+    for run in _runs(Path(folder)):
+        beside = [run / n for n in MESH_NAMES if (run / n).is_file()]
+        inside = sorted(
+            p for p in (run / "mesh").glob("*") if p.suffix.lower() in (".obj", ".ply", ".stl")
+        )
+        if beside:
+            out[run.name] = beside[0]
+        elif len(inside) == 1:
+            out[run.name] = inside[0]
+    return out
+
+
+def _one_matrix(folder: Path, runs: list[Path], name: str, shape: tuple[int, int]) -> Path:
+    """The file ``name`` in ``folder`` or, the same in every run that has it, in the runs."""
+    if (folder / name).is_file():
+        return folder / name
+    found = [run / name for run in runs if (run / name).is_file()]
+    if not found:
+        return folder / name
+    first = read_matrix(found[0], shape)
+    for other in found[1:]:
+        if not np.allclose(read_matrix(other, shape), first, atol=1e-6):
+            raise IngestError(
+                f"{other}: differs from {found[0]}; the runs of one recording share one camera "
+                f"(put one {name} in {folder})"
+            )
+    return found[0]
+
+
 def read_foundationpose(
     folder: Path, fps: float | None = None, object_name: str | None = None
-) -> tuple[dict[int, dict[str, Pose]], Pose, NDArray[np.float64]]:
-    """Per frame time: object → pose in the camera; the camera in the world; K."""
-    root = folder / "ob_in_cam"
-    k = read_matrix(folder / "cam_K.txt", (3, 3)) if (folder / "cam_K.txt").is_file() else None
-    if k is None:
+) -> FoundationPoseRun:
+    """The FoundationPose output in ``folder``, in either layout (see the module docstring)."""
+    runs = _runs(folder)
+    k_file = _one_matrix(folder, runs, "cam_K.txt", (3, 3))
+    if not k_file.is_file():
         raise IngestError(f"{folder}: no cam_K.txt (the 3×3 camera intrinsics)")
-    world_file = folder / "cam_in_world.txt"
+    k = read_matrix(k_file, (3, 3))
+    world_file = _one_matrix(folder, runs, "cam_in_world.txt", (4, 4))
     if not world_file.is_file():
         raise IngestError(
             f"{folder}: no cam_in_world.txt: the 4×4 pose of the camera in the world frame is "
@@ -103,24 +175,32 @@ def read_foundationpose(
         )
     camera = _rigid(read_matrix(world_file, (4, 4)), world_file)
     per_object: dict[str, list[Path]] = {}
-    loose = sorted(root.glob("*.txt"))
-    if loose:
-        if object_name is None:
+    root = folder / "ob_in_cam"
+    if root.is_dir():
+        loose = sorted(root.glob("*.txt"))
+        if loose:
+            if object_name is None:
+                raise IngestError(
+                    f"{root}: the matrices lie directly in ob_in_cam/ (one object): name the "
+                    "object (object= / --object)"
+                )
+            per_object[object_name] = loose
+        for sub in sorted(p for p in root.iterdir() if p.is_dir()):
+            per_object[sub.name] = sorted(sub.glob("*.txt"))
+    for run in runs:
+        if run.name in per_object:
             raise IngestError(
-                f"{root}: the matrices lie directly in ob_in_cam/ (one object): name the "
-                "object (object= / --object)"
+                f"{run}: object {run.name!r} has poses both in {root} and in its own run; keep one"
             )
-        per_object[object_name] = loose
-    for sub in sorted(p for p in root.iterdir() if p.is_dir()):
-        per_object[sub.name] = sorted(sub.glob("*.txt"))
+        per_object[run.name] = sorted((run / "ob_in_cam").glob("*.txt"))
     if not any(per_object.values()):
-        raise IngestError(f"{root}: no pose matrices (<frame>.txt files)")
+        raise IngestError(f"{folder}: no pose matrices (ob_in_cam/ holds no <frame>.txt files)")
     frames: dict[int, dict[str, Pose]] = defaultdict(dict)
     for name, files in per_object.items():
         for file in files:
             t = _frame_time(file.stem, fps, file)
             frames[t][name] = _rigid(read_matrix(file, (4, 4)), file)
-    return dict(frames), camera, k
+    return FoundationPoseRun(dict(frames), camera, k, run_meshes(folder))
 
 
 def read_table(path: Path) -> dict[int, dict[str, Pose]]:
@@ -187,13 +267,14 @@ def import_poses(
     camera: Pose | None = None
     if table is not None:
         frames, kind, parent = read_table(table), "table", WORLD_FRAME
-    elif (path / "ob_in_cam").is_dir():
-        frames, camera, _ = read_foundationpose(path, fps, object_name)
+    elif is_foundationpose(path):
+        run = read_foundationpose(path, fps, object_name)
+        frames, camera = _box_centres(run.frames, scene), run.camera
         kind, parent = "foundationpose", CAMERA_FRAME
     else:
         raise IngestError(
             f"{path}: neither a pose table (poses.csv, poses.json) nor FoundationPose output "
-            "(ob_in_cam/) is in the folder"
+            "(ob_in_cam/, or <object>/ob_in_cam/ per object) is in the folder"
         )
     names = {n for poses in frames.values() for n in poses}
     known = set(scene.scene_info().names)
@@ -217,3 +298,24 @@ def import_poses(
             if obj.pose is not None and obj.name not in names:
                 writer.write_static_transform(times[0], obj.name, obj.pose)
     return ImportSummary(Path(out), kind, len(times), dict(counts))
+
+
+def _box_centres(
+    frames: dict[int, dict[str, Pose]], scene: SceneFile
+) -> dict[int, dict[str, Pose]]:
+    """Mesh-frame poses moved to the box centre of each object whose mesh is not centred."""
+    offsets = {o.name: o.box_offset for o in scene.objects if any(o.box_offset)}
+    if not offsets:
+        return frames
+    shift = {}
+    for name, offset in offsets.items():
+        t = np.eye(4)
+        t[:3, 3] = offset
+        shift[name] = t
+    return {
+        t: {
+            name: matrix_to_pose(pose_to_matrix(pose) @ shift[name]) if name in shift else pose
+            for name, pose in poses.items()
+        }
+        for t, poses in frames.items()
+    }
