@@ -10,9 +10,9 @@ from typer.testing import CliRunner
 
 from dominfer.cli.main import app
 from dominfer.inference.learn import learn_from_trajectories
-from dominfer.logic import Domain
+from dominfer.logic import Action, Atom, Domain, LiftedAtom
 from dominfer.logic.pddl_io import domain_from_pddl, read_domain, write_domain
-from dominfer.logic.trajectory_file import read_trajectory, write_trajectory
+from dominfer.logic.trajectory_file import SymbolicTrajectory, read_trajectory, write_trajectory
 from dominfer.planning import solve
 from tests.inference.classical import BY_NAME, training_traces
 from tests.planning.blocksworld import blocksworld_domain, blocksworld_problem
@@ -69,14 +69,19 @@ def test_out_and_report_are_written(files: tuple[Path, list[Path]], tmp_path: Pa
     learned = read_domain(out)
     assert "(define" not in stdout and f"; wrote {out} and {report}" in stdout
     value = json.loads(report.read_text())
-    assert value["schema"] == "dominfer.learn-report/1"
+    assert value["schema"] == "dominfer.learn-report/2"
     assert value["sources"] == [str(p) for p in traces]
     stack = value["actions"]["stack"]
     assert stack["instances"] > 0
     assert stack["add_effects"] == [
         a.to_pddl() for a in sorted(learned.action("stack").add_effects)
     ]
-    assert "score" not in stack
+    assert "score" not in stack and "score" not in value
+    assert stack["support"]["preconditions"] == {"(clear ?y)": stack["instances"]} | {
+        "(holding ?x)": stack["instances"]
+    }
+    assert "(on ?x ?y)" in stack["redundant"]["negative_preconditions"]
+    assert value["config"]["negatives"] == "needed"
 
 
 def test_truth_prints_precision_and_recall(files: tuple[Path, list[Path]], tmp_path: Path) -> None:
@@ -86,9 +91,21 @@ def test_truth_prints_precision_and_recall(files: tuple[Path, list[Path]], tmp_p
     report = tmp_path / "r.json"
     code, _, err = run(domain, *traces, "--truth", truth, "--report", report)
     assert code == 0, err
-    assert "precondition P " in err and "effect P 1.00 R 1.00" in err
-    score = json.loads(report.read_text())["actions"]["pick-up"]["score"]
-    assert score["preconditions"] == {"precision": 1.0, "recall": 1.0}
+    # pick-up: 3 positive preconditions learned, 3 true, 3 correct; no negative one either way
+    assert "pick-up: " in err and "pre P 1.00 R 1.00 (3/3/3), not-pre P 1.00 R 1.00 (0/0/0)" in err
+    assert "; average over 4 action(s): pre P 1.00 R 1.00 (9/9/9)" in err
+    assert "all P 1.00 R 1.00" in err and "not scored" not in err
+    value = json.loads(report.read_text())
+    score = value["actions"]["pick-up"]["score"]
+    assert score["preconditions"] == {
+        "precision": 1.0,
+        "recall": 1.0,
+        "learned": 3,
+        "true": 3,
+        "correct": 3,
+    }
+    assert value["score"]["precision"] == value["score"]["recall"] == 1.0
+    assert value["schema"] == "dominfer.learn-report/2"
 
 
 def test_a_bad_trajectory_names_its_place_and_writes_nothing(
@@ -121,9 +138,13 @@ def test_an_action_never_seen_is_warned_about(
         "(:trajectory (:state (clear b1) (ontable b1) (handempty))\n"
         "  (:action (pick-up b1)) (:state (holding b1)))\n"
     )
-    code, out, err = run(domain, only)
+    truth = tmp_path / "truth.pddl"
+    write_domain(truth, blocksworld_domain())
+    code, out, err = run(domain, only, "--truth", truth)
     assert code == 0, err
     assert "warning: stack was never demonstrated" in err
+    assert "; not scored (never demonstrated): put-down, stack, unstack" in err
+    assert "; average over 1 action(s)" in err
     assert domain_from_pddl(out).action("stack").preconditions == frozenset()
 
 
@@ -133,13 +154,50 @@ def test_usage_errors_exit_2(files: tuple[Path, list[Path]]) -> None:
     assert run(domain, "--bogus")[0] == 2
 
 
+def _stack_negatives(domain: Path, traces: list[Path], *options: str) -> frozenset[LiftedAtom]:
+    code, out, err = run(domain, *traces, *options)
+    assert code == 0, err
+    return domain_from_pddl(out, "<stdout>").action("stack").negative_preconditions
+
+
 def test_negatives_option_changes_the_learned_domain(files: tuple[Path, list[Path]]) -> None:
     domain, traces = files
-    code, default, err = run(domain, *traces)
-    assert code == 0, err
-    code, observed, err = run(domain, *traces, "--negatives", "observed")
-    assert code == 0, err
-    few = domain_from_pddl(default, "<default>").action("stack").negative_preconditions
-    more = domain_from_pddl(observed, "<observed>").action("stack").negative_preconditions
-    assert few < more  # the negated add effects, and what was seen but never before a stack
+    needed = _stack_negatives(domain, traces)  # holding ?x rules out every negated add effect
+    effects = _stack_negatives(domain, traces, "--negatives", "effects")
+    observed = _stack_negatives(domain, traces, "--negatives", "observed")
+    none = _stack_negatives(domain, traces, "--negatives", "none")
+    assert needed == none == frozenset()
+    assert effects == {LiftedAtom("on", ("x", "y")), LiftedAtom("clear", ("x",))} | {
+        LiftedAtom("handempty", ())
+    }
+    assert effects < observed  # and what was seen but never before a stack
     assert run(domain, *traces, "--negatives", "every")[0] == 2
+
+
+def test_support_and_keep_implied_change_the_learned_domain(tmp_path: Path) -> None:
+    classical = BY_NAME["hanoi"]
+    truth = classical.domain()
+    bare = Domain(truth.name, truth.types, truth.predicates, (a.signature() for a in truth.actions))
+    write_domain(tmp_path / "hanoi.pddl", bare)
+    paths = []
+    for i, trace in enumerate(training_traces(classical, walks=2, plans=1)):
+        if i == 0:  # one tick at which the tracker missed that the disc moved next was clear
+            states = list(trace.states)
+            states[3] = states[3] - {Atom("clear", trace.actions[3].objects[:1])}
+            trace = SymbolicTrajectory(trace.objects, states, trace.actions)
+        paths.append(tmp_path / f"h{i}.traj")
+        write_trajectory(paths[-1], trace)
+
+    def move(*options: str) -> Action:
+        code, out, err = run(tmp_path / "hanoi.pddl", *paths, *options)
+        assert code == 0, err
+        return domain_from_pddl(out, "<stdout>").action("move")
+
+    clear_disc, implied = LiftedAtom("clear", ("disc",)), LiftedAtom("smaller", ("from", "disc"))
+    exact = move()
+    assert clear_disc not in exact.preconditions  # the missed tick drops a true precondition
+    assert implied not in exact.preconditions
+    tolerant = move("--support", "0.9")
+    assert clear_disc in tolerant.preconditions
+    assert implied in move("--support", "0.9", "--keep-implied").preconditions
+    assert run(tmp_path / "hanoi.pddl", *paths, "--support", "0.4")[0] == 2

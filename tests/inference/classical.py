@@ -93,6 +93,80 @@ LOGISTICS_PDDL = """
 """
 
 
+FERRY_PDDL = """
+(define (domain ferry)
+  (:requirements :strips :typing)
+  (:types car location)
+  (:predicates (at-ferry ?l - location) (at ?c - car ?l - location) (empty-ferry) (on ?c - car))
+  (:action sail
+    :parameters (?from - location ?to - location)
+    :precondition (at-ferry ?from)
+    :effect (and (at-ferry ?to) (not (at-ferry ?from))))
+  (:action board
+    :parameters (?car - car ?loc - location)
+    :precondition (and (at ?car ?loc) (at-ferry ?loc) (empty-ferry))
+    :effect (and (on ?car) (not (at ?car ?loc)) (not (empty-ferry))))
+  (:action debark
+    :parameters (?car - car ?loc - location)
+    :precondition (and (on ?car) (at-ferry ?loc))
+    :effect (and (at ?car ?loc) (empty-ferry) (not (on ?car)))))
+"""
+
+GRIPPER_IPC_PDDL = """
+(define (domain gripper-strips)
+  (:requirements :strips :typing)
+  (:types room ball gripper)
+  (:predicates (at-robby ?r - room) (at ?b - ball ?r - room) (free ?g - gripper)
+               (carry ?b - ball ?g - gripper))
+  (:action move
+    :parameters (?from - room ?to - room)
+    :precondition (at-robby ?from)
+    :effect (and (at-robby ?to) (not (at-robby ?from))))
+  (:action pick
+    :parameters (?obj - ball ?room - room ?gripper - gripper)
+    :precondition (and (at ?obj ?room) (at-robby ?room) (free ?gripper))
+    :effect (and (carry ?obj ?gripper) (not (at ?obj ?room)) (not (free ?gripper))))
+  (:action drop
+    :parameters (?obj - ball ?room - room ?gripper - gripper)
+    :precondition (and (carry ?obj ?gripper) (at-robby ?room))
+    :effect (and (at ?obj ?room) (free ?gripper) (not (carry ?obj ?gripper)))))
+"""
+
+DEPOTS_PDDL = """
+(define (domain depots)
+  (:requirements :strips :typing)
+  (:types place locatable - object
+          depot distributor - place
+          truck hoist surface - locatable
+          pallet crate - surface)
+  (:predicates (at ?x - locatable ?y - place) (on ?x - crate ?y - surface)
+               (in ?x - crate ?y - truck) (lifting ?x - hoist ?y - crate)
+               (available ?x - hoist) (clear ?x - surface))
+  (:action drive
+    :parameters (?x - truck ?y - place ?z - place)
+    :precondition (at ?x ?y)
+    :effect (and (not (at ?x ?y)) (at ?x ?z)))
+  (:action lift
+    :parameters (?x - hoist ?y - crate ?z - surface ?p - place)
+    :precondition (and (at ?x ?p) (available ?x) (at ?y ?p) (on ?y ?z) (clear ?y))
+    :effect (and (not (at ?y ?p)) (lifting ?x ?y) (not (clear ?y)) (not (available ?x))
+                 (clear ?z) (not (on ?y ?z))))
+  (:action drop
+    :parameters (?x - hoist ?y - crate ?z - surface ?p - place)
+    :precondition (and (at ?x ?p) (at ?z ?p) (clear ?z) (lifting ?x ?y))
+    :effect (and (available ?x) (not (lifting ?x ?y)) (at ?y ?p) (not (clear ?z)) (clear ?y)
+                 (on ?y ?z)))
+  (:action load
+    :parameters (?x - hoist ?y - crate ?z - truck ?p - place)
+    :precondition (and (at ?x ?p) (at ?z ?p) (lifting ?x ?y))
+    :effect (and (not (lifting ?x ?y)) (in ?y ?z) (available ?x)))
+  (:action unload
+    :parameters (?x - hoist ?y - crate ?z - truck ?p - place)
+    :precondition (and (at ?x ?p) (at ?z ?p) (available ?x) (in ?y ?z))
+    :effect (and (not (in ?y ?z)) (not (available ?x)) (lifting ?x ?y))))
+"""
+
+
 def logistics_domain() -> Domain:
     """Typed logistics: trucks within cities, airplanes between airports, packages carried."""
     return domain_from_pddl(LOGISTICS_PDDL, "<logistics>")
@@ -188,6 +262,98 @@ def lights_problem(n_lights: int, seed: int = 0, broken: bool = True) -> Problem
     return Problem(f"lights-{n_lights}-{seed}", "lights", objects, init, goal)
 
 
+def ferry_domain() -> Domain:
+    """A ferry that carries one car at a time between locations (IPC, typed, without not-eq)."""
+    return domain_from_pddl(FERRY_PDDL, "<ferry>")
+
+
+def ferry_problem(n_locations: int, n_cars: int, seed: int = 0) -> Problem:
+    """Cars and an empty ferry at random locations; the cars go to other random locations."""
+    rng = random.Random(f"ferry-{n_locations}-{n_cars}-{seed}")
+    locations = [f"loc{i}" for i in range(n_locations)]
+    cars = [f"car{i}" for i in range(n_cars)]
+    init = {Atom("at-ferry", (rng.choice(locations),)), Atom("empty-ferry")}
+    init |= {Atom("at", (c, rng.choice(locations))) for c in cars}
+    goal = {Atom("at", (c, rng.choice(locations))) for c in cars}
+    objects = [*(Object(c, "car") for c in cars), *(Object(x, "location") for x in locations)]
+    return Problem(f"ferry-{n_locations}-{n_cars}-{seed}", "ferry", objects, init, goal)
+
+
+def gripper_ipc_domain() -> Domain:
+    """The IPC gripper: a robot with two grippers carries balls between rooms; no negative
+    preconditions and no connectivity (unlike the test gripper of ``tests/conftest.py``)."""
+    return domain_from_pddl(GRIPPER_IPC_PDDL, "<gripper-strips>")
+
+
+def gripper_ipc_problem(n_balls: int, n_rooms: int, seed: int = 0) -> Problem:
+    """Balls in random rooms, both grippers free, to be carried to other random rooms."""
+    rng = random.Random(f"gripper-strips-{n_balls}-{n_rooms}-{seed}")
+    rooms = [f"room{i}" for i in range(n_rooms)]
+    balls = [f"ball{i}" for i in range(n_balls)]
+    init = {Atom("at-robby", (rng.choice(rooms),)), Atom("free", ("left",))}
+    init |= {Atom("free", ("right",))} | {Atom("at", (b, rng.choice(rooms))) for b in balls}
+    goal = {Atom("at", (b, rng.choice(rooms))) for b in balls}
+    objects = [
+        *(Object(b, "ball") for b in balls),
+        *(Object(r, "room") for r in rooms),
+        Object("left", "gripper"),
+        Object("right", "gripper"),
+    ]
+    name = f"gripper-strips-{n_balls}-{n_rooms}-{seed}"
+    return Problem(name, "gripper-strips", objects, init, goal)
+
+
+def depots_domain() -> Domain:
+    """IPC 2002 Depots: hoists stack crates on pallets and load them into trucks."""
+    return domain_from_pddl(DEPOTS_PDDL, "<depots>")
+
+
+def _crate_stacks(
+    rng: random.Random, places: Sequence[str], crates: Sequence[str]
+) -> tuple[set[Atom], dict[str, str]]:
+    """Crates stacked at random on the pallets of ``places``: the on and clear atoms, and the
+    place of each crate."""
+    tops = {p: f"pallet-{p}" for p in places}
+    atoms: set[Atom] = set()
+    where: dict[str, str] = {}
+    for crate in crates:
+        place = rng.choice(places)
+        atoms.add(Atom("on", (crate, tops[place])))
+        tops[place], where[crate] = crate, place
+    atoms |= {Atom("clear", (top,)) for top in tops.values()}
+    return atoms, where
+
+
+def depots_problem(n_depots: int, n_distributors: int, n_crates: int, seed: int = 0) -> Problem:
+    """A hoist and a pallet at every place, trucks at random places, crates stacked at random;
+    the goal: the crates in another random stacking (its ``on`` atoms)."""
+    rng = random.Random(f"depots-{n_depots}-{n_distributors}-{n_crates}-{seed}")
+    depots = [f"depot{i}" for i in range(n_depots)]
+    distributors = [f"distributor{i}" for i in range(n_distributors)]
+    places = [*depots, *distributors]
+    crates = [f"crate{i}" for i in range(n_crates)]
+    trucks = [f"truck{i}" for i in range(max(1, len(places) // 2))]
+    objects = [
+        *(Object(d, "depot") for d in depots),
+        *(Object(d, "distributor") for d in distributors),
+        *(Object(f"pallet-{p}", "pallet") for p in places),
+        *(Object(f"hoist-{p}", "hoist") for p in places),
+        *(Object(t, "truck") for t in trucks),
+        *(Object(c, "crate") for c in crates),
+    ]
+    init: set[Atom] = set()
+    for p in places:
+        init |= {Atom("at", (f"pallet-{p}", p)), Atom("at", (f"hoist-{p}", p))}
+        init.add(Atom("available", (f"hoist-{p}",)))
+    init |= {Atom("at", (t, rng.choice(places))) for t in trucks}
+    stacks, where = _crate_stacks(rng, places, crates)
+    init |= stacks | {Atom("at", (c, p)) for c, p in where.items()}
+    goal_stacks, _ = _crate_stacks(rng, places, crates)
+    goal = {a for a in goal_stacks if a.predicate == "on"}
+    name = f"depots-{n_depots}-{n_distributors}-{n_crates}-{seed}"
+    return Problem(name, "depots", objects, init, goal)
+
+
 @dataclass(frozen=True)
 class Classical:
     """A domain with problem factories for training traces and for fresh, larger tests."""
@@ -219,6 +385,24 @@ DOMAINS = (
         logistics_domain,
         lambda seed: logistics_problem(2, 3, seed),
         lambda seed: logistics_problem(4, 6, 100 + seed),
+    ),
+    Classical(
+        "ferry",
+        ferry_domain,
+        lambda seed: ferry_problem(3, 3, seed),
+        lambda seed: ferry_problem(6, 8, 100 + seed),
+    ),
+    Classical(
+        "gripper-strips",
+        gripper_ipc_domain,
+        lambda seed: gripper_ipc_problem(3, 3, seed),
+        lambda seed: gripper_ipc_problem(8, 4, 100 + seed),
+    ),
+    Classical(
+        "depots",
+        depots_domain,
+        lambda seed: depots_problem(1, 1, 3, seed),
+        lambda seed: depots_problem(2, 2, 6, 100 + seed),
     ),
     Classical(
         "lights",
@@ -279,6 +463,18 @@ def trajectory_of(plan: Plan, domain: Domain, problem: Problem) -> SymbolicTraje
     """The states that ``plan`` visits in ``domain`` from the problem's initial state."""
     states = plan.replay(domain, problem, check_goal=False)
     return SymbolicTrajectory(problem.objects, states, plan.steps)
+
+
+def mixed_traces(classical: Classical, count: int, length: int = 30) -> list[SymbolicTrajectory]:
+    """``count`` traces on small problems of ``classical``: one Fast Downward plan per five
+    (rounded: none of 1, one of 3 or 5, two of 10), random walks of ``length`` steps the rest."""
+    domain = classical.domain()
+    plans = round(count / 5)
+    traces = [
+        random_walk(domain, classical.small(seed), length, seed) for seed in range(count - plans)
+    ]
+    traces += [plan_trace(domain, classical.small(100 + seed)) for seed in range(plans)]
+    return traces
 
 
 def training_traces(

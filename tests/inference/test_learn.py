@@ -14,6 +14,7 @@ from dominfer.inference.learn import (
     learn_from_transitions,
     learn_report,
 )
+from dominfer.inference.operators import LearnConfig
 from dominfer.logic import (
     Action,
     Atom,
@@ -33,32 +34,78 @@ from tests.inference.classical import (
     DOMAINS,
     Classical,
     ground_operators,
+    hanoi_domain,
     lights_domain,
     lights_problem,
+    mixed_traces,
     random_walk,
     training_traces,
 )
 
 NAMES = [d.name for d in DOMAINS]
-_CACHE: dict[str, tuple[list[SymbolicTrajectory], LearnResult]] = {}
+_CACHE: dict[tuple[str, int], tuple[list[SymbolicTrajectory], LearnResult]] = {}
 
 
-def learned(name: str) -> tuple[list[SymbolicTrajectory], LearnResult]:
-    """Training traces of a domain and what was learned from them (computed once per run)."""
-    if name not in _CACHE:
+def learned(name: str, count: int = 10) -> tuple[list[SymbolicTrajectory], LearnResult]:
+    """``count`` random-walk and plan traces of a domain (:func:`mixed_traces`) and what was
+    learned from them with the defaults (computed once per run)."""
+    if (name, count) not in _CACHE:
         classical = BY_NAME[name]
-        traces = training_traces(classical)
-        _CACHE[name] = (traces, learn_from_trajectories(classical.domain(), traces))
-    return _CACHE[name]
+        traces = mixed_traces(classical, count)
+        _CACHE[(name, count)] = (traces, learn_from_trajectories(classical.domain(), traces))
+    return _CACHE[(name, count)]
+
+
+# The domains whose four-part scores must reach the best trace learners': the test gripper is
+# scored on its own below (its true domain writes negative preconditions that are redundant).
+SCORED = [n for n in NAMES if n != "gripper"]
+
+
+@pytest.mark.parametrize("count", [3, 10])
+@pytest.mark.parametrize("name", SCORED)
+def test_four_part_precision_and_recall(name: str, count: int) -> None:
+    _, result = learned(name, count)
+    score = compare(result.domain, BY_NAME[name].domain(), result.unseen)
+    assert not score.unobserved
+    misses = [(s.action, s.extra, s.missing) for s in score.actions if s.extra or s.missing]
+    assert score.precision >= 0.95, misses
+    assert score.recall == 1.0, misses
+    for part in PARTS:
+        counts = score.part(part).counts
+        assert counts.correct == counts.true, (part, misses)
+
+
+@pytest.mark.parametrize("count", [3, 10])
+def test_the_test_gripper_misses_only_its_redundant_negatives(count: int) -> None:
+    # move's (not (at_robot ?to)) and drop's (not (free)) are true in the written domain but
+    # implied by (at_robot ?from) and (carrying ?b) in every state: "needed" drops them, the
+    # same rule that drops pick-up's (not (holding ?x)) where the blocksworld has none. Every
+    # problem connects all rooms both ways, so move also keeps (connected ?to ?from).
+    _, result = learned("gripper", count)
+    score = compare(result.domain, gripper_domain(), result.unseen)
+    assert score.action("move").missing == ("negative_preconditions: at_robot(?to)",)
+    assert score.action("move").extra == ("preconditions: connected(?to,?from)",)
+    assert score.action("drop").missing == ("negative_preconditions: free()",)
+    assert score.action("pick").missing == score.action("pick").extra == ()
+    assert score.precision >= 0.95
+    assert score.part("negative_preconditions").counts == PartScore(learned=0, true=2, correct=0)
+    assert score.part("preconditions").recall == 1.0
+    # with the negated add effects, recall is 1 and precision pays for the redundant ones
+    effects = learn_from_trajectories(
+        gripper_domain(), learned("gripper", count)[0], config=LearnConfig(negatives="effects")
+    )
+    effects_score = compare(effects.domain, gripper_domain())
+    assert effects_score.recall == 1.0 and effects_score.precision < score.precision
 
 
 @pytest.mark.parametrize("name", NAMES)
 def test_learned_actions_against_the_true_ones(name: str) -> None:
     traces, result = learned(name)
     truth = BY_NAME[name].domain()
-    scores = compare(result.domain, truth)
+    scores = compare(result.domain, truth, result.unseen)
     print(f"\n{name}: {result.trajectories} traces, {result.transitions} steps")
-    for s in scores:
+    assert not scores.unobserved, "every action ran in the traces"
+    for s in scores.actions:
         e = result.action_evidence(s.action)
         print(
             f"  {s.action:15s} {e.instances:3d} instances ({e.skipped} skipped)  "
@@ -68,7 +115,6 @@ def test_learned_actions_against_the_true_ones(name: str) -> None:
             f"eff P {s.effect.precision:.2f} R {s.effect.recall:.2f}  extra {list(s.extra)}"
             f"  missing {list(s.missing)}"
         )
-        assert e.instances > 0, f"{s.action} never ran in the traces"
         # a true positive precondition held before every instance, so it is always kept
         assert s.preconditions.recall == 1.0, s.missing
         # on traces of a STRIPS domain, what changed every time is exactly the effects
@@ -84,13 +130,22 @@ def test_learned_actions_against_the_true_ones(name: str) -> None:
             assert not (op.negative_preconditions & step.pre), step.action
 
 
-def test_a_negative_precondition_on_an_atom_never_added_is_not_learned() -> None:
-    # (not (broken ?l)) of flip-up never shows as a change, and atoms that merely never held are
-    # not negated (see dominfer.inference.learn): the learned flip-up is more permissive.
+def test_a_negative_precondition_that_nothing_else_implies_is_learned() -> None:
+    # (not (broken ?l)) of flip-up is on an atom the action never adds: broken lights were seen
+    # with their switch down, never flipped, and nothing else in the precondition rules them out
     _, result = learned("lights")
-    score = {s.action: s for s in compare(result.domain, lights_domain())}["flip-up"]
+    flip_up = result.domain.action("flip-up")
+    assert flip_up == lights_domain().action("flip-up")
+    # up and lit rule each other out (a switch is up exactly when its light is lit) and nothing
+    # else does: both stay, as in the true domain
+    assert {LiftedAtom("up", ("s",)), LiftedAtom("lit", ("l",))} < flip_up.negative_preconditions
+    assert not result.action_evidence("flip-up").redundant_negative
+    # the negated add effects alone miss it
+    effects = learn_from_trajectories(
+        lights_domain(), learned("lights")[0], config=LearnConfig(negatives="effects")
+    )
+    score = compare(effects.domain, lights_domain()).action("flip-up")
     assert score.missing == ("negative_preconditions: broken(?l)",)
-    assert LiftedAtom("lit", ("l",)) in result.domain.action("flip-up").negative_preconditions
 
 
 def _reachable_states(classical: Classical, seed: int) -> list[frozenset[Atom]]:
@@ -98,19 +153,7 @@ def _reachable_states(classical: Classical, seed: int) -> list[frozenset[Atom]]:
     return list(random_walk(classical.domain(), problem, 60, seed).states)
 
 
-@pytest.mark.parametrize(
-    "name",
-    [
-        *[n for n in NAMES if n != "lights"],
-        pytest.param(
-            "lights",
-            marks=pytest.mark.xfail(
-                reason="the learned flip-up lacks (not (broken ?l)); see the test above",
-                strict=True,
-            ),
-        ),
-    ],
-)
+@pytest.mark.parametrize("name", NAMES)
 def test_learned_actions_apply_exactly_where_the_true_ones_do(name: str) -> None:
     # On states reachable in fresh, larger problems: coincidental literals that were kept must
     # not forbid an action the true domain allows, and missing ones must not allow more.
@@ -131,12 +174,13 @@ def test_learned_actions_apply_exactly_where_the_true_ones_do(name: str) -> None
                 assert t.applicable(state) == g.applicable(state), (t.action, sorted(state))
 
 
-@pytest.mark.xfail(
-    reason="generator: (not (at ?truck ?loc-to)), negated from the add effect, also forbids "
-    "drive-truck(t, l, l, c), which the true domain allows (a no-op)",
-    strict=True,
-)
 def test_repeated_argument_groundings_apply_as_in_the_true_domain() -> None:
+    # (not (at ?truck ?loc-to)), the negated add effect, would forbid drive-truck(t, l, l, c), a
+    # no-op that the true domain allows; (at ?truck ?loc-from) rules it out in every observed
+    # state of distinct arguments, so it is not kept
+    assert LiftedAtom("at", ("truck", "loc-to")) in (
+        learned("logistics")[1].action_evidence("drive-truck").redundant_negative
+    )
     classical = BY_NAME["logistics"]
     truth, learned_domain = classical.domain(), learned("logistics")[1].domain
     problem = classical.large(0)
@@ -148,9 +192,11 @@ def test_repeated_argument_groundings_apply_as_in_the_true_domain() -> None:
         assert t.applicable(state) == g.applicable(state), t.action
 
 
-def _solve_and_check(name: str, problems: list[Problem]) -> None:
+def _solve_and_check(
+    name: str, problems: list[Problem], learned_domain: Domain | None = None
+) -> None:
     truth = BY_NAME[name].domain()
-    learned_domain = learned(name)[1].domain
+    learned_domain = learned_domain or learned(name)[1].domain
     for problem in problems:
         result = solve(learned_domain, problem, PlannerConfig(timeout_s=60))
         assert result.plan is not None, (problem.name, result.summary(), result.message)
@@ -158,20 +204,15 @@ def _solve_and_check(name: str, problems: list[Problem]) -> None:
         print(f"  {problem.name}: {len(result.plan)} steps, valid in the true domain")
 
 
-@pytest.mark.parametrize("name", [n for n in NAMES if n != "lights"])
-def test_the_learned_domain_solves_fresh_larger_problems(name: str) -> None:
-    _solve_and_check(name, [BY_NAME[name].large(seed) for seed in range(2)])
+@pytest.mark.parametrize("count", [3, 10])
+@pytest.mark.parametrize("name", NAMES)
+def test_the_learned_domain_solves_fresh_larger_problems(name: str, count: int) -> None:
+    problems = [BY_NAME[name].large(seed) for seed in range(2)]
+    _solve_and_check(name, problems, learned(name, count)[1].domain)
 
 
 def test_learned_lights_solve_problems_without_broken_lights() -> None:
     _solve_and_check("lights", [lights_problem(10, seed, broken=False) for seed in range(2)])
-
-
-@pytest.mark.xfail(
-    reason="plans flip broken lights on: (not (broken ?l)) is not learned", strict=True
-)
-def test_learned_lights_solve_problems_with_broken_lights() -> None:
-    _solve_and_check("lights", [BY_NAME["lights"].large(seed) for seed in range(2)])
 
 
 # --- the pieces --------------------------------------------------------------------------------
@@ -185,10 +226,12 @@ def test_bodies_of_the_given_domain_are_ignored() -> None:
     assert result.domain.name == truth.name and result.domain.predicates == truth.predicates
 
 
-def test_more_traces_never_add_a_precondition() -> None:
+def test_more_traces_never_add_a_precondition_to_the_intersection() -> None:
     traces, result = learned("gripper")
-    fewer = learn_from_trajectories(gripper_domain(), traces[:2]).domain
-    for action in result.domain.actions:
+    images = LearnConfig(drop_implied=False)  # an implication seen in fewer states may not last
+    more = learn_from_trajectories(gripper_domain(), traces, config=images).domain
+    fewer = learn_from_trajectories(gripper_domain(), traces[:2], config=images).domain
+    for action in more.actions:
         assert action.preconditions <= fewer.action(action.name).preconditions
     # the move between rooms keeps connected(?to, ?from) from few traces: all rooms are
     # connected both ways in every problem, so nothing ever shows it is not needed
@@ -235,6 +278,36 @@ def test_an_action_never_demonstrated_keeps_its_bare_signature() -> None:
     assert result.action_evidence("flip-up").instances > 0
 
 
+def test_an_action_never_demonstrated_is_listed_not_scored() -> None:
+    walk = random_walk(lights_domain(), lights_problem(4, 0, broken=False), 20, 0)
+    result = learn_from_trajectories(lights_domain(), [walk])
+    score = compare(result.domain, lights_domain(), result.unseen)
+    assert score.unobserved == ("repair",)
+    assert [s.action for s in score.actions] == ["flip-down", "flip-up"]
+    with pytest.raises(InferenceError, match="'repair' was never demonstrated"):
+        score.action("repair")
+    # scored as empty, the bare signature would cost recall on both of its parts
+    empty = compare(result.domain, lights_domain())
+    assert empty.action("repair").recall == 0.5 and empty.recall < score.recall
+    assert score.part("preconditions").counts == sum(
+        (s.preconditions for s in score.actions), PartScore(0, 0, 0)
+    )
+    with pytest.raises(InferenceError, match="not in the domain"):
+        compare(result.domain, lights_domain(), ["fly"])
+
+
+def test_a_precondition_the_rest_implies_in_every_observed_state_is_dropped() -> None:
+    # a disc always sits on something larger (or a peg), so (smaller ?from ?disc) held before
+    # every move; (on ?disc ?from) implies it in every observed state, so it says nothing more
+    traces, result = learned("hanoi")
+    implied = LiftedAtom("smaller", ("from", "disc"))
+    assert result.action_evidence("move").redundant == {implied}
+    assert result.domain.action("move") == hanoi_domain().action("move")
+    images = learn_from_trajectories(hanoi_domain(), traces, config=LearnConfig(drop_implied=False))
+    assert implied in images.domain.action("move").preconditions
+    assert compare(images.domain, hanoi_domain()).precision < 0.96
+
+
 def test_repeated_arguments_are_skipped_and_counted() -> None:
     domain = gripper_domain()
     rooms = [Object("a", "room"), Object("b", "room")]
@@ -271,7 +344,7 @@ def test_compare_matches_parameters_by_position() -> None:
         {LiftedAtom("q", ("y",))},
     )
     ps = [Predicate("p", (Parameter("a"),)), Predicate("q", (Parameter("a"),)), Predicate("r")]
-    (score,) = compare(Domain("d", (), ps, [renamed]), Domain("d", (), ps, [truth]))
+    (score,) = compare(Domain("d", (), ps, [renamed]), Domain("d", (), ps, [truth])).actions
     assert score.preconditions == PartScore(learned=2, true=1, correct=1)
     assert (score.preconditions.precision, score.preconditions.recall) == (0.5, 1.0)
     assert score.add_effects.precision == score.add_effects.recall == 1.0
@@ -286,23 +359,41 @@ def test_the_report_lists_instances_and_literals_per_action() -> None:
     scores = compare(result.domain, BY_NAME["blocksworld"].domain())
     value = learn_report(result, ["t1.traj"], scores)
     stack = value["actions"]["stack"]
-    assert stack["instances"] == result.action_evidence("stack").instances > 0
+    instances = result.action_evidence("stack").instances
+    assert stack["instances"] == instances > 0
     assert stack["preconditions"] == ["(clear ?y)", "(holding ?x)"]
     assert "(on ?x ?y)" in stack["add_effects"]
-    assert set(stack["score"]) == {*PARTS, "extra", "missing"}
-    assert stack["score"]["add_effects"] == {"precision": 1.0, "recall": 1.0}
+    assert stack["negative_preconditions"] == []
+    # every instance supports every kept literal; the negated add effects were redundant
+    assert stack["support"]["preconditions"] == {"(clear ?y)": instances, "(holding ?x)": instances}
+    assert stack["support"]["add_effects"]["(on ?x ?y)"] == instances
+    assert "(on ?x ?y)" in stack["redundant"]["negative_preconditions"]
+    assert set(stack["score"]) == {*PARTS, "precision", "recall", "extra", "missing"}
+    assert stack["score"]["add_effects"] == {
+        "precision": 1.0,
+        "recall": 1.0,
+        "learned": 3,
+        "true": 3,
+        "correct": 3,
+    }
+    assert value["score"]["precision"] == value["score"]["recall"] == 1.0
+    assert value["score"]["preconditions"]["true"] == 9  # 3 + 1 + 2 + 3 over the four actions
+    assert value["config"]["negatives"] == "needed"
     assert value["sources"] == ["t1.traj"] and value["transitions"] == result.transitions
     assert "score" not in learn_report(result)["actions"]["stack"]
+    assert "score" not in learn_report(result)
 
 
 def test_observed_negatives_learn_what_was_seen_but_never_before_the_action() -> None:
     classical = BY_NAME["lights"]
     truth = classical.domain()
     traces = training_traces(classical)
-    observed = learn_from_trajectories(truth, traces, negatives="observed").domain
-    default = learned("lights")[1].domain
+    observed = learn_from_trajectories(
+        truth, traces, config=LearnConfig(negatives="observed")
+    ).domain
+    effects = learn_from_trajectories(truth, traces, config=LearnConfig(negatives="effects"))
     broken = LiftedAtom("broken", ("l",))
-    assert broken not in default.action("flip-up").negative_preconditions
+    assert broken not in effects.domain.action("flip-up").negative_preconditions
     assert broken in observed.action("flip-up").negative_preconditions
     # now the learned domain plans around broken lights, validly in the true domain
     for seed in range(2):
@@ -313,5 +404,5 @@ def test_observed_negatives_learn_what_was_seen_but_never_before_the_action() ->
 
 
 def test_an_unknown_negative_rule_is_refused() -> None:
-    with pytest.raises(InferenceError, match="effects or observed"):
-        learn_from_trajectories(BY_NAME["lights"].domain(), [], negatives="all")
+    with pytest.raises(InferenceError, match="use needed, effects, observed, none"):
+        LearnConfig(negatives="all")

@@ -1,11 +1,11 @@
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import pytest
 
 from dominfer.errors import InferenceError
-from dominfer.inference.operators import learn_domain, learn_operator
+from dominfer.inference.operators import PARTS, LearnConfig, learn_domain, learn_operator
 from dominfer.logic import Atom, GroundAction, LiftedAtom, State
 from dominfer.logic.pddl_io import domain_from_pddl, domain_to_pddl
 from dominfer.logic.vocabulary import Vocabulary
@@ -13,6 +13,7 @@ from dominfer.planning import PlanStatus, solve
 from dominfer.sim.tasks import sample_problem, task
 
 VOCAB = Vocabulary.default()
+RAW = LearnConfig(negatives="effects", drop_implied=False)  # the images, nothing pruned
 
 
 @dataclass(frozen=True)
@@ -47,7 +48,7 @@ PICKS = [
 
 def test_lifted_intersection_of_pre_and_post_images() -> None:
     keep = {"clear", "on_table", "hand_empty", "holding", "on", "near"}
-    evidence = learn_operator(VOCAB.action("pick"), PICKS, keep)
+    evidence = learn_operator(VOCAB.action("pick"), PICKS, keep, RAW)
     pick = evidence.learned
     assert evidence.instances == 2
     assert pick.preconditions == {
@@ -61,7 +62,7 @@ def test_lifted_intersection_of_pre_and_post_images() -> None:
 
 
 def test_only_predicates_of_omega_are_kept() -> None:
-    pick = learn_operator(VOCAB.action("pick"), PICKS, {"holding", "on_table"}).learned
+    pick = learn_operator(VOCAB.action("pick"), PICKS, {"holding", "on_table"}, RAW).learned
     assert pick.preconditions == {lifted("on_table(?o)")}
     assert pick.delete_effects == {lifted("on_table(?o)")}
 
@@ -88,9 +89,11 @@ def test_static_relations_survive_as_preconditions() -> None:
     )
     stack = learn_operator(
         VOCAB.action("stack"), [step], {"holding", "clear", "smaller", "on", "hand_empty"}
-    ).learned
-    assert lifted("smaller(?o,?u)") in stack.preconditions
-    assert lifted("smaller(?o,?u)") not in stack.add_effects | stack.delete_effects
+    )
+    # one state and one instance: nothing shows the rest implies it apart from the instance
+    assert not stack.redundant
+    assert lifted("smaller(?o,?u)") in stack.learned.preconditions
+    assert lifted("smaller(?o,?u)") not in stack.learned.add_effects | stack.learned.delete_effects
 
 
 def test_a_demo_learns_a_domain_fast_downward_solves_fresh_problems_with(
@@ -138,9 +141,9 @@ STACKS = [  # two stacks in which the held cube happened to be left of its targe
 
 def test_incidental_preconditions_are_dropped_and_static_ones_kept() -> None:
     keep = ["holding", "clear", "hand_empty", "on", "left_of", "touching"]
-    plain = learn_operator(VOCAB.action("stack"), STACKS, keep).learned
+    plain = learn_operator(VOCAB.action("stack"), STACKS, keep, RAW).learned
     assert lifted("left_of(?o,?u)") in plain.preconditions  # the coincidence, before pruning
-    domain, evidence = learn_domain(VOCAB, keep, ["stack"], STACKS)
+    domain, evidence = learn_domain(VOCAB, keep, ["stack"], STACKS, config=RAW)
     stack = domain.action("stack")
     # left_of changes in the demos (b moved from right to left of c) but no action changes it
     assert lifted("left_of(?o,?u)") not in stack.preconditions
@@ -164,3 +167,67 @@ def test_preconditions_over_predicates_that_never_change_survive_pruning() -> No
     domain, evidence = learn_domain(VOCAB, ["holding", "on", "smaller"], ["stack"], steps)
     assert lifted("smaller(?o,?u)") in domain.action("stack").preconditions
     assert not evidence["stack"].dropped
+
+
+def test_needed_negatives_drop_what_the_rest_rules_out() -> None:
+    keep = {"clear", "on_table", "hand_empty", "holding", "on", "near"}
+    needed = learn_operator(VOCAB.action("pick"), PICKS, keep)
+    # no state had the hand empty while holding o: (not (holding ?o)) would change nothing
+    assert needed.learned.negative_preconditions == frozenset()
+    assert needed.redundant_negative == {lifted("holding(?o)")}
+    assert needed.learned.add_effects == {lifted("holding(?o)")}
+    effects = learn_operator(VOCAB.action("pick"), PICKS, keep, LearnConfig(negatives="effects"))
+    assert effects.learned.negative_preconditions == {lifted("holding(?o)")}
+    none = learn_operator(VOCAB.action("pick"), PICKS, keep, LearnConfig(negatives="none"))
+    assert none.learned.negative_preconditions == frozenset()
+    assert not none.redundant_negative
+
+
+def test_every_kept_literal_reports_its_support() -> None:
+    keep = {"clear", "on_table", "hand_empty", "holding", "on", "near"}
+    evidence = learn_operator(VOCAB.action("pick"), PICKS, keep, RAW)
+    assert evidence.support_of("preconditions", lifted("hand_empty()")) == 2
+    assert evidence.support_of("negative_preconditions", lifted("holding(?o)")) == 2
+    assert evidence.support_of("add_effects", lifted("holding(?o)")) == 2
+    assert evidence.support_of("preconditions", lifted("near(?o)")) == 0  # not learned
+    literals = {(s.part, s.atom) for s in evidence.support}
+    learned = evidence.learned
+    assert literals == {(part, a) for part in PARTS for a in getattr(learned, part)}
+
+
+def _pick(obj: str, *pre: str) -> Step:
+    state = atoms(*pre)
+    return Step(GroundAction("pick", (obj,)), state, (state - atoms("hand_empty()")))
+
+
+def test_a_share_of_the_instances_keeps_a_precondition_one_image_missed() -> None:
+    # five picks of which one pre-image missed clear(o) for a tick
+    picks = [_pick(o, f"clear({o})", "hand_empty()") for o in "abcd"]
+    picks.append(_pick("e", "hand_empty()"))
+    keep = {"clear", "hand_empty"}
+    exact = learn_operator(VOCAB.action("pick"), picks, keep, RAW).learned
+    assert lifted("clear(?o)") not in exact.preconditions
+    tolerant = learn_operator(VOCAB.action("pick"), picks, keep, replace(RAW, support=0.8))
+    assert lifted("clear(?o)") in tolerant.learned.preconditions
+    assert tolerant.support_of("preconditions", lifted("clear(?o)")) == 4
+    # below tolerant_from instances, the intersection stays exact whatever the share
+    few = learn_operator(VOCAB.action("pick"), picks[3:], keep, replace(RAW, support=0.8))
+    assert lifted("clear(?o)") not in few.learned.preconditions
+    assert LearnConfig(support=0.8).required(2) == 2
+    assert LearnConfig(support=0.8).required(5) == 4
+    assert LearnConfig(support=0.8).required(10) == 8
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "message"),
+    [
+        ("negatives", "all", "use needed, effects, observed, none"),
+        ("support", 0.5, r"support must be in \(0.5, 1\]"),
+        ("support", 1.5, r"support must be in \(0.5, 1\]"),
+        ("tolerant_from", 0, "at least 1"),
+        ("significance", 1.0, r"significance must be in \(0, 1\)"),
+    ],
+)
+def test_a_bad_config_is_refused(field: str, value: object, message: str) -> None:
+    with pytest.raises(InferenceError, match=message):
+        LearnConfig(**{field: value})  # type: ignore[arg-type]

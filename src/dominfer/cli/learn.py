@@ -4,11 +4,38 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
 from dominfer.errors import DominferError
+
+if TYPE_CHECKING:
+    from dominfer.inference.learn import ActionScore, DomainScore
+
+
+_SHORT = {
+    "preconditions": "pre",
+    "negative_preconditions": "not-pre",
+    "add_effects": "add",
+    "delete_effects": "del",
+}
+
+
+def _scores(score: ActionScore | DomainScore) -> str:
+    """``pre P 1.00 R 1.00 (2/2/2), …, all P 1.00 R 1.00``: per part precision, recall and the
+    raw counts (learned/true/correct; summed over the actions for a domain)."""
+    from dominfer.inference.learn import PARTS, PartScore
+
+    parts = []
+    for part in PARTS:
+        s = score.part(part)
+        c = s if isinstance(s, PartScore) else s.counts
+        parts.append(
+            f"{_SHORT[part]} P {s.precision:.2f} R {s.recall:.2f} "
+            f"({c.learned}/{c.true}/{c.correct})"
+        )
+    return ", ".join(parts) + f"; all P {score.precision:.2f} R {score.recall:.2f}"
 
 
 def _fail(message: str) -> typer.Exit:
@@ -46,23 +73,43 @@ def learn(
         Path | None,
         typer.Option(
             "--truth",
-            help="A reference domain: print precision and recall of every learned action.",
+            help="A reference domain: print precision and recall of positive and negative "
+            "preconditions, add and delete effects, per action and averaged, with the counts "
+            "learned/true/correct (an action never demonstrated is listed, not scored).",
         ),
     ] = None,
     negatives: Annotated[
         str,
         typer.Option(
             "--negatives",
-            help="Negative preconditions: 'effects' (negated add effects only) or 'observed' "
-            "(also atoms seen to hold at times but never just before the action; for many traces).",
+            help="Negative preconditions: 'needed' (those the rest of the precondition does not "
+            "already rule out in the observed states), 'effects' (every negated add effect), "
+            "'observed' (also atoms seen to hold but never just before the action) or 'none'.",
         ),
-    ] = "effects",
+    ] = "needed",
+    support: Annotated[
+        float,
+        typer.Option(
+            "--support",
+            help="Share of an action's instances a literal must hold in, in (0.5, 1]; below 1 "
+            "tolerates an image that missed a true atom (exact below 3 instances).",
+        ),
+    ] = 1.0,
+    keep_implied: Annotated[
+        bool,
+        typer.Option(
+            "--keep-implied",
+            help="Keep positive preconditions that the rest implies in every observed state.",
+        ),
+    ] = False,
 ) -> None:
     """Learn the preconditions and effects of DOMAIN's actions from TRAJECTORIES.
 
     Every trajectory is read and checked against DOMAIN first; then dominfer's
     generator (lifted intersection of pre-images, effects from what changed)
-    learns each action from all of them. The learned domain is PDDL that Fast
+    learns each action from all of them and keeps a literal only where the
+    rest of the precondition does not already decide it in every observed
+    state (no (not (holding ?x)) beside (handempty)). The learned domain is PDDL that Fast
     Downward accepts: printed on standard output, or written to --out (never
     half-written). A summary per action goes to standard error (standard output
     with --out).
@@ -77,10 +124,13 @@ def learn(
     """
     from dominfer.atomic import atomic_write_text
     from dominfer.inference.learn import compare, learn_from_trajectories, learn_report
-    from dominfer.inference.operators import NEGATIVE_RULES
+    from dominfer.inference.operators import NEGATIVE_RULES, LearnConfig
 
     if negatives not in NEGATIVE_RULES:
-        raise typer.BadParameter(f"choose {' or '.join(NEGATIVE_RULES)}", param_hint="--negatives")
+        raise typer.BadParameter(f"choose {', '.join(NEGATIVE_RULES)}", param_hint="--negatives")
+    if not 0.5 < support <= 1.0:
+        raise typer.BadParameter("choose a share in (0.5, 1]", param_hint="--support")
+    config = LearnConfig(negatives=negatives, support=support, drop_implied=not keep_implied)
     from dominfer.logic.pddl_io import domain_to_pddl, read_domain
     from dominfer.logic.trajectory_file import read_trajectory
 
@@ -88,8 +138,8 @@ def learn(
         signatures = read_domain(domain)
         traces = [read_trajectory(path, signatures) for path in trajectories]
         reference = read_domain(truth) if truth is not None else None
-        result = learn_from_trajectories(signatures, traces, negatives=negatives)
-        scores = compare(result.domain, reference) if reference is not None else ()
+        result = learn_from_trajectories(signatures, traces, config=config)
+        score = None if reference is None else compare(result.domain, reference, result.unseen)
         text = domain_to_pddl(result.domain)
     except DominferError as exc:
         raise _fail(str(exc)) from exc
@@ -98,7 +148,7 @@ def learn(
         if out is not None:
             atomic_write_text(out, text)
         if report is not None:
-            value = learn_report(result, [str(p) for p in trajectories], scores)
+            value = learn_report(result, [str(p) for p in trajectories], score)
             atomic_write_text(report, json.dumps(value, indent=2) + "\n")
     except OSError as exc:
         raise _fail(f"cannot write {exc.filename}: {exc.strerror}") from exc
@@ -109,7 +159,6 @@ def learn(
         f"trajectory file(s), {result.transitions} step(s)",
         err=err,
     )
-    by_name = {s.action: s for s in scores}
     for e in result.evidence:
         learned = e.learned
         line = (
@@ -118,14 +167,16 @@ def learn(
             + f"; pre {len(learned.preconditions)}, not-pre {len(learned.negative_preconditions)}"
             + f", add {len(learned.add_effects)}, del {len(learned.delete_effects)}"
         )
-        score = by_name.get(e.action)
-        if score is not None:
-            line += (
-                f"; precondition P {score.precondition.precision:.2f} "
-                f"R {score.precondition.recall:.2f}, effect P {score.effect.precision:.2f} "
-                f"R {score.effect.recall:.2f}"
-            )
+        redundant = len(e.redundant) + len(e.redundant_negative)
+        if redundant:
+            line += f" ({redundant} redundant literal(s) dropped)"
+        if score is not None and e.action not in score.unobserved:
+            line += "; " + _scores(score.action(e.action))
         typer.echo(line, err=err)
+    if score is not None:
+        typer.echo(f"; average over {len(score.actions)} action(s): {_scores(score)}", err=err)
+        if score.unobserved:
+            typer.echo(f"; not scored (never demonstrated): {', '.join(score.unobserved)}", err=err)
     for name in result.unseen:
         typer.secho(
             f"; warning: {name} was never demonstrated; it keeps its bare signature",

@@ -3,54 +3,72 @@
 :func:`learn_from_trajectories` takes a domain's types, predicates and action signatures (any
 action bodies it has are ignored) and trajectories whose states are over its predicates, and
 learns every action with dominfer's generator,
-:func:`~dominfer.inference.operators.learn_operator`, on all the trajectories' steps at once.
+:func:`~dominfer.inference.operators.learn_operator`, on all the trajectories' steps at once,
+with the trajectories' states as the observations that decide which literals are needed.
 
 What the generator keeps, and why (see :mod:`dominfer.inference.operators` for the rules):
 
 - **positive preconditions**: the lifted atoms over the action's arguments that held before
-  *every* instance. A true precondition always survives (recall 1 on noise-free traces); a fact
-  that held every time by coincidence survives too until a trajectory shows the action without
-  it, which costs precision and makes the learned action apply in fewer states than the true one.
-  Static relations that always hold among the arguments (``smaller`` in Towers of Hanoi) are kept
-  on purpose: they are what stops the learned action from applying where the true one cannot.
+  every instance (or a share of them, :class:`~dominfer.inference.operators.LearnConfig`), less
+  the coincidental ones: a literal the action does not delete is kept when it is true of every
+  object, or when the observed states show it matters (states where the rest of the precondition
+  held without it, and the action was never taken there). A true precondition always survives
+  the intersection; a fact implied by the rest (Hanoi's ``smaller ?from ?disc``) or that held by
+  luck in few states goes. Static relations that the traces show to matter (``smaller ?to
+  ?disc``) are kept: they stop the learned action where the true one cannot apply.
 - **add and delete effects**: what changed the same way in every instance. On traces of a STRIPS
   domain these are exactly the true effects that change the state.
-- **negative preconditions**: only those the observations support: an add effect was false before
-  every instance, so its negation is kept. Atoms that merely never held before the action are not
-  negated, because with few demonstrations that would forbid the action in states nobody showed.
-  A true negative precondition on an atom the action does not add (``(not (broken ?l))``) is
-  therefore not learned; the domain is then more permissive than the true one there.
+- **negative preconditions** (``"needed"``): ``not p`` where the rest of the precondition does not
+  already rule p out in every observed state: no ``(not (holding ?x))`` beside ``(handempty)``,
+  but lights' ``(not (broken ?l))``, which nothing else implies.
 - instances whose arguments repeat (``stack(a, a)``) are skipped: they cannot be lifted without
-  guessing which parameter an object stands for. A negated add effect can then forbid a grounding
-  with repeated arguments that the true domain allows: logistics' ``drive-truck(t, l, l, c)``, a
-  no-op there, is inapplicable under the learned ``(not (at ?truck ?loc-to))``. Plans never need
-  such steps. An action never demonstrated keeps its bare signature (applicable everywhere, no
-  effect) and is reported with 0 instances.
+  guessing which parameter an object stands for. An action never demonstrated keeps its bare
+  signature (applicable everywhere, no effect) and is reported with 0 instances.
 
-:func:`compare` scores a learned domain against a true one, per action and per part
-(preconditions, negative preconditions, add and delete effects): precision is the share of learned
-literals that are true ones, recall the share of true literals that were learned. Parameters are
-matched by position, so the two domains may name them differently.
+:func:`compare` scores a learned domain against a true one, per action and per part (positive and
+negative preconditions, add and delete effects), as action-model learners are compared: precision
+is the share of learned literals that are true ones, recall the share of true literals that were
+learned, averaged over the actions. Parameters are matched by position, so the two domains may
+name them differently. An action that was never demonstrated is listed, not scored.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 from dominfer.errors import InferenceError, LogicError
-from dominfer.inference.operators import OperatorEvidence, Transition, learn_operator
+from dominfer.inference.necessity import Observations, slot_fits, typed_fits
+from dominfer.inference.operators import (
+    PARTS,
+    LearnConfig,
+    OperatorEvidence,
+    Transition,
+    learn_operator,
+)
 from dominfer.logic.action import Action
 from dominfer.logic.atoms import LiftedAtom
 from dominfer.logic.domain import Domain
 from dominfer.logic.trajectory_file import SymbolicTrajectory
 
-LEARN_REPORT_SCHEMA = "dominfer.learn-report/1"
-"""The ``schema`` field of the learning report's JSON."""
+__all__ = [
+    "LEARN_REPORT_SCHEMA",
+    "PARTS",
+    "ActionScore",
+    "DomainScore",
+    "LearnResult",
+    "PartAverage",
+    "PartScore",
+    "compare",
+    "learn_from_trajectories",
+    "learn_from_transitions",
+    "learn_report",
+]
 
-PARTS = ("preconditions", "negative_preconditions", "add_effects", "delete_effects")
-"""The four literal sets of an action, in the order they are reported."""
+LEARN_REPORT_SCHEMA = "dominfer.learn-report/2"
+"""The ``schema`` field of the learning report's JSON."""
 
 
 @dataclass(frozen=True)
@@ -61,6 +79,7 @@ class LearnResult:
     evidence: tuple[OperatorEvidence, ...]
     trajectories: int  # trajectories learned from
     transitions: int  # steps over all trajectories
+    config: LearnConfig = field(default_factory=LearnConfig)  # how it was learned
 
     def action_evidence(self, name: str) -> OperatorEvidence:
         """The evidence for the action called ``name``."""
@@ -79,10 +98,10 @@ def learn_from_trajectories(
     domain: Domain,
     trajectories: Sequence[SymbolicTrajectory],
     name: str | None = None,
-    negatives: str = "effects",
+    config: LearnConfig | None = None,
 ) -> LearnResult:
-    """Learn every action of ``domain`` from ``trajectories``; ``negatives`` picks the rule for
-    negative preconditions (:data:`~dominfer.inference.operators.NEGATIVE_RULES`).
+    """Learn every action of ``domain`` from ``trajectories`` as ``config`` says (the defaults of
+    :class:`~dominfer.inference.operators.LearnConfig` when not given).
 
     Each trajectory is checked against the domain first (known predicates and actions, arity,
     types); :class:`InferenceError` names the trajectory that does not fit. The learned domain
@@ -95,8 +114,12 @@ def learn_from_trajectories(
             raise InferenceError(
                 f"trajectory {i} does not fit domain {domain.name}: {exc}"
             ) from exc
+    types = {o.name: o.type for t in trajectories for o in t.objects}
+    observations = Observations.from_steps(
+        [(t.objects, t.steps) for t in trajectories], typed_fits(types, domain.types)
+    )
     steps = [step for t in trajectories for step in t.steps]
-    return learn_from_transitions(domain, steps, len(trajectories), name, negatives)
+    return _learn(domain, steps, len(trajectories), name, config, observations)
 
 
 def learn_from_transitions(
@@ -104,14 +127,33 @@ def learn_from_transitions(
     transitions: Sequence[Transition],
     trajectories: int = 1,
     name: str | None = None,
-    negatives: str = "effects",
+    config: LearnConfig | None = None,
 ) -> LearnResult:
     """Learn every action of ``domain`` from ``transitions`` (e.g. the steps of an ingested
     :class:`~dominfer.ingest.trajectory.LogicalTrajectory`); ``trajectories`` is only reported.
+    Objects are typed by the predicate and action slots they fill.
 
     Atoms over predicates the domain does not declare are ignored; an action the domain does not
     declare is an :class:`InferenceError`.
     """
+    fits = slot_fits(
+        transitions,
+        {p.name: p.types for p in domain.predicates},
+        {a.name: tuple(p.type for p in a.parameters) for a in domain.actions},
+        domain.types,
+    )
+    observations = Observations.from_steps([(None, transitions)], fits)
+    return _learn(domain, transitions, trajectories, name, config, observations)
+
+
+def _learn(
+    domain: Domain,
+    transitions: Sequence[Transition],
+    trajectories: int,
+    name: str | None,
+    config: LearnConfig | None,
+    observations: Observations,
+) -> LearnResult:
     known = domain.action_names
     for step in transitions:
         if step.action.name not in known:
@@ -119,15 +161,16 @@ def learn_from_transitions(
                 f"step {step.action} names action {step.action.name!r}, which domain "
                 f"{domain.name} does not declare (known: {', '.join(sorted(known))})"
             )
+    config = config or LearnConfig()
     predicates = domain.predicate_names
     evidence = tuple(
-        learn_operator(action.signature(), transitions, predicates, negatives)
+        learn_operator(action.signature(), transitions, predicates, config, observations)
         for action in domain.sorted_actions()
     )
     learned = Domain(
         name or domain.name, domain.types, domain.predicates, (e.learned for e in evidence)
     )
-    return LearnResult(learned, evidence, trajectories, len(transitions))
+    return LearnResult(learned, evidence, trajectories, len(transitions), config)
 
 
 # --- scores ------------------------------------------------------------------------------------
@@ -135,7 +178,7 @@ def learn_from_transitions(
 
 @dataclass(frozen=True)
 class PartScore:
-    """How one literal set of a learned action compares with the true one."""
+    """How one literal set of a learned action compares with the true one: the raw counts."""
 
     learned: int  # literals learned
     true: int  # literals of the true action
@@ -178,6 +221,16 @@ class ActionScore:
         return score
 
     @property
+    def precision(self) -> float:
+        """The precision of the four parts, averaged."""
+        return sum(self.part(p).precision for p in PARTS) / len(PARTS)
+
+    @property
+    def recall(self) -> float:
+        """The recall of the four parts, averaged."""
+        return sum(self.part(p).recall for p in PARTS) / len(PARTS)
+
+    @property
     def precondition(self) -> PartScore:
         """Positive and negative preconditions together."""
         return self.preconditions + self.negative_preconditions
@@ -188,15 +241,72 @@ class ActionScore:
         return self.add_effects + self.delete_effects
 
 
-def compare(learned: Domain, truth: Domain) -> tuple[ActionScore, ...]:
-    """Score every action of ``truth`` against the action of the same name in ``learned``,
-    sorted by name. Both must declare the same actions with the same arities."""
+@dataclass(frozen=True)
+class PartAverage:
+    """One part over the scored actions: precision and recall averaged per action, and the raw
+    counts summed (NaN averages when no action was scored)."""
+
+    precision: float
+    recall: float
+    counts: PartScore
+
+
+@dataclass(frozen=True)
+class DomainScore:
+    """A learned domain against the true one: the scored actions, sorted by name, and the actions
+    never demonstrated, which are listed instead of being scored as empty."""
+
+    actions: tuple[ActionScore, ...]
+    unobserved: tuple[str, ...] = ()
+
+    def action(self, name: str) -> ActionScore:
+        """The score of the action called ``name``."""
+        for score in self.actions:
+            if score.action == name:
+                return score
+        why = "was never demonstrated" if name in self.unobserved else "is not in the domain"
+        raise InferenceError(f"action {name!r} {why}: it has no score")
+
+    def part(self, name: str) -> PartAverage:
+        """The literal set called ``name`` (one of :data:`PARTS`) over every scored action."""
+        scores = [a.part(name) for a in self.actions]
+        total = sum(scores, PartScore(0, 0, 0))
+        if not scores:
+            return PartAverage(math.nan, math.nan, total)
+        return PartAverage(
+            sum(s.precision for s in scores) / len(scores),
+            sum(s.recall for s in scores) / len(scores),
+            total,
+        )
+
+    @property
+    def precision(self) -> float:
+        """The four parts' average precisions, averaged."""
+        return sum(self.part(p).precision for p in PARTS) / len(PARTS)
+
+    @property
+    def recall(self) -> float:
+        """The four parts' average recalls, averaged."""
+        return sum(self.part(p).recall for p in PARTS) / len(PARTS)
+
+
+def compare(learned: Domain, truth: Domain, unobserved: Iterable[str] = ()) -> DomainScore:
+    """Score every action of ``truth`` against the action of the same name in ``learned``, except
+    those named in ``unobserved`` (e.g. :attr:`LearnResult.unseen`). Both domains must declare the
+    same actions with the same arities."""
     if learned.action_names != truth.action_names:
         raise InferenceError(
             f"the learned domain's actions {sorted(learned.action_names)} are not the true "
             f"domain's {sorted(truth.action_names)}"
         )
-    return tuple(_score(learned.action(a.name), a) for a in truth.sorted_actions())
+    skip = frozenset(unobserved)
+    unknown = skip - truth.action_names
+    if unknown:
+        raise InferenceError(f"unobserved actions {sorted(unknown)} are not in the domain")
+    scores = tuple(
+        _score(learned.action(a.name), a) for a in truth.sorted_actions() if a.name not in skip
+    )
+    return DomainScore(scores, tuple(sorted(skip)))
 
 
 def _score(learned: Action, truth: Action) -> ActionScore:
@@ -237,14 +347,30 @@ def _literals(atoms: Iterable[LiftedAtom]) -> list[str]:
     return [a.to_pddl() for a in sorted(atoms)]
 
 
+def _number(x: float) -> float | None:
+    return None if math.isnan(x) else x
+
+
+def _part_json(score: PartScore) -> dict[str, Any]:
+    return {
+        "precision": score.precision,
+        "recall": score.recall,
+        "learned": score.learned,
+        "true": score.true,
+        "correct": score.correct,
+    }
+
+
 def learn_report(
     result: LearnResult,
     sources: Sequence[str] = (),
-    scores: Sequence[ActionScore] = (),
+    score: DomainScore | None = None,
 ) -> dict[str, Any]:
-    """The JSON value of the learning report: per action, the instances seen and skipped and the
-    literals kept (as PDDL); with ``scores`` (from :func:`compare`), precision and recall."""
-    by_name = {s.action: s for s in scores}
+    """The JSON value of the learning report: the configuration; per action, the instances seen
+    and skipped, the literals kept (as PDDL) with the instances that support each, and what the
+    observed states pruned; with ``score`` (from :func:`compare`), precision and recall per action
+    and part with the raw counts, their averages, and the actions left unscored."""
+    config = result.config
     actions: dict[str, Any] = {}
     for e in result.evidence:
         entry: dict[str, Any] = {
@@ -254,21 +380,50 @@ def learn_report(
         }
         for part in PARTS:
             entry[part] = _literals(getattr(e.learned, part))
-        score = by_name.get(e.action)
-        if score is not None:
-            entry["score"] = {
-                part: {
-                    "precision": score.part(part).precision,
-                    "recall": score.part(part).recall,
-                }
-                for part in PARTS
-            } | {"extra": list(score.extra), "missing": list(score.missing)}
+        entry["support"] = {
+            part: {s.atom.to_pddl(): s.held for s in e.support if s.part == part} for part in PARTS
+        }
+        entry["redundant"] = {
+            "preconditions": _literals(e.redundant),
+            "negative_preconditions": _literals(e.redundant_negative),
+        }
+        if score is not None and e.action not in score.unobserved:
+            s = score.action(e.action)
+            entry["score"] = {part: _part_json(s.part(part)) for part in PARTS} | {
+                "precision": s.precision,
+                "recall": s.recall,
+                "extra": list(s.extra),
+                "missing": list(s.missing),
+            }
         actions[e.action] = entry
-    return {
+    value: dict[str, Any] = {
         "schema": LEARN_REPORT_SCHEMA,
         "domain": result.domain.name,
         "trajectories": result.trajectories,
         "sources": list(sources),
         "transitions": result.transitions,
+        "config": {
+            "negatives": config.negatives,
+            "support": config.support,
+            "tolerant_from": config.tolerant_from,
+            "significance": config.significance,
+            "drop_implied": config.drop_implied,
+        },
         "actions": actions,
     }
+    if score is not None:
+        value["score"] = {
+            part: {
+                "precision": _number(score.part(part).precision),
+                "recall": _number(score.part(part).recall),
+                "learned": score.part(part).counts.learned,
+                "true": score.part(part).counts.true,
+                "correct": score.part(part).counts.correct,
+            }
+            for part in PARTS
+        } | {
+            "precision": _number(score.precision),
+            "recall": _number(score.recall),
+            "unobserved": list(score.unobserved),
+        }
+    return value
