@@ -265,12 +265,18 @@ class LogWriter:
         scene: SceneInfo | None = SCENE,
         chunk_size: int = 4096,
         chunked: bool = True,
+        compression: Literal["lz4", "zstd", "none"] = "lz4",
     ) -> None:
         self.path = path
         self.fmt = fmt
         self.scene = scene
         self.chunk_size = chunk_size
         self.chunked = chunked  # False: no chunks, hence no chunk index (Foxglove formats only)
+        self.compression = {
+            "lz4": CompressionType.LZ4,
+            "zstd": CompressionType.ZSTD,
+            "none": CompressionType.NONE,
+        }[compression]
         self._schemas: dict[str, Any] = {}
         self._channels: dict[str, int] = {}
 
@@ -278,13 +284,13 @@ class LogWriter:
         self._file = self.path.open("wb")
         if self.fmt == "ros2":
             self._ros = Ros2Writer(
-                self._file, chunk_size=self.chunk_size, compression=CompressionType.LZ4
+                self._file, chunk_size=self.chunk_size, compression=self.compression
             )
         else:
             self._mcap = Writer(
                 self._file,
                 chunk_size=self.chunk_size,
-                compression=CompressionType.LZ4,
+                compression=self.compression,
                 use_chunking=self.chunked,
             )
             self._mcap.start(profile="", library="dominfer-tests")
@@ -440,6 +446,10 @@ class LogWriter:
         if key not in self._schemas:
             self._schemas[key] = self._mcap.register_schema(name=name, encoding=encoding, data=data)
         return int(self._schemas[key])
+
+    def foxglove(self, topic: str, name: str, body: Any, log_time: int) -> None:
+        """Any Foxglove message ``name`` (a protobuf message, or a JSON value) on ``topic``."""
+        self._foxglove(topic, name, body, log_time)
 
     def _json_schema(self, name: str, data: bytes) -> int:
         return self.schema(name, "jsonschema", data)

@@ -12,12 +12,23 @@ from pathlib import Path
 import numpy as np
 import polars as pl
 import pytest
+from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
 from polars.testing import assert_frame_equal
 
 from dominfer.errors import IngestError
 from dominfer.ingest.mcap_reader import ReaderConfig, read_log
 from dominfer.ingest.tables import IngestedLog, IngestWarning
-from dominfer.log_format import ActionLabel, PropertySample, SceneInfo, SceneObject
+from dominfer.log_format import (
+    ACTIONS_SCHEMA,
+    ACTIONS_SCHEMA_NAME,
+    PROPERTIES_SCHEMA,
+    PROPERTIES_SCHEMA_NAME,
+    ActionLabel,
+    PropertySample,
+    SceneInfo,
+    SceneObject,
+    json_schema_bytes,
+)
 from dominfer.sim.recorder import McapRecorder
 from tests.ingest.conftest import (
     FORMATS,
@@ -658,3 +669,133 @@ def test_poses_are_float64_columns_in_the_table_schema(tmp_path: Path) -> None:
         }
     )
     assert np.all(np.diff(log.poses.filter(pl.col("frame") == "block0")["t_ns"].to_numpy()) > 0)
+
+
+# --- what fuzzing found: every malformed input is an IngestError that says what and where -------
+
+
+def _frame_transforms(seconds: int, nanos: int) -> FrameTransforms:
+    message = FrameTransforms()
+    tf = message.transforms.add()
+    tf.timestamp.seconds, tf.timestamp.nanos = seconds, nanos
+    tf.parent_frame_id, tf.child_frame_id = "world", "block0"
+    tf.rotation.w = 1.0
+    return message
+
+
+@pytest.mark.parametrize(
+    ("seconds", "nanos", "what"),
+    [
+        (2**62, 0, r"timestamp 4611686018427387904 s 0 ns is outside the times dominfer holds"),
+        (9_223_372_037, 0, r"timestamp 9223372037 s 0 ns is outside the times dominfer holds"),
+        (-5, 0, r"timestamp -5 s 0 ns is outside the times dominfer holds, from 1970 to 2262"),
+        (1, 2_000_000_000, r"the timestamp's nanoseconds must lie in \[0, 1e9\), got 2000000000"),
+        (1, -1, r"the timestamp's nanoseconds must lie in \[0, 1e9\), got -1"),
+    ],
+)
+def test_a_stamp_beyond_int64_nanoseconds_is_an_error_not_an_overflow(
+    tmp_path: Path, seconds: int, nanos: int, what: str
+) -> None:
+    with LogWriter(tmp_path / "log.mcap", "protobuf") as w:
+        for k in range(30):  # enough messages that the layout decoder reads most of them
+            w.transforms("/tf", k * SECOND, [("world", "block0", (0.5, 0.0, 0.02), ID)])
+        bad = _frame_transforms(seconds, nanos)
+        w.foxglove("/tf", "foxglove.FrameTransforms", bad, 31 * SECOND)
+    with pytest.raises(IngestError, match=rf"log\.mcap: /tf at t=31000000000 ns: bad .*: {what}"):
+        read_log(tmp_path / "log.mcap")
+    with LogWriter(tmp_path / "log.json.mcap", "json") as w:
+        w.transforms("/tf", SECOND, blocks(0))
+        body = {"transforms": [{**_json_transform(), "timestamp": {"sec": seconds, "nsec": nanos}}]}
+        w.foxglove("/tf", "foxglove.FrameTransforms", body, 2 * SECOND)
+    with pytest.raises(IngestError, match=rf"log\.json\.mcap: /tf at t=2000000000 ns: .*{what}"):
+        read_log(tmp_path / "log.json.mcap")
+
+
+def _json_transform() -> dict[str, object]:
+    return {
+        "parent_frame_id": "world",
+        "child_frame_id": "block0",
+        "translation": {"x": 0.5, "y": 0.0, "z": 0.02},
+        "rotation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0},
+    }
+
+
+def _nested(depth: int) -> str:
+    return "[" * depth + "]" * depth
+
+
+def test_json_nested_too_deep_is_named_not_taken_for_damage(tmp_path: Path) -> None:
+    deep = _nested(100_000)
+    scene = {**SCENE.to_metadata(), "objects": deep}
+    with LogWriter(tmp_path / "scene.mcap", "json", scene=None) as w:
+        w.metadata("dominfer.scene", scene)
+        w.transforms("/tf", SECOND, blocks(0))
+    with pytest.raises(IngestError, match=r"scene\.mcap: dominfer\.scene: its JSON is nested too "):
+        read_log(tmp_path / "scene.mcap")
+    for topic, name, schema in (
+        ("/properties", PROPERTIES_SCHEMA_NAME, PROPERTIES_SCHEMA),
+        ("/actions", ACTIONS_SCHEMA_NAME, ACTIONS_SCHEMA),
+    ):
+        path = tmp_path / f"{topic.strip('/')}.mcap"
+        with LogWriter(path, "json") as w:
+            w.transforms("/tf", SECOND, blocks(0))
+            schema_id = w.schema(name, "jsonschema", json_schema_bytes(schema))
+            w.raw(topic, schema_id, "json", f'{{"t_ns": 1, "values": {deep}}}'.encode(), SECOND)
+        with pytest.raises(IngestError, match=rf"{path.name}: {topic} at t=1000000000 ns: mes"):
+            read_log(path)
+        with pytest.raises(IngestError, match="nested too deeply") as raised:
+            read_log(path)
+        assert "damaged" not in str(raised.value)
+    with LogWriter(tmp_path / "tf.mcap", "json") as w:
+        schema_id = w.schema("foxglove.FrameTransforms", "jsonschema", b"{}")
+        w.raw("/tf", schema_id, "json", deep.encode(), SECOND)
+        w.raw("/tf", schema_id, "json", json.dumps({"transforms": [{"a": 1}] * 99}).encode(), 9)
+    with pytest.raises(IngestError, match=r"tf\.mcap: /tf at t=1000000000 ns: .*nested too deeply"):
+        read_log(tmp_path / "tf.mcap")
+
+
+def test_property_and_label_values_beyond_what_a_table_holds_are_errors(tmp_path: Path) -> None:
+    cases = (
+        ("/properties", b'{"t_ns": 9223372036854775808, "values": {"gripper": {"width": 0.1}}}',
+         r"t_ns 9223372036854775808 is after the year 2262"),
+        ("/properties", b'{"t_ns": 1, "values": {"gripper": {"width": 1' + b"0" * 400 + b"}}}",
+         r"a number is too large"),
+        ("/actions",
+         b'{"name": "pick", "arguments": ["block0"], "start_ns": 0, "end_ns": 9223372036854775808}',
+         r"end_ns 9223372036854775808 is after the year 2262"),
+    )  # fmt: skip
+    for i, (topic, data, what) in enumerate(cases):
+        path = tmp_path / f"{i}.mcap"
+        with LogWriter(path, "json") as w:
+            w.transforms("/tf", SECOND, blocks(0))
+            name, schema = (
+                (PROPERTIES_SCHEMA_NAME, PROPERTIES_SCHEMA)
+                if topic == "/properties"
+                else (ACTIONS_SCHEMA_NAME, ACTIONS_SCHEMA)
+            )
+            w.raw(topic, w.schema(name, "jsonschema", json_schema_bytes(schema)), "json", data, 5)
+        with pytest.raises(IngestError, match=rf"{i}\.mcap: {topic} at t=5 ns: message: {what}"):
+            read_log(path)
+
+
+def test_a_log_with_more_transforms_than_the_limit_is_refused(tmp_path: Path) -> None:
+    path, _ = write_reference(tmp_path / "log.mcap", "protobuf")
+    assert read_log(path, ReaderConfig(max_samples=60)).poses.height == 60
+    with pytest.raises(IngestError, match=r"log\.mcap.*more than 59 transforms.*max_samples"):
+        read_log(path, ReaderConfig(max_samples=59))
+
+
+def test_repeated_property_payloads_read_as_the_first(tmp_path: Path) -> None:
+    with LogWriter(tmp_path / "log.mcap", "json") as w:
+        w.transforms("/tf", 0, blocks(0))
+        for k in range(5):
+            width = 0.08 if k < 3 else 0.02
+            w.properties(PropertySample(k * SECOND, {"gripper": {"width": width}}))
+        schema = w.schema(PROPERTIES_SCHEMA_NAME, "jsonschema", b"{}")
+        # the same values after another leading t_ns, then a payload no recorder writes
+        w.raw("/properties", schema, "json", b'{"t_ns":6,"values":{"gripper":{"width":0.08}}}', 6)
+        w.raw("/properties", schema, "json", b'{"values":{"gripper":{"width":0.5}},"t_ns":7}', 7)
+    table = read_log(tmp_path / "log.mcap").properties
+    widths = [0.08, 0.08, 0.08, 0.02, 0.02]
+    expected = sorted([(k * SECOND, v) for k, v in enumerate(widths)] + [(6, 0.08), (7, 0.5)])
+    assert table.select("t_ns", "value").rows() == expected

@@ -120,6 +120,27 @@ def test_rate_hz_sets_the_number_of_ticks() -> None:
     assert np.array_equal(slow.ticks, np.arange(21) * 100_000_000)
 
 
+def test_one_object_stamped_decades_off_is_refused_before_the_clock_is_allocated() -> None:
+    log = two_cubes_log()
+    poses = _poses_by_frame(log)
+    decades = 68 * 365 * 86400 * SECOND  # 68 years: 7e10 ticks, hundreds of GiB of poses
+    poses["b"] = [(t + decades, p, q) for t, p, q in poses["b"]]
+    late = make_log(log.scene.objects, poses)
+    with pytest.raises(
+        IngestError,
+        match=r"handmade\.mcap: the poses span 68\.0 years, from t=0 ns \(the first pose of "
+        r"'a'\) to t=\d+ ns \(the last pose of 'b'\): 643\d+ ticks at 30 Hz, more than "
+        r"max_ticks=1000000 \(a timestamp is likely far off",
+    ):
+        evaluate(late, VOCAB)
+    hours = 3 * 3600 * SECOND  # 324,000 ticks at 30 Hz: a long log, within the default limit
+    poses["b"] = [(t - decades + hours, p, q) for t, p, q in poses["b"]]
+    long = make_log(log.scene.objects, poses)
+    assert len(clock(long)) == 3 * 3600 * 30 + 61
+    with pytest.raises(IngestError, match=r"span 3\.0 hours.*more than max_ticks=100000 "):
+        clock(long, SeriesConfig(max_ticks=100_000))
+
+
 def test_a_late_first_pose_is_back_filled_and_a_gap_keeps_the_last_pose() -> None:
     log = two_cubes_log()
     poses = _poses_by_frame(log)
@@ -239,6 +260,8 @@ def test_bad_config_is_refused() -> None:
         SeriesConfig(min_duration_s=-1)
     with pytest.raises(IngestError, match="max_gap_s"):
         SeriesConfig(max_gap_s=0.0)
+    with pytest.raises(IngestError, match="max_ticks must be a positive integer"):
+        SeriesConfig(max_ticks=0)
 
 
 # --- the series value ----------------------------------------------------------------------------

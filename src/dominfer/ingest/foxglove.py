@@ -222,7 +222,7 @@ def _js_frame_transforms(
     def decode(data: bytes, log_time: int) -> None:
         transforms = _get(_object(parse(data), "message"), "transforms")
         if not isinstance(transforms, list):
-            raise IngestError(f"'transforms' must be a JSON list, got {transforms!r}")
+            raise IngestError(f"'transforms' must be a JSON list, got {_shown(transforms)}")
         for i, tf in enumerate(transforms):
             _js_transform(_object(tf, f"transforms[{i}]"), topic, log_time, add)
 
@@ -285,7 +285,7 @@ def _js_poses_in_frame(
         parent = _frame_id(msg.get("frame_id"))
         poses = _get(msg, "poses")
         if not isinstance(poses, list):
-            raise IngestError(f"'poses' must be a JSON list, got {poses!r}")
+            raise IngestError(f"'poses' must be a JSON list, got {_shown(poses)}")
         t = _js_time(msg.get("timestamp"), log_time)
         for i, pose in enumerate(poses):
             add(topic, t, parent, _nth(names, i), _js_pose(_object(pose, f"poses[{i}]")))
@@ -305,7 +305,7 @@ def _js_time(stamp: object, log_time: int) -> int:
     sec, nsec = stamp.get("sec", 0), stamp.get("nsec", 0)
     for key, value in (("sec", sec), ("nsec", nsec)):
         if type(value) is not int:
-            raise IngestError(f"timestamp.{key} must be an integer, got {value!r}")
+            raise IngestError(f"timestamp.{key} must be an integer, got {_shown(value)}")
     return stamp_ns(sec, nsec, log_time)
 
 
@@ -324,7 +324,7 @@ def _number(obj: dict[str, Any], key: str, axis: str) -> float:
     kind = type(value)
     if kind is float or kind is int:
         return float(value)  # type: ignore[arg-type]
-    raise IngestError(f"{key}.{axis} must be a number, got {value!r}")
+    raise IngestError(f"{key}.{axis} must be a number, got {_shown(value)}")
 
 
 def _get(obj: dict[str, Any], key: str) -> Any:
@@ -332,12 +332,12 @@ def _get(obj: dict[str, Any], key: str) -> Any:
         return obj[key]
     except KeyError:
         known = ", ".join(sorted(map(str, obj))) or "none"
-        raise IngestError(f"message has no {key!r} (its keys: {known})") from None
+        raise IngestError(f"message has no {key!r} (its keys: {_shown(known)})") from None
 
 
 def _object(value: object, what: str) -> dict[str, Any]:
     if not isinstance(value, dict):
-        raise IngestError(f"{what} must be a JSON object, got {value!r}")
+        raise IngestError(f"{what} must be a JSON object, got {_shown(value)}")
     return value
 
 
@@ -347,7 +347,7 @@ def _object(value: object, what: str) -> dict[str, Any]:
 def _frame_id(value: object) -> str:
     if not isinstance(value, str) or not value:
         raise IngestError(
-            f"frame_id is {value!r}: a pose must say which frame it is given in "
+            f"frame_id is {_shown(value)}: a pose must say which frame it is given in "
             "(set frame_id when recording)"
         )
     return value
@@ -355,9 +355,19 @@ def _frame_id(value: object) -> str:
 
 def _no_frame_id(parent: object, child: object) -> str:
     return (
-        f"a transform has parent_frame_id {parent!r} and child_frame_id {child!r}: both must be "
+        f"a transform has parent_frame_id {_shown(parent)} and child_frame_id {_shown(child)}: "
+        "both must be "
         "non-empty frame names"
     )
+
+
+def _shown(value: object, limit: int = 80) -> str:
+    """``repr(value)`` for an error message, cut to about ``limit`` characters."""
+    try:
+        text = repr(value)
+    except RecursionError:
+        text = f"<{type(value).__name__} nested too deeply to show>"
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def _nth(names: str | tuple[str, ...], i: int) -> str:

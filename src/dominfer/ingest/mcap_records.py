@@ -335,7 +335,10 @@ class _Reader:
         unknown = sorted(channels - index.channels.keys())
         if unknown:
             raise _DamageError(f"the chunk index names channel(s) {unknown} the summary lacks", at)
-        opcode, start, body_length = self.record_at(offset, self.size)
+        try:
+            opcode, start, body_length = self.record_at(offset, self.size)
+        except _DamageError:
+            opcode = start = body_length = 0
         if opcode != CHUNK or body_length + _RECORD.size != length:
             raise _DamageError(
                 f"the chunk index points at byte {offset}, which holds no chunk of {length} bytes",
@@ -355,7 +358,10 @@ class _Reader:
         )
 
     def _metadata_at(self, offset: int, length: int) -> Metadata:
-        opcode, start, body_length = self.record_at(offset, self.size)
+        try:
+            opcode, start, body_length = self.record_at(offset, self.size)
+        except _DamageError:
+            opcode = start = body_length = 0
         if opcode != METADATA or body_length + _RECORD.size != length:
             raise _DamageError(
                 f"the metadata index points at byte {offset}, which holds none", offset
