@@ -137,3 +137,33 @@ def test_probes_pass_a_looser_domain_whose_new_claims_hold_physically() -> None:
         probe = validator.probe(looser, reference, validated)
     assert probe.success
     assert probe.probes >= 1  # picking a stacked cube was tried, and it works
+
+
+def test_the_motion_planner_is_a_checked_option() -> None:
+    with pytest.raises(PlannerError, match="unknown motion planner 'magic'.*bitstar"):
+        TampConfig(motion_planner="magic")
+
+
+def test_full_fidelity_validation_plans_with_the_chosen_motion_planner(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    from dominfer.sim import skills
+    from dominfer.sim.world import Fidelity
+
+    real = skills.plan_path
+    used: list[str] = []
+
+    def spy(*args: object, **kwargs: object) -> object:  # the real planner, watched
+        used.append(str(kwargs.get("planner")))
+        return real(*args, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(skills, "plan_path", spy)
+    problem = sample_problem("stacking", 2, 3)
+    domain = task("stacking").reference_domain()
+    for planner in ("rrtconnect", "bitstar"):
+        used.clear()
+        config = TampConfig(fidelity=Fidelity.FULL, motion_planner=planner, timeout_s=120)
+        with TampValidator([problem], VOCAB, config) as validator:
+            outcome = validator.validate(domain)
+        assert outcome.success, (planner, outcome.problems[0].describe())
+        assert used and set(used) == {planner}

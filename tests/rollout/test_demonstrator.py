@@ -202,3 +202,8 @@ def test_a_five_disk_hanoi_demo(tmp_path: Path) -> None:
     result = record_demo("hanoi", 5, seed=0, out=tmp_path / "demo.mcap")
     assert len(result.plan) >= 62  # at least 2 × (2^5 − 1) pick-and-place steps
     _goal_holds_in_log(result)
+
+
+def test_an_unknown_motion_planner_is_refused() -> None:
+    with pytest.raises(SimError, match="unknown motion planner 'magic'"):
+        DemoConfig(motion_planner="magic")

@@ -29,6 +29,11 @@ def infer(
         3, "--probes", min=0, help="Probes per validation problem (0: none)."
     ),
     fidelity: str = typer.Option("kinematic", "--fidelity", help="kinematic or full skills."),
+    motion_planner: str = typer.Option(
+        "rrtconnect",
+        "--motion-planner",
+        help="OMPL planner of full-fidelity paths: rrtconnect or bitstar.",
+    ),
     seed: int = typer.Option(0, "--seed", help="Seed of the validation sampler and the search."),
     out: Path = typer.Option(..., "--out", "-o", help="Output folder: domain.pddl, report.json."),
     scene: Path | None = typer.Option(None, "--scene", help=SCENE_HELP),
@@ -61,7 +66,7 @@ def infer(
         objects=tuple(objects),
         seed=seed,
         probes=probes,
-        tamp=TampConfig(fidelity=mode),
+        tamp=TampConfig(fidelity=mode, motion_planner=motion_planner),
         ingest=IngestConfig(reader=reader_with_scene(scene)),
     )
     console = Console(stderr=True)

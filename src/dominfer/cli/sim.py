@@ -47,7 +47,12 @@ def demo(
     ),
     count: int = typer.Option(1, "--count", "-k", min=1, help="Record K demos, seeds S..S+K-1."),
     fidelity: str = typer.Option(
-        "kinematic", "--fidelity", help="kinematic (IK at key poses) or full (RRT-Connect paths)."
+        "kinematic", "--fidelity", help="kinematic (IK at key poses) or full (OMPL paths)."
+    ),
+    motion_planner: str = typer.Option(
+        "rrtconnect",
+        "--motion-planner",
+        help="OMPL planner of full-fidelity paths: rrtconnect or bitstar.",
     ),
     labels: bool = typer.Option(
         True,
@@ -74,6 +79,7 @@ def demo(
         pose_noise_m=noise_mm / 1000.0,
         pose_noise_deg=noise_deg,
         drop_rate=drop,
+        motion_planner=motion_planner,
     )
     console = Console(stderr=True)
     targets = [(seed, out)] if count == 1 else [

@@ -37,6 +37,7 @@ from dominfer.logic.task_problem import TaskProblem
 from dominfer.logic.terms import Object
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.planning.fast_downward import PlannerConfig, PlanStatus, solve
+from dominfer.sim.motion import DEFAULT_PLANNER, PLANNERS
 from dominfer.sim.skills import SkillFailure, SkillResult, SkillRunner
 from dominfer.sim.world import Fidelity, WorldState
 
@@ -64,12 +65,18 @@ class TampConfig:
     planner_timeout_s: float = 10.0
     # Seed of the skills' random choices (IK restarts, placements).
     seed: int = 0
+    # The OMPL planner of FULL-fidelity arm paths (see dominfer.sim.motion.PLANNERS).
+    motion_planner: str = DEFAULT_PLANNER
 
     def __post_init__(self) -> None:
         if not self.timeout_s > 0 or not self.planner_timeout_s > 0:
             raise PlannerError("timeouts must be positive")
         if self.max_replans < 0:
             raise PlannerError(f"max_replans must be >= 0, got {self.max_replans}")
+        if self.motion_planner not in PLANNERS:
+            raise PlannerError(
+                f"unknown motion planner {self.motion_planner!r}", f"known: {', '.join(PLANNERS)}"
+            )
 
 
 class Reason(StrEnum):

@@ -157,7 +157,7 @@ class TampValidator:
         for episode, outcome in zip(self._episodes, validated.problems, strict=True):
             world = episode.world
             world.restore(episode.initial)
-            runner = SkillRunner(world, np.random.default_rng(self.config.seed))
+            runner = self._runner(world)
             objects = [(o.name, o.type) for o in episode.problem.objects]
             tried: set[GroundAction] = set()
             for index in range(len(outcome.plan) + 1):
@@ -193,6 +193,10 @@ class TampValidator:
                         break
         return ProbeOutcome(probes, queries, cached, time.perf_counter() - started)
 
+    def _runner(self, world: World) -> SkillRunner:
+        rng = np.random.default_rng(self.config.seed)
+        return SkillRunner(world, rng, motion_planner=self.config.motion_planner)
+
     def _query(
         self, runner: SkillRunner, step: GroundAction, before: WorldState
     ) -> tuple[SkillResult, bool]:
@@ -211,7 +215,7 @@ class TampValidator:
 
     def _run(self, domain: Domain, episode: _Episode) -> ProblemOutcome:
         episode.world.restore(episode.initial)
-        runner = SkillRunner(episode.world, np.random.default_rng(self.config.seed))
+        runner = self._runner(episode.world)
         return plan_and_execute(
             domain, episode.problem, runner, self.vocabulary, self.config, query=self._query
         )

@@ -32,6 +32,7 @@ from dominfer.logic.plan import Plan
 from dominfer.logic.task_problem import TaskProblem
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.planning.execute import TampConfig, plan_and_execute
+from dominfer.sim.motion import DEFAULT_PLANNER, PLANNERS
 from dominfer.sim.recorder import McapRecorder
 from dominfer.sim.skills import SkillResult, SkillRunner
 from dominfer.sim.tasks import sample_problem, task
@@ -63,6 +64,8 @@ class DemoConfig:
     planner_timeout_s: float = 60.0
     # Replans allowed after a motion failure (0: a failed step fails the demonstration).
     max_replans: int = 0
+    # The OMPL planner of FULL-fidelity arm paths (see dominfer.sim.motion.PLANNERS).
+    motion_planner: str = DEFAULT_PLANNER
 
     def __post_init__(self) -> None:
         if not (self.rate_hz > 0 and math.isfinite(self.rate_hz)):
@@ -75,6 +78,11 @@ class DemoConfig:
             raise SimError(f"drop_rate must lie in [0, 1), got {self.drop_rate}")
         if self.max_replans < 0:
             raise SimError(f"max_replans must be >= 0, got {self.max_replans}")
+        if self.motion_planner not in PLANNERS:
+            raise SimError(
+                f"unknown motion planner {self.motion_planner!r}",
+                hint=f"known: {', '.join(PLANNERS)}",
+            )
 
 
 @dataclass(frozen=True)
@@ -137,6 +145,7 @@ def record_demo(
         timeout_s=math.inf,
         max_replans=cfg.max_replans,
         planner_timeout_s=cfg.planner_timeout_s,
+        motion_planner=cfg.motion_planner,
     )
     path = Path(out)
     with (
@@ -144,7 +153,9 @@ def record_demo(
         McapRecorder(path, scene_info(problem, extra)) as rec,
     ):
         recorder = _FrameWriter(rec, cfg, rng)
-        runner = SkillRunner(world, rng, on_frame=recorder, frame_hz=cfg.rate_hz)
+        runner = SkillRunner(
+            world, rng, on_frame=recorder, frame_hz=cfg.rate_hz, motion_planner=cfg.motion_planner
+        )
         runner.idle(cfg.idle_s)
         steps = _Steps(runner, vocab, cfg, rec)
         outcome = plan_and_execute(domain, problem, runner, vocab, loop, observer=steps)
