@@ -140,7 +140,7 @@ def test_probes_pass_a_looser_domain_whose_new_claims_hold_physically() -> None:
 
 
 def test_the_motion_planner_is_a_checked_option() -> None:
-    with pytest.raises(PlannerError, match="unknown motion planner 'magic'.*bitstar"):
+    with pytest.raises(PlannerError, match=r"unknown motion planner 'magic'.*bitstar"):
         TampConfig(motion_planner="magic")
 
 
