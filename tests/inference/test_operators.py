@@ -231,3 +231,12 @@ def test_a_share_of_the_instances_keeps_a_precondition_one_image_missed() -> Non
 def test_a_bad_config_is_refused(field: str, value: object, message: str) -> None:
     with pytest.raises(InferenceError, match=message):
         LearnConfig(**{field: value})  # type: ignore[arg-type]
+
+
+def test_too_many_views_keep_what_the_images_say(monkeypatch: pytest.MonkeyPatch) -> None:
+    keep = {"clear", "on_table", "hand_empty", "holding", "on", "near"}
+    monkeypatch.setattr("dominfer.inference.necessity.MAX_VIEWS", 1)
+    evidence = learn_operator(VOCAB.action("pick"), PICKS, keep)
+    raw = learn_operator(VOCAB.action("pick"), PICKS, keep, RAW)
+    assert evidence.learned == raw.learned  # the negated add effects, nothing implied dropped
+    assert not evidence.redundant and not evidence.redundant_negative

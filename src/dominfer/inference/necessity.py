@@ -16,6 +16,9 @@ precondition matter:
   chances would all miss the k with probability ``(m / (m + k)) ** n``, the literal's *chance*.
   A small chance says the literal is needed; a large one that the observations cannot tell.
 
+:mod:`dominfer.inference.operators` drops redundant literals and asks for a small chance only of
+a negative precondition on an atom the action does not add.
+
 Random walks choose uniformly among the applicable actions, which is the model of the chance;
 plans are not random, but a plan that could have taken a shortcut and never did says the same.
 """
@@ -36,6 +39,19 @@ Fits = Callable[[str, str], bool]
 
 MAX_VIEWS = 200_000
 """Views enumerated per action before the enumeration gives up (see :func:`views`)."""
+
+
+class _Step(Protocol):
+    """What is read of a step (:class:`dominfer.inference.operators.Transition`)."""
+
+    @property
+    def action(self) -> GroundAction: ...
+
+    @property
+    def pre(self) -> State: ...
+
+    @property
+    def post(self) -> State: ...
 
 
 @dataclass(frozen=True, eq=False)
@@ -81,19 +97,6 @@ class Observations:
             for (state, objs), count in visits.items()
         )
         return cls(points, fits)
-
-
-class _Step(Protocol):
-    """What is read of a step (:class:`dominfer.inference.operators.Transition`)."""
-
-    @property
-    def action(self) -> GroundAction: ...
-
-    @property
-    def pre(self) -> State: ...
-
-    @property
-    def post(self) -> State: ...
 
 
 def typed_fits(types: Mapping[str, str], hierarchy: TypeHierarchy) -> Fits:

@@ -15,12 +15,13 @@ as ``hand_empty()`` are lifted as they are). Then, with n instances and the shar
 - then the literals are pruned by what the observed states show
   (:mod:`dominfer.inference.necessity`: views of the action at every decision point):
 
-  - a positive precondition that the action does not delete, that is not true of every object
-    (a static fact about which the traces say nothing) and that the views do not show to
-    matter is dropped as **coincidental** (``LearnConfig.coincidences``): either the rest of
-    the precondition implies it in every observed state (Hanoi's ``smaller ?from ?disc`` under
-    ``on ?disc ?from``), or few states had the rest without it, so that chance explains why the
-    action was never taken there (a block that happened to be on the table each time);
+  - a positive precondition that the action does not delete and that is not true of every
+    object (a static fact about which the traces say nothing) is dropped as **redundant** when
+    the rest of the precondition implies it in every observed state, and is seen to do so also
+    where the action was not taken (``LearnConfig.drop_implied``): Hanoi's ``smaller ?from
+    ?disc`` under ``on ?disc ?from``. An implication seen only at the instances is the
+    intersection again and proves nothing, and a literal that some state had the rest without
+    is kept: there the action was never taken, which is what a needed literal predicts;
   - the **negative preconditions** follow ``LearnConfig.negatives`` (:data:`NEGATIVE_RULES`).
     ``"needed"`` (the default) keeps ``not p`` only where the rest of the precondition does not
     already rule p out in every observed state: a negated add effect wherever it is not
