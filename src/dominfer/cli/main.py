@@ -10,7 +10,7 @@ import sys
 import typer
 
 from dominfer import __version__
-from dominfer.cli import capture, dataset, infer, ingest, learn, plan, sim, viz, vocab
+from dominfer.cli import capture, dataset, infer, ingest, learn, plan, sim, train, viz, vocab
 from dominfer.cli import eval as evaluate
 from dominfer.cli.output import print_error, reports_errors
 from dominfer.errors import DominferError
@@ -28,6 +28,7 @@ app.add_typer(sim.app, name="sim")
 app.command("ingest")(reports_errors(ingest.ingest))
 app.add_typer(capture.app, name="capture")
 app.add_typer(dataset.app, name="dataset")
+app.add_typer(train.app, name="train")
 app.add_typer(evaluate.app, name="eval")
 app.command("infer")(reports_errors(infer.infer))
 app.command("learn")(reports_errors(learn.learn))

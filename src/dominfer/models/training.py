@@ -7,6 +7,9 @@ then a temperature per estimator fitted on the validation split
 weights bit for bit: the run draws every random number (initial weights, dropout, shuffling)
 from generators seeded by ``TrainConfig.seed`` and leaves the global random state as it was.
 
+:func:`train_on_dataset` is the same on a dataset version's training view, leaving out the composed
+tasks (never trained on) and the tasks held out.
+
 The validation split is fixed by each problem's id (a hash salted with the seed), not by the
 order of the graphs: adding problems to a dataset moves none of the old ones across.
 """
@@ -18,6 +21,7 @@ import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
+from pathlib import Path
 from typing import Any
 
 import torch
@@ -26,7 +30,7 @@ from torch_geometric.loader import DataLoader
 
 from dominfer import __version__
 from dominfer.datasets.graphs import FeatureLayout, ProblemGraphs
-from dominfer.datasets.splits import seed_fraction
+from dominfer.datasets.splits import is_composed, seed_fraction
 from dominfer.errors import ModelError
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.models.calibration import Calibration, CalibrationMetrics, average_precision
@@ -110,12 +114,18 @@ def problem_id(graph: ProblemGraphs, index: int) -> str:
 def split_validation(
     graphs: Sequence[ProblemGraphs], fraction: float, seed: int
 ) -> tuple[list[ProblemGraphs], list[ProblemGraphs]]:
-    """(train, validation) by a hash of each problem's id salted with ``seed``."""
-    train: list[ProblemGraphs] = []
-    val: list[ProblemGraphs] = []
-    for i, g in enumerate(graphs):
-        in_val = seed_fraction(problem_id(g, i), f"validation/{seed}") < fraction
-        (val if in_val else train).append(g)
+    """(train, validation) by a hash of each problem's id salted with ``seed``: a problem is
+    validated on when its hash falls below ``fraction``. Of two or more problems, each side gets
+    at least one (the lowest hash validates, the highest trains)."""
+    keyed = sorted(
+        (seed_fraction(problem_id(g, i), f"validation/{seed}"), i) for i, g in enumerate(graphs)
+    )
+    val_index = {i for f, i in keyed if f < fraction}
+    if len(keyed) >= 2:
+        val_index.add(keyed[0][1])
+        val_index.discard(keyed[-1][1])
+    train = [g for i, g in enumerate(graphs) if i not in val_index]
+    val = [g for i, g in enumerate(graphs) if i in val_index]
     return train, val
 
 
@@ -274,4 +284,45 @@ def train_estimator(
         cal_p,
         cal_a,
         took,
+    )
+
+
+def train_on_dataset(
+    root: str | Path,
+    ref: str,
+    config: TrainConfig | None = None,
+    *,
+    holdout_tasks: Sequence[str] = (),
+    vocabulary: Vocabulary | None = None,
+    on_epoch: Callable[[EpochStats], None] | None = None,
+) -> TrainResult:
+    """Train on the labelled problems of dataset ``ref`` (``NAME@VERSION`` or ``NAME``) under
+    ``root``, except those of composed tasks and of ``holdout_tasks``."""
+    from dominfer.datasets.dataset import Dataset
+    from dominfer.datasets.training import load_training_view
+    from dominfer.errors import UnknownNameError
+    from dominfer.sim.tasks import TASKS
+
+    vocab = vocabulary or Vocabulary.default()
+    for name in holdout_tasks:
+        if name not in TASKS:
+            raise UnknownNameError("task", name, TASKS)
+    dataset = Dataset.open(root, ref)
+    graphs = load_training_view(root, dataset.ref, "all", vocab)
+    held = set(holdout_tasks)
+    kept = [g for g in graphs if not is_composed(g.task) and g.task not in held]
+    if not kept:
+        raise ModelError(
+            f"{dataset.ref} has no labelled problems of a basic task left to train on",
+            file=dataset.path,
+            hint="generate one with `dominfer dataset generate NAME --tasks ...`",
+        )
+    manifest = dataset.manifest
+    return train_estimator(
+        kept,
+        vocab,
+        config,
+        dataset=DatasetRef(manifest.name, manifest.version, manifest.fingerprint),
+        extra={"holdout_tasks": sorted(held)},
+        on_epoch=on_epoch,
     )
