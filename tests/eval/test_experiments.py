@@ -29,6 +29,15 @@ def test_the_success_plan_covers_every_task_method_and_count(tmp_path: Path) -> 
     assert len({c.key for c in plan.cases}) == len(plan.cases)
     # fresh problems are neither the demonstration (seed 0) nor Q_v (seeds 1000…)
     assert all(c.seed >= 7000 for c in plan.cases)
+    # beyond nine objects, each task goes as far as its fixtures allow
+    big = plan_eval(replace(config, objects=(9, 12, 15), problems=1), tmp_path)
+    assert sorted(c.objects for c in big.cases if c.task == "labeling" and "ours" in c.method) == [
+        9, 12, 15,
+    ]  # fmt: skip
+    assert sorted(c.objects for c in big.cases if c.task == "stacking" and "ours" in c.method) == [
+        9, 12,
+    ]  # fmt: skip
+    assert any("stacking with [15] objects" in s for s in big.skipped)
 
 
 def test_search_cost_runs_rib_with_several_seeds_and_sizes_share_preparations(

@@ -10,7 +10,14 @@ from dominfer.logic import Atom
 from dominfer.logic.object_models import WORKSPACE_RADIUS
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.planning import PlanStatus, solve
-from dominfer.sim.tasks import MAX_OBJECTS, TASKS, reference_domain, sample_problem, task
+from dominfer.sim.tasks import (
+    MAX_OBJECTS,
+    PAPER_MAX_OBJECTS,
+    TASKS,
+    reference_domain,
+    sample_problem,
+    task,
+)
 
 BASIC = {
     "stacking", "unstacking", "sorting", "washing", "grilling", "cooking", "table_cleaning",
@@ -37,8 +44,8 @@ def test_same_seed_same_problem_other_seed_other_problem() -> None:
 
 
 @pytest.mark.parametrize("name", sorted(TASKS))
-def test_problems_from_2_to_9_objects_are_laid_out_collision_free(name: str) -> None:
-    for n in range(2, MAX_OBJECTS + 1):
+def test_problems_up_to_the_tasks_maximum_are_laid_out_collision_free(name: str) -> None:
+    for n in range(task(name).min_objects, task(name).max_objects + 1):
         problem = sample_problem(name, n, seed=n)
         assert len(problem.movables) == n
         on_table = [o for o in problem.movables if abs(o.position[2] - o.size[2] / 2) < 1e-9]
@@ -54,7 +61,7 @@ def test_problems_from_2_to_9_objects_are_laid_out_collision_free(name: str) -> 
 def test_every_sampled_problem_is_solvable_by_its_reference_domain(name: str) -> None:
     vocab = Vocabulary.default()
     domain = task(name).reference_domain()
-    for n in (2, 5, MAX_OBJECTS):
+    for n in (2, 5, PAPER_MAX_OBJECTS):
         sample = sample_problem(name, n, seed=3)
         problem = sample.problem(domain, vocab)
         problem.check_against(domain)
@@ -91,8 +98,10 @@ def test_initial_states_as_the_classifiers_see_them() -> None:
 
 
 def test_object_count_is_checked() -> None:
+    with pytest.raises(SimError, match="2 to 12 objects, got 13"):
+        sample_problem("stacking", 13, 0)
     with pytest.raises(SimError, match="2 to 9 objects, got 10"):
-        sample_problem("stacking", 10, 0)
+        sample_problem("washing", 10, 0)  # the sink holds nine
     with pytest.raises(SimError, match="got 1"):
         sample_problem("hanoi", 1, 0)
 
@@ -115,3 +124,24 @@ def test_crowded_draws_are_drawn_again_so_every_seed_gives_a_problem() -> None:
         first = sample_problem("painting", 9, seed)
         assert first.n_objects == 9
         assert sample_problem("painting", 9, seed) == first  # still one problem per seed
+
+
+def test_problems_up_to_nine_objects_are_those_sampled_before_the_limit_rose() -> None:
+    """Raising the limit beyond the paper's nine must not change any existing problem: the
+    same seed gives the same problem as before (a digest of problems sampled then)."""
+    import hashlib
+    import json
+
+    digest = hashlib.sha256()
+    for name in sorted(TASKS):
+        for n in (2, 5, 9):
+            for seed in (0, 7, 1000):
+                value = json.loads(sample_problem(name, n, seed).to_json())
+                value.pop("format"), value.pop("seed")  # fields the file format gained since
+                digest.update(json.dumps(value, sort_keys=True).encode())
+    assert digest.hexdigest() == "0bf3a0edd0f87fc22a4583fe1cbe84659a237410f518ca06cb8a4d458d4ac922"
+
+
+def test_the_largest_task_takes_fifteen_objects() -> None:
+    assert max(t.max_objects for t in TASKS.values()) == MAX_OBJECTS == 15
+    assert sample_problem("labeling", 15, 0).n_objects == 15

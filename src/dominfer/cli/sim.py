@@ -22,7 +22,7 @@ app = typer.Typer(
 @reports_errors
 def tasks() -> None:
     """List the 12 tasks: 9 basic ones and 3 composed ones never seen in training."""
-    from dominfer.sim.tasks import MAX_OBJECTS, TASKS
+    from dominfer.sim.tasks import TASKS
 
     table = Table(title="Tasks", title_justify="left")
     table.add_column("task", style="bold")
@@ -32,7 +32,7 @@ def tasks() -> None:
     table.add_column("what to do")
     for t in TASKS.values():
         kind = "composed" if t.composed else "basic"
-        table.add_row(t.name, kind, f"{t.min_objects}-{MAX_OBJECTS}", t.oracle, t.description)
+        table.add_row(t.name, kind, f"{t.min_objects}-{t.max_objects}", t.oracle, t.description)
     Console(width=140).print(table)
 
 
@@ -40,7 +40,9 @@ def tasks() -> None:
 @reports_errors
 def demo(
     task: str = typer.Option(..., "--task", "-t", help="Task name (see `dominfer sim tasks`)."),
-    objects: int = typer.Option(3, "--objects", "-n", help="Number of movable objects (2-9)."),
+    objects: int = typer.Option(
+        3, "--objects", "-n", help="Number of movable objects (see `dominfer sim tasks`)."
+    ),
     seed: int = typer.Option(0, "--seed", "-s", help="Problem seed; the same seed, the same demo."),
     out: Path = typer.Option(
         ..., "--out", "-o", help="Output .mcap file, or a folder when --count is above 1."

@@ -30,12 +30,12 @@ from dominfer.eval.cases import (
 )
 from dominfer.eval.executor import EXECUTORS, parallel_map
 from dominfer.eval.results import EvalError, ResultRow, ResultStore
+from dominfer.sim.tasks import MAX_OBJECTS
 
 T = TypeVar("T")
 R = TypeVar("R")
 EXPERIMENTS = ("success", "search-cost", "validation-size")
 SEARCH_METHODS = ("ours", "rib", "contraction", "hill-climbing")
-MAX_EVAL_OBJECTS = 15
 
 
 @dataclass(frozen=True)
@@ -80,9 +80,9 @@ class EvalConfig:
                 raise EvalError(f"unknown method {name!r}", hint=f"known: {', '.join(known)}")
         if not self.tasks or not self.methods or self.problems < 1 or self.workers < 1:
             raise EvalError("need at least one task, one method, one problem and one worker")
-        bad = [n for n in self.objects if not 2 <= n <= MAX_EVAL_OBJECTS]
+        bad = [n for n in self.objects if not 2 <= n <= MAX_OBJECTS]
         if bad:
-            raise EvalError(f"object counts {bad} outside 2…{MAX_EVAL_OBJECTS}")
+            raise EvalError(f"object counts {bad} outside 2…{MAX_OBJECTS}")
         if not self.limit_s > 0:
             raise EvalError(f"limit_s must be positive, got {self.limit_s}")
 
@@ -181,10 +181,15 @@ def plan_eval(config: EvalConfig, out: str | Path) -> Plan:
     def fresh(task_name: str) -> list[tuple[int, int]]:
         t = task(task_name)
         low = max(t.min_objects, config.composed_from if t.composed else 2)
+        beyond = [n for n in config.objects if n > t.max_objects]
+        if beyond:
+            note = f"{task_name} with {beyond} objects: its fixtures take {t.max_objects} at most"
+            if note not in skipped:
+                skipped.append(note)
         return [
             (n, fresh_seed(n, i))
             for n in config.objects
-            if n >= low
+            if low <= n <= t.max_objects
             for i in range(config.problems)
         ]
 

@@ -36,7 +36,8 @@ from dominfer.logic.object_models import (
 from dominfer.logic.pddl_io import domain_from_pddl
 from dominfer.logic.task_problem import ObjectSpec, TaskProblem
 
-MAX_OBJECTS = 9
+MAX_OBJECTS = 15  # the most movables any task samples (see Task.max_objects)
+PAPER_MAX_OBJECTS = 9  # the paper's experiments stop here
 _ROOM_TEMPERATURE = 20.0
 
 
@@ -53,6 +54,9 @@ class Task:
     oracle: str  # file name (without .pddl) of the hand-written reference domain
     sampler: Sampler = field(repr=False, compare=False)
     min_objects: int = 2
+    # The most movables the task's fixtures allow: trays hold 9, a region 4, a tower of 12 cubes
+    # is the arm's reach, 12 sheets of paper fill the table (measured with the reference domain).
+    max_objects: int = MAX_OBJECTS
 
     def reference_domain(self) -> Domain:
         """The hand-written reference domain: drives the demonstrator, checks results in tests."""
@@ -63,14 +67,20 @@ TASKS: dict[str, Task] = {}
 
 
 def register_task(
-    name: str, description: str, *, oracle: str, composed: bool = False, min_objects: int = 2
+    name: str,
+    description: str,
+    *,
+    oracle: str,
+    composed: bool = False,
+    min_objects: int = 2,
+    max_objects: int = MAX_OBJECTS,
 ) -> Callable[[Sampler], Sampler]:
     """Register a task whose problems the decorated function samples."""
 
     def decorate(fn: Sampler) -> Sampler:
         if name in TASKS:
             raise SimError(f"task {name!r} is registered twice")
-        TASKS[name] = Task(name, description, composed, oracle, fn, min_objects)
+        TASKS[name] = Task(name, description, composed, oracle, fn, min_objects, max_objects)
         return fn
 
     return decorate
@@ -97,9 +107,9 @@ LAYOUT_ATTEMPTS = 20  # draws of a layout before a sampler gives up on a seed
 def sample_problem(task_name: str, n_objects: int, seed: int) -> TaskProblem:
     """A problem of ``task_name`` with ``n_objects`` movable objects; same seed, same problem."""
     t = task(task_name)
-    if not t.min_objects <= n_objects <= MAX_OBJECTS:
+    if not t.min_objects <= n_objects <= t.max_objects:
         raise SimError(
-            f"task {task_name} takes {t.min_objects} to {MAX_OBJECTS} objects, got {n_objects}"
+            f"task {task_name} takes {t.min_objects} to {t.max_objects} objects, got {n_objects}"
         )
     key = [seed, n_objects, _stable_hash(task_name)]
     for attempt in range(LAYOUT_ATTEMPTS):
@@ -263,8 +273,9 @@ BIN_XY = (0.45, -0.3)
 
 
 @register_task(
-    "stacking", "Stack all cubes into one tower, in a given order.", oracle="blocksworld"
-)
+    "stacking", "Stack all cubes into one tower, in a given order.", oracle="blocksworld",
+    max_objects=12,
+)  # fmt: skip
 def _stacking(layout: _Layout, n: int) -> frozenset[Atom]:
     blocks = _blocks(layout, n)
     order = [blocks[i] for i in layout.rng.permutation(n)]
@@ -294,7 +305,9 @@ def _unstacking(layout: _Layout, n: int) -> frozenset[Atom]:
     return frozenset(_each("on_table", blocks))
 
 
-@register_task("sorting", "Carry each cube into the region of its colour.", oracle="sorting")
+@register_task(
+    "sorting", "Carry each cube into the region of its colour.", oracle="sorting", max_objects=12
+)
 def _sorting(layout: _Layout, n: int) -> frozenset[Atom]:
     colors = COLOR_NAMES[: 2 if n < 4 else 3]
     regions = {}
@@ -312,19 +325,19 @@ def _sorting(layout: _Layout, n: int) -> frozenset[Atom]:
     return frozenset(goal)
 
 
-@register_task("washing", "Wash every food item in the sink.", oracle="washing")
+@register_task("washing", "Wash every food item in the sink.", oracle="washing", max_objects=9)
 def _washing(layout: _Layout, n: int) -> frozenset[Atom]:
     layout.add_fixture("sink", "sink", SINK_XY, model("sink").size)
     return frozenset(_each("cleaned", _foods(layout, n, dirty=True)))
 
 
-@register_task("grilling", "Cook every food item on the stove.", oracle="grilling")
+@register_task("grilling", "Cook every food item on the stove.", oracle="grilling", max_objects=9)
 def _grilling(layout: _Layout, n: int) -> frozenset[Atom]:
     layout.add_fixture("stove", "stove", STOVE_XY, model("stove").size)
     return frozenset(_each("cooked", _foods(layout, n, dirty=False)))
 
 
-@register_task("cooking", "Wash every food item, then cook it.", oracle="cooking")
+@register_task("cooking", "Wash every food item, then cook it.", oracle="cooking", max_objects=9)
 def _cooking(layout: _Layout, n: int) -> frozenset[Atom]:
     layout.add_fixture("sink", "sink", SINK_XY, model("sink").size)
     layout.add_fixture("stove", "stove", STOVE_XY, model("stove").size)
@@ -333,8 +346,9 @@ def _cooking(layout: _Layout, n: int) -> frozenset[Atom]:
 
 
 @register_task(
-    "table_cleaning", "Put everything on the table into the bin.", oracle="table_cleaning"
-)
+    "table_cleaning", "Put everything on the table into the bin.", oracle="table_cleaning",
+    max_objects=9,
+)  # fmt: skip
 def _table_cleaning(layout: _Layout, n: int) -> frozenset[Atom]:
     layout.add_fixture("bin", "bin", BIN_XY, model("bin").size)
     n_food = n // 2
@@ -344,7 +358,10 @@ def _table_cleaning(layout: _Layout, n: int) -> frozenset[Atom]:
     return frozenset(_each("in_bin", items))
 
 
-@register_task("painting", "Hold the pen and draw on every sheet of paper.", oracle="painting")
+@register_task(
+    "painting", "Hold the pen and draw on every sheet of paper.", oracle="painting",
+    max_objects=12,
+)  # fmt: skip
 def _painting(layout: _Layout, n: int) -> frozenset[Atom]:
     papers = [
         layout.add_on_table(f"paper{i}", "paper", properties={"ink": 0.0}) for i in range(n - 1)
@@ -378,7 +395,7 @@ def _hanoi(layout: _Layout, n: int) -> frozenset[Atom]:
 
 @register_task(
     "unpack_and_cook", "Take the food out of the bin and cook it.", oracle="unpack_and_cook",
-    composed=True,
+    composed=True, max_objects=9,
 )  # fmt: skip
 def _unpack_and_cook(layout: _Layout, n: int) -> frozenset[Atom]:
     bin_ = layout.add_fixture("bin", "bin", BIN_XY, model("bin").size)
@@ -392,7 +409,7 @@ def _unpack_and_cook(layout: _Layout, n: int) -> frozenset[Atom]:
 
 @register_task(
     "cook_and_plate", "Cook the food, then serve each item on its plate.", oracle="cook_and_plate",
-    composed=True,
+    composed=True, max_objects=14,
 )  # fmt: skip
 def _cook_and_plate(layout: _Layout, n: int) -> frozenset[Atom]:
     layout.add_fixture("stove", "stove", STOVE_XY, model("stove").size)
