@@ -23,7 +23,16 @@ def infer(
     problems: list[Path] = typer.Option(
         [], "--problem", help="A validation problem file (JSON; repeatable) instead of sampling."
     ),
-    prior: str = typer.Option("uniform", "--prior", help="uniform or oracle."),
+    prior: str = typer.Option(
+        "uniform",
+        "--prior",
+        help="uniform, gat (the learned estimators) or oracle (the reference domain: tests only).",
+    ),
+    model: Path | None = typer.Option(
+        None,
+        "--model",
+        help="The gat prior's model folder (dominfer train estimator); default: the shipped one.",
+    ),
     search: str = typer.Option("ours", "--search", help="ours, rib, contraction or hill-climbing."),
     probes: int = typer.Option(
         3, "--probes", min=0, help="Probes per validation problem (0: none)."
@@ -60,6 +69,7 @@ def infer(
     config = InferConfig(
         search=search,
         prior=prior,
+        model=model,
         task=task,
         problems=read_problems(problems),
         validation=validation,

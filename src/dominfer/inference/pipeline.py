@@ -14,7 +14,7 @@ from pathlib import Path
 
 from dominfer.atomic import atomic_write_text
 from dominfer.errors import InferenceError
-from dominfer.inference.priors import PRIORS, DemoStates, PriorQuery, make_prior
+from dominfer.inference.priors import PRIORS, DemoStates, PriorQuery, ProblemStates, make_prior
 from dominfer.inference.report import InferenceReport
 from dominfer.inference.scoring import Element
 from dominfer.inference.search import SEARCHES, Candidate, SearchResult, run_search
@@ -36,8 +36,12 @@ class InferConfig:
 
     # The domain search: "ours" (Algorithm 1), "rib", "contraction" or "hill-climbing".
     search: str = "ours"
-    # Where the scores u_p, u_a come from: "uniform" or "oracle" (see dominfer.inference.priors).
+    # Where the scores u_p, u_a come from: "uniform", "oracle" or "gat" (see
+    # dominfer.inference.priors).
     prior: str = "uniform"
+    # The gat prior's model folder (model.safetensors, config.json); None: the model that ships
+    # with dominfer. Only the gat prior reads a model.
+    model: Path | None = None
     # The task; None takes it from the demonstrations' scene metadata (they must agree).
     task: str | None = None
     # Validation problems Q_v; empty: sample `validation` of them from the task's sampler.
@@ -65,12 +69,19 @@ class InferConfig:
             raise InferenceError(
                 f"unknown prior {self.prior!r}", hint=f"known: {', '.join(sorted(PRIORS))}"
             )
+        if self.model is not None and self.prior != "gat":
+            raise InferenceError(
+                f"a model was given ({self.model}) but the {self.prior} prior reads none",
+                hint="use the gat prior with it (--prior gat), or drop the model",
+            )
         if not self.problems and (self.validation < 1 or not self.objects):
             raise InferenceError("need at least one validation problem and one object number")
         if self.probes < 0:
             raise InferenceError(f"probes must be >= 0, got {self.probes}")
         object.__setattr__(self, "problems", tuple(self.problems))
         object.__setattr__(self, "objects", tuple(self.objects))
+        if self.model is not None:
+            object.__setattr__(self, "model", Path(self.model))
 
 
 @dataclass(frozen=True)
@@ -133,8 +144,17 @@ def infer(
         )
     else:
         problems = sample_validation(task, cfg.validation, cfg.objects, seed=1000 + cfg.seed)
-    query = PriorQuery(task, tuple(_states(r) for r in ingested))
-    scores = make_prior(cfg.prior).scores(vocab, query)
+    query = PriorQuery(
+        task,
+        tuple(_states(r) for r in ingested),
+        tuple(
+            ProblemStates(
+                tuple((o.name, o.type) for o in p.objects), p.initial_state(vocab), p.goal
+            )
+            for p in problems
+        ),
+    )
+    scores = make_prior(cfg.prior, cfg.model).scores(vocab, query)
     steps = [step for r in ingested for step in r.trajectory.steps]
     with TampValidator(problems, vocab, replace(cfg.tamp, seed=cfg.seed)) as validator:
         found = run_search(

@@ -1,15 +1,18 @@
 """Priors: where the domain search takes its scores u_p, u_a from.
 
-The learned graph-attention estimator is one prior (it lands with the models stage). Two exist
-without a model: ``uniform`` (every element 0.5: the search knows nothing) and ``oracle`` (scores
-read off the task's hand-written reference domain: for tests and as the best case of a prior).
+- ``uniform``: every element 0.5; the search knows nothing and orders L by the evidence alone.
+- ``oracle``: scores read off the task's hand-written reference domain: for tests and as the best
+  case of a prior, never for a real task.
+- ``gat``: the learned graph-attention estimators (:mod:`dominfer.models`), by default the model
+  that ships with dominfer; see :class:`GatPrior`.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Protocol
+from pathlib import Path
+from typing import TYPE_CHECKING, Protocol
 
 from dominfer.errors import InferenceError, UnknownNameError
 from dominfer.inference.scoring import Element, action, predicate
@@ -17,6 +20,9 @@ from dominfer.logic.action import State
 from dominfer.logic.action_names import skill_name
 from dominfer.logic.domain import Domain
 from dominfer.logic.vocabulary import Vocabulary
+
+if TYPE_CHECKING:
+    from dominfer.models.trained import TrainedEstimator
 
 
 @dataclass(frozen=True)
@@ -29,11 +35,23 @@ class DemoStates:
 
 
 @dataclass(frozen=True)
+class ProblemStates:
+    """What a prior may read of one problem of the task (a validation problem): its objects,
+    initial logical state and goal."""
+
+    objects: tuple[tuple[str, str], ...]  # (name, type)
+    initial: State
+    goal: State
+
+
+@dataclass(frozen=True)
 class PriorQuery:
-    """What a prior scores a task from: its name (when known) and its demonstrations."""
+    """What a prior scores a task from: its name (when known), its demonstrations, and the
+    problems of the task the search validates on."""
 
     task: str | None
     demos: tuple[DemoStates, ...] = ()
+    problems: tuple[ProblemStates, ...] = ()
 
 
 class Prior(Protocol):
@@ -97,12 +115,111 @@ class OraclePrior:
         return find_task(task).reference_domain()
 
 
-PRIORS: dict[str, Callable[[], Prior]] = {"uniform": UniformPrior, "oracle": OraclePrior}
+class GatPrior:
+    """Scores from the learned predicate and action estimators (Huang et al.).
+
+    The estimators read (initial state, goal) pairs of the task: every validation problem, and
+    every demonstration, whose goal is its final state restricted to the predicates the
+    validation goals are stated in (the final state's other atoms — ``near``, ``touching`` —
+    are what the demonstration happened to leave, not what it was asked; without validation
+    problems, the atoms the demonstration made true). A score is the mean over those pairs.
+
+    The estimators only speak for the elements that some training problem needed: an element
+    needed by none (a distractor, or an element of a task unlike any trained on, such as
+    ``labeled`` when no training task labels) was only ever seen as a 0, so its low score says
+    nothing about a new task. With ``abstain`` (the default) such elements score 1/2, as under
+    the uniform prior, and the search orders them by the demonstrations' evidence.
+
+    Args:
+        model: the model folder (``model.safetensors`` and ``config.json``); None for the model
+            that ships with dominfer.
+        abstain: score 1/2 for the elements no training problem needed.
+    """
+
+    name = "gat"
+
+    def __init__(self, model: str | Path | None = None, abstain: bool = True) -> None:
+        self.model = None if model is None else Path(model)
+        self.abstain = abstain
+        self._loaded: dict[str, TrainedEstimator] = {}
+
+    def estimator(self, vocabulary: Vocabulary) -> TrainedEstimator:
+        """The estimator, loaded once per vocabulary (and refused for another vocabulary)."""
+        from dominfer.models.trained import load_estimator
+
+        key = vocabulary.fingerprint()
+        if key not in self._loaded:
+            self._loaded[key] = load_estimator(self.model, vocabulary)
+        return self._loaded[key]
+
+    def scores(self, vocabulary: Vocabulary, query: PriorQuery) -> dict[Element, float]:
+        """The mean calibrated u_e over the query's problems and demonstrations."""
+        from dominfer.datasets.graphs import problem_graphs
+
+        estimator = self.estimator(vocabulary)
+        goal_predicates = {a.predicate for p in query.problems for a in p.goal}
+        pairs = [(p.objects, p.initial, p.goal) for p in query.problems]
+        pairs += [(d.objects, d.initial, _demo_goal(d, goal_predicates)) for d in query.demos]
+        if not pairs:
+            raise InferenceError(
+                "the gat prior scores a task from its demonstrations or validation problems, "
+                "and the query has neither"
+            )
+        graphs = [problem_graphs(objects, init, goal, vocabulary) for objects, init, goal in pairs]
+        u_p, u_a = estimator.probabilities(graphs)
+        scores = {
+            predicate(n): float(u) for n, u in zip(estimator.predicates, u_p.mean(0), strict=True)
+        }
+        scores.update(
+            {action(n): float(u) for n, u in zip(estimator.actions, u_a.mean(0), strict=True)}
+        )
+        support = estimator.label_support()
+        if self.abstain and support is not None:
+            for n, count in support[0].items():
+                if count == 0:
+                    scores[predicate(n)] = 0.5
+            for n, count in support[1].items():
+                if count == 0:
+                    scores[action(n)] = 0.5
+        return scores
 
 
-def make_prior(name: str) -> Prior:
-    """The prior called ``name``."""
+def _demo_goal(demo: DemoStates, goal_predicates: set[str]) -> State:
+    """A demonstration's goal as the estimators were trained on goals (see :class:`GatPrior`)."""
+    if goal_predicates:
+        return frozenset(a for a in demo.final if a.predicate in goal_predicates)
+    return demo.final - demo.initial
+
+
+def _gat(model: Path | None) -> Prior:
+    return GatPrior(model)
+
+
+def _without_model(factory: Callable[[], Prior], name: str) -> Callable[[Path | None], Prior]:
+    def make(model: Path | None) -> Prior:
+        if model is not None:
+            raise InferenceError(
+                f"the {name} prior reads no model, and one was given ({model})",
+                hint="a model is for the gat prior (--prior gat --model DIR)",
+            )
+        return factory()
+
+    return make
+
+
+PRIORS: dict[str, Callable[[Path | None], Prior]] = {
+    "uniform": _without_model(UniformPrior, "uniform"),
+    "oracle": _without_model(OraclePrior, "oracle"),
+    "gat": _gat,
+}
+"""Each prior by name: a factory of the prior from a model folder (None: no model or the default
+one; only ``gat`` reads one)."""
+
+
+def make_prior(name: str, model: str | Path | None = None) -> Prior:
+    """The prior called ``name``, with the model in folder ``model`` where it reads one."""
     try:
-        return PRIORS[name]()
+        factory = PRIORS[name]
     except KeyError:
         raise UnknownNameError("prior", name, PRIORS) from None
+    return factory(None if model is None else Path(model))

@@ -159,6 +159,19 @@ def _calibrate(logits: Tensor, labels: Tensor, fit: bool) -> Calibration:
     return Calibration(unscaled, unscaled)
 
 
+def _label_support(
+    graphs: Sequence[ProblemGraphs], layout: FeatureLayout
+) -> dict[str, dict[str, int]]:
+    """Per predicate and action, how many training problems need it: where it is 0, the model
+    learned nothing about the element being needed (the ``gat`` prior abstains there)."""
+    y_p = torch.cat([g.y_p for g in graphs]).sum(dim=0)
+    y_a = torch.cat([g.y_a for g in graphs]).sum(dim=0)
+    return {
+        "predicates": {n: int(c) for n, c in zip(layout.predicates, y_p, strict=True)},
+        "actions": {n: int(c) for n, c in zip(layout.actions, y_a, strict=True)},
+    }
+
+
 def _mean_ap(scores: Tensor, labels: Tensor) -> float:
     values = [average_precision(s, y) for s, y in zip(scores, labels, strict=True)]
     kept = [v for v in values if not math.isnan(v)]
@@ -261,6 +274,7 @@ def train_estimator(
             "train_tasks": tasks,
             "train_problems": len(train),
             "val_problems": len(val),
+            "label_support": _label_support(train, layout),
             "epochs_run": len(history),
             "best_epoch": best_epoch,
             "time_s": round(took, 2),

@@ -1,0 +1,106 @@
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import torch
+
+from dominfer.errors import InferenceError, ModelError, UnknownNameError
+from dominfer.inference.pipeline import InferConfig
+from dominfer.inference.priors import (
+    DemoStates,
+    GatPrior,
+    PriorQuery,
+    ProblemStates,
+    make_prior,
+)
+from dominfer.inference.scoring import action, predicate, top_domain_set
+from dominfer.logic.vocabulary import Vocabulary
+from dominfer.models.estimator import EstimatorConfig
+from dominfer.models.scene_encoder import EncoderConfig
+from dominfer.models.training import TrainConfig, train_estimator
+from dominfer.sim.tasks import sample_problem
+from tests.models.conftest import labelled_problems
+
+VOCAB = Vocabulary.default()
+SMALL = EstimatorConfig(EncoderConfig(hidden=32, layers=2, heads=2), mlp_hidden=32)
+
+
+@pytest.fixture(scope="module")
+def model(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A model trained on stacking, washing and sorting problems."""
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    graphs = labelled_problems(("stacking", "washing", "sorting"), 8, VOCAB)
+    config = TrainConfig(epochs=40, patience=40, lr=1e-2, model=SMALL)
+    folder = train_estimator(graphs, VOCAB, config).estimator.save(
+        tmp_path_factory.mktemp("gat") / "model"
+    )
+    torch.set_num_threads(threads)
+    return folder
+
+
+def _query(name: str, seeds: range = range(100, 102)) -> PriorQuery:
+    problems = []
+    for seed in seeds:
+        p = sample_problem(name, 3, seed)
+        objects = tuple((o.name, o.type) for o in p.objects)
+        problems.append(ProblemStates(objects, p.initial_state(VOCAB), p.goal))
+    return PriorQuery(name, (), tuple(problems))
+
+
+def test_the_gat_prior_scores_a_trained_task_s_elements_high(model: Path) -> None:
+    scores = GatPrior(model).scores(VOCAB, _query("washing"))
+    assert len(scores) == len(VOCAB.predicate_names) + len(VOCAB.action_names)
+    omega = top_domain_set(scores)
+    assert {predicate("cleaned"), predicate("in_sink"), action("wash"), action("pick")} <= set(
+        omega.elements
+    )
+    assert predicate("on") not in omega and action("stack") not in omega
+    assert all(0.0 <= u <= 1.0 for u in scores.values())
+
+
+def test_it_abstains_on_elements_no_training_problem_needed(model: Path) -> None:
+    query = _query("painting")
+    abstaining = GatPrior(model).scores(VOCAB, query)
+    assert abstaining[predicate("drawn")] == 0.5 and abstaining[action("draw")] == 0.5
+    assert abstaining[predicate("near")] == 0.5  # a distractor: nothing learned either
+    learned = GatPrior(model, abstain=False).scores(VOCAB, query)
+    assert learned[predicate("drawn")] < 0.5 and learned[action("draw")] < 0.5
+    assert abstaining[action("pick")] == learned[action("pick")] > 0.5
+
+
+def test_demonstrations_are_read_with_the_goal_s_predicates(model: Path) -> None:
+    p = sample_problem("stacking", 3, 5)
+    objects = tuple((o.name, o.type) for o in p.objects)
+    initial = p.initial_state(VOCAB)
+    # a demo's final state: the goal and atoms that merely hold at the end
+    final = frozenset(p.goal | {a for a in initial if a.predicate in ("near", "touching")})
+    with_problem = _query("stacking", range(100, 101))
+    demo = DemoStates(objects, initial, final)
+    prior = GatPrior(model, abstain=False)
+    only_problem = prior.scores(VOCAB, with_problem)
+    both = prior.scores(VOCAB, PriorQuery("stacking", (demo,), with_problem.problems))
+    assert both != only_problem  # the demonstration counts
+    alone = prior.scores(VOCAB, PriorQuery("stacking", (demo,)))
+    assert predicate("on") in top_domain_set(alone)
+    with pytest.raises(InferenceError, match="neither"):
+        prior.scores(VOCAB, PriorQuery("stacking"))
+
+
+def test_priors_by_name_and_their_models(model: Path) -> None:
+    assert make_prior("gat", model).name == "gat"
+    assert make_prior("uniform").name == "uniform"
+    with pytest.raises(UnknownNameError, match="known priors: gat, oracle, uniform"):
+        make_prior("learned")
+    with pytest.raises(InferenceError, match="reads no model"):
+        make_prior("uniform", model)
+    with pytest.raises(InferenceError, match="reads none"):
+        InferConfig(prior="oracle", model=model)
+    assert InferConfig(prior="gat", model=str(model)).model == model  # type: ignore[arg-type]
+
+
+def test_a_model_of_another_vocabulary_is_refused(model: Path) -> None:
+    other = VOCAB.with_params("near", max_distance=0.5)
+    with pytest.raises(ModelError, match="trained for vocabulary"):
+        GatPrior(model).scores(other, _query("washing"))
