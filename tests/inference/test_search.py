@@ -26,8 +26,8 @@ def test_priors() -> None:
     assert oracle[predicate("cleaned")] == 0.9
     assert oracle[predicate("near")] == 0.1
     assert make_prior("oracle").name == "oracle"
-    with pytest.raises(UnknownNameError, match="known priors: oracle, uniform"):
-        make_prior("gat")
+    with pytest.raises(UnknownNameError, match="known priors: gat, oracle, uniform"):
+        make_prior("learned")
 
 
 @pytest.mark.parametrize("name", ["stacking", "hanoi"])
