@@ -9,6 +9,7 @@ from dominfer.errors import UnknownNameError
 from dominfer.eval.experiments import EvalConfig, plan_eval, preset, run_eval
 from dominfer.eval.figures import PAPER_LABEL, summary_markdown, write_figures
 from dominfer.eval.results import EvalError, ResultRow, ResultStore
+from dominfer.inference.report import InferenceReport
 
 
 def test_the_success_plan_covers_every_task_method_and_count(tmp_path: Path) -> None:
@@ -85,6 +86,19 @@ def test_a_run_resumes_without_redoing_finished_cases(tmp_path: Path) -> None:
     lost.unlink()  # as if the run had been killed before this case finished
     run_eval(config, tmp_path, on_row=again.append)
     assert [r.key for r in again] == [rows[0].key]
+
+
+def test_validation_size_cases_plan_with_the_domain_inferred_from_k_problems(
+    tmp_path: Path,
+) -> None:
+    config = EvalConfig("validation-size", ("stacking",), ("ours-uniform",), objects=(3,),
+                        problems=1, sizes=(1,), workers=1)  # fmt: skip
+    table = run_eval(config, tmp_path)
+    (row,) = table.iter_rows(named=True)
+    assert row["method"] == "ours-uniform-qv1" and row["validation"] == 1
+    assert row["success"], row
+    report = tmp_path / "prepared" / "ours-uniform" / "stacking" / "qv1" / "report.json"
+    assert len(InferenceReport.read(report).validation or ()) == 1
 
 
 def test_figures_and_summary_from_a_table(tmp_path: Path) -> None:

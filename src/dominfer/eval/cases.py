@@ -193,7 +193,7 @@ def run_case(case: Case) -> ResultRow:
         info = json.loads((Path(case.prepared) / DONE).read_text(encoding="utf-8"))
         if info.get("error"):
             return _failed(case, "preparation failed", str(info["error"]), started)
-        chosen = method(case.method)
+        chosen = method(str(info["method"]))  # a case's name may add to it: ours-uniform-qv1
         if chosen.kind in ("domain", "given"):
             return _domain_case(case, info, started)
         return _policy_case(case, started)
