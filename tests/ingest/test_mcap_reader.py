@@ -799,3 +799,12 @@ def test_repeated_property_payloads_read_as_the_first(tmp_path: Path) -> None:
     widths = [0.08, 0.08, 0.08, 0.02, 0.02]
     expected = sorted([(k * SECOND, v) for k, v in enumerate(widths)] + [(6, 0.08), (7, 0.5)])
     assert table.select("t_ns", "value").rows() == expected
+
+
+def test_a_scene_with_numbers_python_will_not_parse_is_an_error(tmp_path: Path) -> None:
+    for key, value in (("format_version", "9" * 6000), ("objects", "[1e400]")):
+        with LogWriter(tmp_path / "log.mcap", "json", scene=None) as w:
+            w.metadata("dominfer.scene", {**SCENE.to_metadata(), key: value})
+            w.transforms("/tf", SECOND, blocks(0))
+        with pytest.raises(IngestError, match=r"log\.mcap: dominfer\.scene"):
+            read_log(tmp_path / "log.mcap")

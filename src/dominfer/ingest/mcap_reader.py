@@ -26,19 +26,21 @@ with a warning saying where it ends, unless ``ReaderConfig(truncated="error")``
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 import polars as pl
-from mcap.records import Channel, Message, Metadata, Schema
+from mcap.records import Channel, Metadata, Schema
+from numpy.typing import NDArray
 
 from dominfer.errors import IngestError
 from dominfer.ingest import foxglove, ros2
-from dominfer.ingest.mcap_records import scan
+from dominfer.ingest.mcap_records import MAX_TIME_NS, Messages, ScanLimits, scan
 from dominfer.ingest.pose_checks import (
     check_time_order,
     drop_nonfinite,
@@ -50,6 +52,8 @@ from dominfer.ingest.problems import Place
 from dominfer.ingest.tables import POSE_SCHEMA, PROPERTY_SCHEMA, IngestedLog, IngestWarning
 from dominfer.ingest.transforms import (
     ALWAYS,
+    BatchDecoder,
+    MessageError,
     RawTransforms,
     Trajectory,
     TransformColumns,
@@ -120,6 +124,12 @@ class ReaderConfig:
     # World poses of frames the log does not pose (a fixture no frame tracks: a scene file's
     # `pose`, see dominfer.ingest.scene_file); a frame the log poses keeps the log's poses.
     fixed_poses: Mapping[str, Pose] = field(default_factory=dict)
+    # Largest chunk read, decompressed, in bytes; a chunk claiming more is refused before it is
+    # decompressed (a damaged size field would otherwise allocate it).
+    max_chunk_bytes: int = 1 << 30
+    # Most transforms read from one log (one per frame per pose message); more is refused as
+    # they are read. The default holds about 10 hours of 30 Hz poses of 100 frames.
+    max_samples: int = 100_000_000
 
     def __post_init__(self) -> None:
         for name in ("pose_topics", "static_topics"):
@@ -177,11 +187,41 @@ class ReaderConfig:
             for frame, pose in self.fixed_poses.items()
         }
         object.__setattr__(self, "fixed_poses", MappingProxyType(fixed))
+        for name in ("max_chunk_bytes", "max_samples"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value <= 0:
+                raise _config(f"{name} must be a positive integer, got {value!r}")
 
     def __hash__(self) -> int:
         maps = ("frame_names", "fixed_poses")
         fields = [getattr(self, f) for f in self.__dataclass_fields__ if f not in maps]
         return hash((*fields, *(tuple(getattr(self, m).items()) for m in maps)))
+
+
+_PROPERTY_HEAD = re.compile(rb'\{"t_ns":(0|[1-9][0-9]{0,18}),')  # as PropertySample writes it
+_SEEN_PROPERTIES = 10_000  # distinct property payloads remembered
+
+
+def _from_json(parse: Callable[[bytes, str], Any], data: bytes, here: Place, log_time: int) -> Any:
+    """``parse(data, "message")``, its IngestError placed ``here`` at ``log_time``; JSON nested
+    too deep, or a number too large for a float, is an IngestError too."""
+    try:
+        return parse(data, "message")
+    except IngestError as exc:
+        raise here.error(str(exc), log_time) from None
+    except RecursionError:
+        raise here.error("message: JSON nested too deeply to read", log_time) from None
+    except (OverflowError, ValueError) as exc:  # numbers too large, or with too many digits
+        raise here.error(f"message: a number is too large ({exc})", log_time) from None
+
+
+def _time(t_ns: int, what: str, here: Place, log_time: int) -> int:
+    """``t_ns`` if dominfer can hold it (before 2262), else an IngestError."""
+    if t_ns > MAX_TIME_NS:
+        raise here.error(
+            f"message: {what} {t_ns} is after the year 2262 (at most {MAX_TIME_NS} ns)", log_time
+        )
+    return t_ns
 
 
 def _config(what: str) -> IngestError:
@@ -213,11 +253,20 @@ def read_log(path: str | Path, config: ReaderConfig | None = None) -> IngestedLo
         raise place.error(what, hint="pass the path of one .mcap log")
     log = _LogReader(place, cfg)
     with source.open("rb") as stream:
-        scan(stream, place, log)
-    return log.finish()
+        found = scan(stream, place, log, ScanLimits(max_chunk_bytes=cfg.max_chunk_bytes))
+    return log.finish(found.method)
 
 
 # --- the records -------------------------------------------------------------------------------
+
+
+class _Handler:
+    """What is done with the messages of one channel: ``decode`` takes a batch of them;
+    ``pose`` says whether they are pose messages (whose reading order matters)."""
+
+    def __init__(self, decode: BatchDecoder, pose: bool) -> None:
+        self.decode = decode
+        self.pose = pose
 
 
 class _LogReader:
@@ -227,12 +276,13 @@ class _LogReader:
         self.place = place
         self.cfg = config
         self.columns = TransformColumns()
-        self.handlers: dict[int, Callable[[Message], None] | None] = {}
+        self.handlers: dict[int, _Handler | None] = {}
         self.found: dict[str, str] = {}  # topic → "schema (encoding)", every topic seen
         self.pose_topics: set[str] = set()
         self.unsupported: dict[str, str] = {}  # pose topics whose schema is not accepted
         self.metadata_records: dict[str, dict[str, str]] = {}
         self.property_rows: tuple[list[int], list[str], list[str], list[float]] = ([], [], [], [])
+        self.seen_properties: dict[bytes, list[tuple[str, str, float]]] = {}
         self.actions: list[ActionLabel] = []
         self.read = 0
         self.last_time: int | None = None
@@ -250,13 +300,47 @@ class _LogReader:
         """A metadata record; of several with one name the last counts."""
         self.metadata_records[record.name] = dict(record.metadata)
 
-    def message(self, message: Message) -> None:
-        """A message of any channel; those without a handler are skipped."""
-        self.last_time = message.log_time
-        handler = self.handlers.get(message.channel_id)
-        if handler is not None:
-            handler(message)
-            self.read += 1
+    def messages(self, batch: Messages) -> None:
+        """Messages of any channels; those without a handler are skipped. Pose messages are
+        decoded in reading order, in runs of one channel."""
+        handlers = self.handlers
+        ids = np.unique(batch.channel).tolist()
+        wanted = [c for c in ids if handlers.get(c) is not None]
+        if not wanted:
+            return
+        runs: list[tuple[int, NDArray[np.intp] | None]] = []
+        if len(ids) == 1:
+            runs.append((ids[0], None))
+        else:
+            channel = batch.channel
+            poses = [c for c in wanted if handlers[c].pose]  # type: ignore[union-attr]
+            runs += [(c, np.flatnonzero(channel == c)) for c in wanted if c not in poses]
+            rows = np.flatnonzero(np.isin(channel, poses))
+            if len(rows):
+                cuts = np.flatnonzero(channel[rows][1:] != channel[rows][:-1]) + 1
+                runs += [(int(channel[r[0]]), r) for r in np.split(rows, cuts)]
+        for code, taken in runs:
+            part = batch if taken is None else batch.take(taken)
+            handler = handlers[code]
+            if handler is not None:  # always: runs hold wanted channels only
+                handler.decode(part)
+            self.read += len(part)
+            self.last_time = int(part.log_time[-1])
+        if len(self.columns) > self.cfg.max_samples:
+            raise self.place.error(
+                f"the log holds more than {self.cfg.max_samples} transforms",
+                self.last_time,
+                "raise ReaderConfig.max_samples to read it",
+            )
+
+    def index_unusable(self, why: str) -> None:
+        """The file is whole, but its index is not: it is read from the start."""
+        self.warnings.append(
+            self.place.warning(
+                f"the file's index cannot be used ({why}): read from the start instead, "
+                "which is slower; `mcap recover FILE -o FIXED.mcap` writes a new index"
+            )
+        )
 
     def truncated(self, size: int) -> None:
         """The file ends before its closing records."""
@@ -287,7 +371,7 @@ class _LogReader:
         self.found.setdefault(topic, described)
         here = self.place.at(topic=topic)
         cfg = self.cfg
-        handler: Callable[[Message], None] | None
+        handler: _Handler | None
         if topic == cfg.properties_topic:
             handler = self._json_handler(channel, schema, PROPERTIES_SCHEMA_NAME, self._property)
         elif topic == cfg.actions_topic:
@@ -304,7 +388,7 @@ class _LogReader:
 
     def _pose_handler(
         self, channel: Channel, schema: Schema | None, here: Place
-    ) -> Callable[[Message], None] | None:
+    ) -> _Handler | None:
         topic = channel.topic
         names = self.cfg.frame_names.get(topic) or topic.strip("/").rsplit("/", 1)[-1]
         named = schema is not None and (
@@ -329,19 +413,21 @@ class _LogReader:
             return None
         schema_name = "" if schema is None else schema.name
 
-        def handle(message: Message) -> None:
+        def handle(batch: Messages) -> None:
             try:
-                decode(message.data, message.log_time)
-            except IngestError as exc:
-                raise here.error(f"bad {schema_name} message: {exc}", message.log_time) from None
-            except (AttributeError, TypeError) as exc:  # a protobuf schema without our fields
-                raise here.error(
+                decode(batch)
+            except MessageError as failed:
+                log_time = int(batch.log_time[failed.index])
+                exc = failed.error
+                if isinstance(exc, IngestError):
+                    raise here.error(f"bad {schema_name} message: {exc}", log_time) from None
+                raise here.error(  # a protobuf schema without our fields
                     f"the {schema_name} message lacks a field this reader needs ({exc})",
-                    message.log_time,
+                    log_time,
                     "the file's schema differs from Foxglove's",
                 ) from None
 
-        return handle
+        return _Handler(handle, pose=True)
 
     def _json_handler(
         self,
@@ -349,38 +435,55 @@ class _LogReader:
         schema: Schema | None,
         expected: str,
         take: Callable[[bytes, Place, int], None],
-    ) -> Callable[[Message], None] | None:
+    ) -> _Handler | None:
         here = self.place.at(topic=channel.topic)
         if channel.message_encoding != "json" or (schema is not None and schema.name != expected):
             self.warnings.append(
                 here.warning(f"carries {self.found[channel.topic]}, not {expected} (json): skipped")
             )
             return None
-        return lambda message: take(message.data, here, message.log_time)
+
+        def handle(batch: Messages) -> None:
+            data = batch.data
+            rows = zip(
+                batch.start.tolist(), batch.end.tolist(), batch.log_time.tolist(), strict=True
+            )
+            for start, end, log_time in rows:
+                take(data[start:end], here, log_time)
+
+        return _Handler(handle, pose=False)
 
     def _property(self, data: bytes, here: Place, log_time: int) -> None:
-        try:
-            sample = PropertySample.from_json(data, "message")
-        except IngestError as exc:
-            raise here.error(str(exc), log_time) from None
+        # A recorder writes the same values again and again with a new time, so a message that
+        # differs from one already read only in its leading t_ns is not parsed again: the rest
+        # of its bytes, checked once, give the same values.
         times, objects, properties, values = self.property_rows
-        for obj, props in sample.values.items():
-            for prop, value in props.items():
-                times.append(sample.t_ns)
-                objects.append(obj)
-                properties.append(prop)
-                values.append(value)
+        head = _PROPERTY_HEAD.match(data)
+        rest = data[head.end() :] if head is not None else b""
+        rows = self.seen_properties.get(rest) if head is not None else None
+        t_ns = int(head.group(1)) if head is not None else 0
+        if rows is None or t_ns > MAX_TIME_NS:
+            sample = _from_json(PropertySample.from_json, data, here, log_time)
+            t_ns = _time(sample.t_ns, "t_ns", here, log_time)
+            rows = [(o, p, v) for o, props in sample.values.items() for p, v in props.items()]
+            if head is not None and len(self.seen_properties) < _SEEN_PROPERTIES:
+                self.seen_properties[rest] = rows
+        for obj, prop, value in rows:
+            times.append(t_ns)
+            objects.append(obj)
+            properties.append(prop)
+            values.append(value)
 
     def _action(self, data: bytes, here: Place, log_time: int) -> None:
-        try:
-            self.actions.append(ActionLabel.from_json(data, "message"))
-        except IngestError as exc:
-            raise here.error(str(exc), log_time) from None
+        label = _from_json(ActionLabel.from_json, data, here, log_time)
+        _time(label.end_ns, "end_ns", here, log_time)
+        self.actions.append(label)
 
     # --- the result ----------------------------------------------------------------------------
 
-    def finish(self) -> IngestedLog:
-        """The log read so far, checked and resolved into the world frame."""
+    def finish(self, method: Literal["index", "linear"] = "linear") -> IngestedLog:
+        """The log read so far (through the file's ``method``), checked and resolved into the
+        world frame."""
         cfg, place = self.cfg, self.place
         self._check_topics()
         scene = self._scene()
@@ -444,6 +547,7 @@ class _LogReader:
             properties=self._property_table(),
             actions=tuple(sorted(self.actions, key=lambda a: (a.start_ns, a.end_ns, a.name))),
             warnings=tuple(self.warnings),
+            read_method=method,
         )
 
     def _check_topics(self) -> None:
@@ -489,10 +593,19 @@ class _LogReader:
                 "it shows (their types and sizes)",
                 hint=SCENE_HINT,
             )
+        hint = f"or {SCENE_HINT}"
         try:
             return SceneInfo.from_metadata(record)
         except IngestError as exc:
-            raise self.place.error(str(exc), hint=f"or {SCENE_HINT}") from None
+            raise self.place.error(str(exc), hint=hint) from None
+        except RecursionError:
+            raise self.place.error(
+                f"{SCENE_METADATA}: its JSON is nested too deeply to read", hint=hint
+            ) from None
+        except (OverflowError, ValueError) as exc:  # numbers too large, or with too many digits
+            raise self.place.error(
+                f"{SCENE_METADATA}: a number is too large ({exc})", hint=hint
+            ) from None
 
     def _log_name(self, frame: str) -> str:
         return self.cfg.gripper_frame if frame == GRIPPER_FRAME else frame
