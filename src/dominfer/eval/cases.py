@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, Any
 
 from dominfer.atomic import atomic_write_text
 from dominfer.errors import DominferError
-from dominfer.eval.results import EvalError, ResultRow
+from dominfer.eval.results import EvalError, ResultRow, case_key
 
 if TYPE_CHECKING:
     from dominfer.sim.world import Fidelity
@@ -95,9 +95,7 @@ class Case:
     @property
     def key(self) -> str:
         """The row's key."""
-        return ResultRow(
-            self.experiment, self.method, self.task, self.objects, self.seed, False, 0, 0, 0, 0, ""
-        ).key
+        return case_key(self.experiment, self.method, self.task, self.objects, self.seed)
 
 
 def fresh_seed(objects: int, index: int) -> int:
@@ -189,33 +187,33 @@ def run_case(case: Case) -> ResultRow:
     started = time.perf_counter()
     try:
         if case.experiment == "search-cost":
-            return _search_case(case)
+            return _search_case(case, started)
         info = json.loads((Path(case.prepared) / DONE).read_text(encoding="utf-8"))
         if info.get("error"):
-            return _failed(case, "preparation failed", str(info["error"]), started)
+            return _row(case, started, reason="preparation failed", detail=str(info["error"]))
         chosen = method(str(info["method"]))  # a case's name may add to it: ours-uniform-qv1
         if chosen.kind in ("domain", "given"):
             return _domain_case(case, info, started)
         return _policy_case(case, started)
     except DominferError as exc:
-        return _failed(case, "error", str(exc), started)
+        return _row(case, started, reason="error", detail=str(exc))
 
 
-def _failed(case: Case, reason: str, detail: str, started: float) -> ResultRow:
+def _row(case: Case, started: float, **measured: Any) -> ResultRow:
+    """The row of ``case``: its identity, the time since ``started`` and what was measured."""
+    values: dict[str, Any] = {
+        "success": False, "queries": 0, "requested": 0, "plan_length": 0, "reason": "",
+        "validation": case.validation, **measured,
+    }  # fmt: skip
+    values["detail"] = str(values.get("detail", ""))[:500]
     return ResultRow(
         case.experiment,
         case.method,
         case.task,
         case.objects,
         case.seed,
-        False,
-        round(time.perf_counter() - started, 3),
-        0,
-        0,
-        0,
-        reason,
-        detail[:500],
-        validation=case.validation,
+        time_s=round(time.perf_counter() - started, 3),
+        **values,
     )
 
 
@@ -233,21 +231,16 @@ def _domain_case(case: Case, info: dict[str, object], started: float) -> ResultR
     with TampValidator([problem], Vocabulary.default(), config) as validator:
         (outcome,) = validator.validate(domain).problems
     omega = info.get("omega")
-    return ResultRow(
-        case.experiment,
-        case.method,
-        case.task,
-        case.objects,
-        case.seed,
-        outcome.success,
-        round(time.perf_counter() - started, 3),
-        outcome.queries,
-        outcome.queries + outcome.cached_queries,
-        len(outcome.plan),
-        str(outcome.reason),
-        outcome.detail[:500],
+    return _row(
+        case,
+        started,
+        success=outcome.success,
+        queries=outcome.queries,
+        requested=outcome.queries + outcome.cached_queries,
+        plan_length=len(outcome.plan),
+        reason=str(outcome.reason),
+        detail=outcome.detail,
         omega_size=len(omega) if isinstance(omega, list) else 0,
-        validation=case.validation,
     )
 
 
@@ -256,23 +249,20 @@ def _policy_case(case: Case, started: float) -> ResultRow:
 
     problem = sample_problem(case.task, case.objects, case.seed)
     run = _bc().run_for_eval(case.prepared, problem, case.limit_s)
-    return ResultRow(
-        case.experiment,
-        case.method,
-        case.task,
-        case.objects,
-        case.seed,
-        bool(run["success"]),
-        round(time.perf_counter() - started, 3),
-        int(run["skills"]),
-        int(run["skills"]),
-        int(run["steps"]),
-        str(run["reason"]),
-        str(run.get("detail", ""))[:500],
+    return _row(
+        case,
+        started,
+        success=bool(run["success"]),
+        queries=int(run["skills"]),
+        requested=int(run["skills"]),
+        plan_length=int(run["steps"]),
+        reason=str(run["reason"]),
+        detail=str(run.get("detail", "")),
+        validation=0,
     )
 
 
-def _search_case(case: Case) -> ResultRow:
+def _search_case(case: Case, started: float) -> ResultRow:
     from dominfer.inference.pipeline import InferConfig, infer
     from dominfer.planning.execute import TampConfig
     from dominfer.sim.world import Fidelity
@@ -285,23 +275,16 @@ def _search_case(case: Case) -> ResultRow:
         seed=case.seed,
         tamp=TampConfig(fidelity=Fidelity(case.fidelity)),
     )
-    started = time.perf_counter()
     result = infer([case.demo], config)
     totals = result.report.totals
-    return ResultRow(
-        case.experiment,
-        case.method,
-        case.task,
-        case.objects,
-        case.seed,
-        result.success,
-        round(time.perf_counter() - started, 3),
-        totals.queries,
-        totals.requested_queries,
-        0,
-        "solved" if result.success else "no domain solved Q_v",
-        " ".join(result.report.omega),
+    return _row(
+        case,
+        started,
+        success=result.success,
+        queries=totals.queries,
+        requested=totals.requested_queries,
+        reason="solved" if result.success else "no domain solved Q_v",
+        detail=" ".join(result.report.omega),
         candidates=totals.candidates,
         omega_size=len(result.report.omega),
-        validation=case.validation,
     )
