@@ -165,6 +165,7 @@ def write_version(
     try:
         manifest = fill(stage)
         atomic_write_text(stage / MANIFEST, manifest.to_json() + "\n")
+        os.chmod(stage / MANIFEST, 0o644)  # readable by all, as the tables are
         _fsync_tree(stage)
         try:
             os.rename(stage, target)  # a non-empty target makes this fail: never overwritten
