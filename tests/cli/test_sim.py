@@ -67,3 +67,18 @@ def test_sim_demo_bad_input_exit_codes(tmp_path: Path) -> None:
     result = runner.invoke(app, ["sim", "demo", "-t", "stacking", "-o", out, "--fidelity", "fast"])
     assert result.exit_code == 2
     assert not Path(out).exists()
+
+
+def test_sim_human_writes_a_bag_and_its_scene_file(tmp_path: Path) -> None:
+    from dominfer.ingest import read_log
+    from dominfer.ingest.scene_file import read_scene, reader_config
+
+    out = tmp_path / "human.mcap"
+    args = ["sim", "human", "-t", "stacking", "-n", "2", "--format", "ros2", "--out", str(out)]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.output
+    assert "moves: pick(block" in result.output and "human.scene.yaml" in result.output
+    log = read_log(out, reader_config(read_scene(tmp_path / "human.scene.yaml")))
+    assert not log.labelled and "gripper" not in log.frames and "camera" in log.frames
+    bad = runner.invoke(app, [*args[:-2], "--format", "avi", "--out", str(out)])
+    assert bad.exit_code == 2 and "--format" in bad.output

@@ -5,10 +5,14 @@ from collections.abc import Callable, Iterator
 from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
 import polars as pl
 import pytest
 
 from dominfer.errors import IngestError, UnknownNameError
+from dominfer.ingest import IngestConfig, LogicalTrajectory, ingest
+from dominfer.ingest.capture.tracker_import import import_poses
+from dominfer.ingest.scene_file import read_scene, reader_config
 from dominfer.ingest.segmentation import (
     EFFECT_REGISTRY,
     GRIPPER_PREDICATES,
@@ -23,6 +27,7 @@ from dominfer.logic.action import State
 from dominfer.logic.atoms import Atom
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.rollout.demonstrator import DemoConfig, DemoResult, record_demo
+from dominfer.rollout.human import Format, HumanConfig, HumanDemo, TrackerConfig, record_human_demo
 from dominfer.sim.tasks import TASKS
 from tests.ingest.conftest_series import (
     CUBE,
@@ -334,3 +339,91 @@ def test_noisy_demos_segment_into_the_executed_actions(
 ) -> None:
     result = unlabelled_demo(task, 2, noisy=True)
     _check_segmented(ingest_file(result.path), result, exact_states=False)
+
+
+# --- human demonstrations: no gripper, camera-frame poses, tracker noise, lost frames ----------
+
+
+def _noisy(
+    rng: np.random.Generator, position: tuple[float, float, float], sigma: float
+) -> tuple[float, ...]:
+    return tuple(float(v) for v in np.asarray(position) + rng.normal(0.0, sigma, 3))
+
+
+def test_a_jittering_and_briefly_occluded_still_cube_makes_no_action() -> None:
+    """5 mm tracker noise, single-frame jumps of 2 cm, and 0.4 s lost twice: nothing moved."""
+    rng = np.random.default_rng(0)
+    period = round(SECOND / 30)
+    objects = [TABLE, SceneObject("a", "block", CUBE), SceneObject("b", "block", CUBE)]
+    samples: dict[str, list[tuple[int, tuple[float, ...], tuple[float, ...]]]] = {"a": [], "b": []}
+    for k in range(300):
+        for name, where in (("a", (0.5, 0.2, 0.02)), ("b", (0.5, 0.0, 0.02))):
+            if name == "a" and (60 <= k < 72 or 200 <= k < 212):
+                continue  # occluded by the hand reaching past it
+            position = _noisy(rng, where, 0.005)
+            if k % 47 == 5:  # the tracker jumps for one frame
+                position = (position[0] + 0.02, position[1], position[2] + 0.01)
+            samples[name].append((k * period, position, IDENTITY))
+    log = make_log(objects, {"table": [(0, *TABLE_POSE)], **samples})
+    trajectory = segment(log, evaluate(log, VOCAB), VOCAB)
+    assert trajectory.steps == ()
+    assert Atom.parse("on_table(a)") in trajectory.final_state
+
+
+def test_a_noisy_carried_cube_without_a_gripper_is_picked_then_stacked() -> None:
+    """The carried cube of the hand-made log, with 3 mm noise and its lift lost to occlusion."""
+    rng = np.random.default_rng(1)
+    clean = _carried_cube_log()
+    rows = []
+    for t, frame, *pose in clean.poses.iter_rows():
+        if frame == "a" and 1.0 * SECOND <= t < 1.2 * SECOND:
+            continue  # the hand hides the cube as it lifts it
+        if frame in ("a", "b"):
+            pose[:3] = _noisy(rng, (pose[0], pose[1], pose[2]), 0.003)
+        rows.append((t, frame, *pose))
+    log = replace(clean, poses=pl.DataFrame(rows, schema=clean.poses.schema, orient="row"))
+    trajectory = segment(log, evaluate(log, VOCAB), VOCAB)
+    assert [str(a) for a in trajectory.actions] == ["pick(a)", "stack(a,b)"]
+    pick, stack = trajectory.steps
+    # the lift was not seen: the pick is less sure than the stack, whose landing was
+    assert 0.5 <= pick.confidence < stack.confidence == 1.0
+    assert Atom.parse("holding(a)") in pick.post and Atom.parse("hand_empty()") in stack.post
+
+
+def _ingest_human(demo: HumanDemo, tmp: Path) -> LogicalTrajectory:
+    scene = read_scene(demo.scene_file)
+    path = demo.path
+    if demo.format == "foundationpose":
+        path = tmp / f"{demo.path.name}.mcap"
+        import_poses(demo.path, path, scene)
+    return ingest(path, IngestConfig(reader=reader_config(scene))).trajectory
+
+
+@pytest.mark.parametrize("fmt", ["ros2", "foundationpose"])
+@pytest.mark.parametrize(("noise", "drop"), [(0.0, 0.0), (1.0, 0.0), (2.0, 0.05)])
+def test_a_person_stacking_three_cubes_is_two_picks_and_two_stacks(
+    fmt: Format, noise: float, drop: float, tmp_path: Path
+) -> None:
+    """The issue's recording: a ROS 2 bag (or FoundationPose folder) of a person stacking three
+    cubes, camera-frame poses at 30 Hz, the cube tilting in the hand, pauses between moves."""
+    tracker = TrackerConfig(noise_mm=noise, noise_deg=noise, drop_rate=drop)
+    out = tmp_path / ("fp" if fmt == "foundationpose" else "bag.mcap")
+    demo = record_human_demo("stacking", 3, 0, out, HumanConfig(tracker=tracker), format=fmt)
+    trajectory = _ingest_human(demo, tmp_path)
+    assert trajectory.actions == demo.actions
+    assert [a.name for a in trajectory.actions] == ["pick", "stack", "pick", "stack"]
+    assert all(s.confidence >= 0.75 for s in trajectory.steps)  # lost frames lower it a little
+    for step, move in zip(trajectory.steps[::2], demo.moves, strict=True):
+        assert step.start_ns <= move.start_ns + SECOND // 3  # found where it happened
+
+
+@pytest.mark.parametrize(
+    ("task", "n"),
+    [("unstacking", 3), ("sorting", 3), ("hanoi", 3), ("cooking", 2), ("table_cleaning", 3)],
+)
+def test_human_demos_of_the_tasks_segment_at_3_mm_3_degrees_10_percent_lost(
+    task: str, n: int, tmp_path: Path
+) -> None:
+    tracker = TrackerConfig(noise_mm=3.0, noise_deg=3.0, drop_rate=0.1)
+    demo = record_human_demo(task, n, 1, tmp_path / "h.mcap", HumanConfig(tracker=tracker))
+    assert _ingest_human(demo, tmp_path).actions == demo.actions

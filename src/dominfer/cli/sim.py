@@ -116,3 +116,50 @@ def demo(
     if failed:
         typer.secho(f"{failed} of {len(targets)} demos failed", fg=typer.colors.RED, err=True)
         raise typer.Exit(1)
+
+
+@app.command("human")
+@reports_errors
+def human(
+    task: str = typer.Option(..., "--task", "-t", help="Task name (see `dominfer sim tasks`)."),
+    objects: int = typer.Option(3, "--objects", "-n", help="Number of movable objects."),
+    seed: int = typer.Option(0, "--seed", "-s", help="Problem seed; the same seed, the same demo."),
+    out: Path = typer.Option(
+        ..., "--out", "-o", help="Output: a .mcap log or ROS 2 bag, or a FoundationPose folder."
+    ),
+    format: str = typer.Option(
+        "mcap", "--format", "-f", help="mcap (dominfer log), ros2 (bag of TF) or foundationpose."
+    ),
+    noise_mm: float = typer.Option(2.0, "--noise-mm", help="Tracker position noise, mm."),
+    noise_deg: float = typer.Option(2.0, "--noise-deg", help="Tracker rotation noise, degrees."),
+    drop: float = typer.Option(0.05, "--drop", help="Share of frames lost in runs, 0-1."),
+    rate: float = typer.Option(30.0, "--rate", help="Tracker frames per second."),
+) -> None:
+    """Generate a human demonstration: objects moved by hand, seen by a pose tracker.
+
+    The objects are lifted, carried with a tilt and a wobble and set down where the task's
+    reference plan puts them, with pauses between moves; poses come in the camera frame with
+    tracker noise and lost frames, no gripper, no labels. The scene file (objects, the fixtures'
+    poses) is written beside the recording; read the recording with `--scene` where it has no
+    dominfer.scene record (the ROS 2 bag).
+    """
+    from dominfer.rollout.human import (
+        FORMATS,
+        HumanConfig,
+        MotionConfig,
+        TrackerConfig,
+        record_human_demo,
+    )
+
+    if format not in FORMATS:
+        raise typer.BadParameter(f"choose one of {', '.join(FORMATS)}", param_hint="--format")
+    config = HumanConfig(
+        MotionConfig(rate_hz=rate),
+        TrackerConfig(noise_mm=noise_mm, noise_deg=noise_deg, drop_rate=drop),
+    )
+    made = record_human_demo(task, objects, seed, out, config, format=format)
+    moves = ", ".join(" ".join(str(a) for a in m.actions) for m in made.moves)
+    typer.echo(
+        f"{made.path}: {task}, {objects} objects, seed {seed}; moves: {moves}; "
+        f"scene file {made.scene_file}"
+    )

@@ -4,207 +4,77 @@ Without action labels (a human demonstration, or a sim demo recorded with ``labe
 actions are found in the data:
 
 1. **Events.** Each action of the effect registry names the predicate whose change marks the
-   moment it happens (:attr:`ActionEffect.event`): an object is grasped or released (``holding``
-   switches; without a tracked gripper, the object leaves or reaches a support), or a process
-   finishes (``cleaned``, ``cooked``, ``drawn``, ``labeled`` switch). Events closer than
-   ``merge_events_s`` are one action.
-2. **Calm periods.** A tick is calm when the gripper is slower than ``speed_threshold`` and no
-   property (the gripper's width included) changes faster than ``property_rate_threshold``.
-   Without a tracked gripper the movable objects' speeds take the gripper's place; with one
-   they are left out, since objects move only with the gripper and their tracked poses are the
-   noisier. Two consecutive actions are separated at the longest calm period between their
-   events or, with none, at the stillest tick between them; the first action starts after the
-   last calm period before it, the last ends at the first calm period after it.
-3. **Naming.** The change between a segment's pre-image and post-image is matched against
-   :data:`EFFECT_REGISTRY`: for each action whose key changes are all observed, with arguments of
-   fitting types, the confidence is the fraction of its expected changes (and required context
-   atoms) observed. The best action wins: highest confidence, then most changes explained, then
-   the most arguments (the more specific explanation), then registry order.
+   moment it happens (:attr:`~dominfer.ingest.action_effects.ActionEffect.event`): an object is
+   grasped or released (``holding`` switches), or a process finishes (``cleaned``, ``cooked``,
+   ``drawn``, ``labeled`` switch). Events closer than ``merge_events_s`` are one action.
 
-Without a tracked gripper ``holding`` and ``hand_empty`` are not observable, and are left out of
-both the key changes and the confidence.
+   - With a tracked gripper (its pose and finger width), ``holding`` is the gripper's.
+   - Without one (a person's hands), grasps and releases are read from each object's own
+     motion and support (:mod:`dominfer.ingest.object_motion`): where it rests, robustly to
+     tracker noise, lost frames and tilt, and when it is carried between two rests. A rest
+     where the object rests on nothing (held still in the air) is part of the move; a jittering
+     or briefly occluded object that stays where it was makes no move. The classifiers are then
+     evaluated again on the denoised poses (each rest one pose) with the hand placed at the
+     carried object, so ``holding`` and ``hand_empty`` are observed as with a gripper, and
+     the pre- and post-images are read from that series. Each action's confidence is the
+     naming confidence times the evidence of its move: how far the object went (full at
+     1.5 × ``min_lift_m``) and how much of its grasp (or release) the tracker saw.
+
+2. **Calm periods.** A tick is calm when the gripper (without one: every movable object, on its
+   denoised track) is slower than ``speed_threshold`` and no property (the gripper's width
+   included) changes faster than ``property_rate_threshold``. Two consecutive actions are
+   separated at the longest calm period between their events or, with none, at the stillest tick
+   between them; a grasp and the release of the same move, without a gripper, at a calm period
+   in the air or else at the move's apex, where the object is surely carried. The first action
+   starts after the last calm period before it, the last ends at the first calm period after it.
+3. **Naming.** The change between a segment's pre-image and post-image is matched against
+   :data:`~dominfer.ingest.action_effects.EFFECT_REGISTRY` by
+   :func:`~dominfer.ingest.action_effects.name_change`.
 """
 
 from __future__ import annotations
 
-import itertools
 import math
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Literal
 
 import numpy as np
 import polars as pl
 
 from dominfer.errors import IngestError, UnknownNameError
-from dominfer.ingest.series import AtomSeries, align, remove_flickers
+from dominfer.ingest.action_effects import (
+    EFFECT_REGISTRY,
+    GRIPPER_PREDICATES,
+    HOLDING,
+    SUPPORT_PREDICATES,
+    ActionEffect,
+    name_change,
+)
+from dominfer.ingest.object_motion import MotionThresholds, ObjectMove, ObjectTracks, track_objects
+from dominfer.ingest.series import (
+    ABSENT_GRIPPER_POSITION,
+    OPEN_GRIPPER_WIDTH,
+    AtomSeries,
+    IntArray,
+    align,
+    evaluate,
+)
 from dominfer.ingest.tables import IngestedLog
 from dominfer.ingest.trajectory import LogicalTrajectory, TrajectoryStep
 from dominfer.log_format import GRIPPER_FRAME, GRIPPER_WIDTH
-from dominfer.logic.action import GroundAction, State
-from dominfer.logic.atoms import Atom, LiftedAtom
 from dominfer.logic.classifiers import BoolArray
 from dominfer.logic.geometry import FloatArray
 from dominfer.logic.scene import SceneArrays
 from dominfer.logic.vocabulary import Vocabulary
 
-GRIPPER_PREDICATES = frozenset({"holding", "hand_empty"})
-"""Predicates that only a tracked gripper makes observable."""
-
-SUPPORT_PREDICATES = ("on", "on_table", "in_region", "in_sink", "on_stove", "in_bin")
-"""Predicates saying that their first argument rests on or in something. Without a tracked
-gripper an object is taken to be carried while none of them holds for it or while it moves, and
-a grasp or release is the moment it starts or stops being carried. (``on_peg`` is left out: a
-disk lifted up a peg's stick is still threaded on it.)"""
-
-HOLDING = "holding"
-
-
-# --- the effect registry -----------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class Change:
-    """An expected change: one of ``atoms`` appears (``+``) or disappears (``-``).
-
-    A ``key`` change must be observed (where it is observable) for the action to be named at all.
-    Variables that are not parameters of the action match any object.
-    """
-
-    sign: Literal["+", "-"]
-    atoms: tuple[LiftedAtom, ...]
-    key: bool = False
-
-    def __str__(self) -> str:
-        return self.sign + "|".join(str(a) for a in self.atoms) + ("!" if self.key else "")
-
-
-@dataclass(frozen=True)
-class ActionEffect:
-    """The typical effect of a vocabulary action, by which a segment is named.
-
-    ``parameters`` are the action's parameter names in order; ``event`` is the predicate whose
-    switch marks the moment the action happens; ``requires`` are atoms that hold in the
-    pre-image (context, e.g. the pen is held while drawing).
-    """
-
-    action: str
-    parameters: tuple[str, ...]
-    changes: tuple[Change, ...]
-    event: str
-    requires: tuple[LiftedAtom, ...] = ()
-    description: str = ""
-
-    @property
-    def arity(self) -> int:
-        """Number of parameters."""
-        return len(self.parameters)
-
-
-EFFECT_REGISTRY: dict[str, ActionEffect] = {}
-"""The effect signature of every action segmentation can name, in order of priority."""
-
-
-def _lifted(text: str) -> LiftedAtom:
-    name, _, rest = text.partition("(")
-    args = tuple(a.strip() for a in rest.rstrip(")").split(",") if a.strip())
-    return LiftedAtom(name.strip(), args)
-
-
-def _change(text: str) -> Change:
-    """The change written ``+on(o,u)!`` (see :func:`register_effect`)."""
-    sign, body = text[0], text[1:]
-    if sign not in "+-":
-        raise IngestError(f"effect change {text!r} must start with + or -")
-    key = body.endswith("!")
-    atoms = tuple(_lifted(a) for a in body.rstrip("!").split("|"))
-    return Change("+" if sign == "+" else "-", atoms, key)
-
-
-def register_effect(
-    action: str,
-    parameters: Sequence[str],
-    *changes: str,
-    event: str = HOLDING,
-    requires: Sequence[str] = (),
-    description: str = "",
-) -> ActionEffect:
-    """Register the typical effect of ``action`` with parameters ``parameters``.
-
-    Each change is written ``+atom`` (appears) or ``-atom`` (disappears), atoms as ``on(o,u)``;
-    ``a|b`` lists alternatives of which one suffices, and a trailing ``!`` marks a key change.
-    ``event`` is the predicate whose switch marks the moment the action happens; ``requires``
-    are atoms (same syntax) that hold in the pre-image.
-    """
-    if action in EFFECT_REGISTRY:
-        raise IngestError(f"the effect of action {action!r} is registered twice")
-    effect = ActionEffect(
-        action,
-        tuple(parameters),
-        tuple(_change(c) for c in changes),
-        event,
-        tuple(_lifted(r) for r in requires),
-        description,
-    )
-    if not any(c.key for c in effect.changes):
-        raise IngestError(f"the effect of action {action!r} has no key change")
-    EFFECT_REGISTRY[action] = effect
-    return effect
-
-
-_FROM = "on_table(o)|in_sink(o)|on_stove(o)|in_bin(o)|in_region(o,r)"
-register_effect(
-    "pick", ("o",), "+holding(o)!", "-hand_empty()", f"-{_FROM}!",
-    description="o is grasped and lifted off the table, a region, the sink, stove or bin",
-)  # fmt: skip
-register_effect(
-    "unstack", ("o", "u"), "+holding(o)!", "-hand_empty()", "-on(o,u)!", "+clear(u)",
-    description="o is grasped and lifted off the support u",
-)  # fmt: skip
-register_effect(
-    "put_down", ("o",), "-holding(o)!", "+hand_empty()", "+on_table(o)!",
-    description="held o is released onto the table",
-)  # fmt: skip
-register_effect(
-    "stack", ("o", "u"), "-holding(o)!", "+hand_empty()", "+on(o,u)!", "-clear(u)",
-    description="held o is released onto the support u",
-)  # fmt: skip
-register_effect(
-    "place", ("o", "r"), "-holding(o)!", "+hand_empty()", "+in_region(o,r)!",
-    description="held o is released into region r",
-)  # fmt: skip
-register_effect(
-    "put_in_sink", ("o",), "-holding(o)!", "+hand_empty()", "+in_sink(o)!",
-    description="held o is released into the sink",
-)  # fmt: skip
-register_effect(
-    "put_on_stove", ("o",), "-holding(o)!", "+hand_empty()", "+on_stove(o)!",
-    description="held o is released onto the stove",
-)  # fmt: skip
-register_effect(
-    "put_in_bin", ("o",), "-holding(o)!", "+hand_empty()", "+in_bin(o)!",
-    description="held o is released into the bin",
-)  # fmt: skip
-register_effect(
-    "place_on_peg", ("o", "p"), "-holding(o)!", "+hand_empty()", "+on_peg(o,p)!",
-    description="held o is threaded onto peg p",
-)  # fmt: skip
-register_effect(
-    "wash", ("o",), "+cleaned(o)!", event="cleaned", requires=("in_sink(o)",),
-    description="o in the sink becomes clean",
-)  # fmt: skip
-register_effect(
-    "cook", ("o",), "+cooked(o)!", event="cooked", requires=("on_stove(o)",),
-    description="o on the stove becomes cooked",
-)  # fmt: skip
-register_effect(
-    "draw", ("pen", "paper"), "+drawn(paper)!", event="drawn", requires=("holding(pen)",),
-    description="paper is drawn on with the held pen",
-)  # fmt: skip
-register_effect(
-    "label", ("pen", "o"), "+labeled(o)!", event="labeled", requires=("holding(pen)",),
-    description="o is labelled with the held pen",
-)  # fmt: skip
+__all__ = [
+    "EFFECT_REGISTRY",
+    "GRIPPER_PREDICATES",
+    "SegmentationConfig",
+    "name_change",
+    "segment",
+]
 
 
 # --- configuration -----------------------------------------------------------------------------
@@ -215,7 +85,7 @@ class SegmentationConfig:
     """Thresholds of :func:`segment`."""
 
     # m/s: the gripper (or, without one, a movable object) faster than this is moving: the tick
-    # is not calm. Without a gripper, an object this fast is taken to be carried.
+    # is not calm.
     speed_threshold: float = 0.02
     # s: speeds are displacements over this window, which averages out tracker jitter.
     speed_window_s: float = 0.1
@@ -230,6 +100,8 @@ class SegmentationConfig:
     min_confidence: float = 0.0
     # The registry entries that may name a segment; None: every one the vocabulary has.
     actions: tuple[str, ...] | None = field(default=None)
+    # Without a tracked gripper: how rests and moves are told apart in each object's motion.
+    motion: MotionThresholds = field(default_factory=MotionThresholds)
 
     def __post_init__(self) -> None:
         for name in (
@@ -264,8 +136,10 @@ def segment(
     """The logical trajectory of an unlabelled log, found in the data (steps ``"segmented"``).
 
     ``series`` must be the predicate series of ``log`` (:func:`dominfer.ingest.series.evaluate`);
-    the log's scene is aligned again on its clock to measure motion. Pre- and post-images are
-    read as :func:`dominfer.ingest.trajectory.from_labels` reads them, at the segment's ends.
+    the log's scene is aligned again on its clock to measure motion. With a tracked gripper,
+    pre- and post-images are read from ``series`` as
+    :func:`dominfer.ingest.trajectory.from_labels` reads them, at the segment's ends; without
+    one, from the series of the denoised poses with the hand placed (see the module docstring).
     """
     cfg = config or SegmentationConfig()
     vocab = vocabulary or Vocabulary.default()
@@ -285,31 +159,247 @@ def segment(
     )
     effects = _effects(vocab, cfg)
     rate = series.config.rate_hz
-    speeds, activity = _activity(scene, gripper, cfg, rate)
-    calm = _calm_runs(activity <= 1.0, max(1, round(cfg.min_calm_s * rate)))
-    carried = None if gripper else _carried(series, scene, speeds > cfg.speed_threshold)
-    events = _event_ticks(series, effects, carried)
-    groups = _group(events, max(1, round(cfg.merge_events_s * rate)))
-    observable = frozenset(p for p in series.predicates if gripper or p not in GRIPPER_PREDICATES)
     types = dict(zip(scene.names, scene.types, strict=True))
+    if not gripper:
+        return _segment_by_hand(log, series, scene, effects, types, vocab, cfg)
+    activity = _activity(scene, scene.positions, True, cfg, rate)
+    calm = _calm_runs(activity <= 1.0, max(1, round(cfg.min_calm_s * rate)))
+    events = _event_ticks(series, effects)
+    groups = _group(events, max(1, round(cfg.merge_events_s * rate)))
     while True:  # drop the events whose segment no action explains, and place the others again
         steps: list[TrajectoryStep | None] = []
         for start, end in _windows(groups, calm, activity):
-            start_ns = int(series.ticks[start])
-            end_ns = int(series.ticks[end]) if end < series.num_steps else series.end_ns
-            pre, post = series.state_before(start_ns), series.state_from(end_ns)
-            named = name_change(pre, post, effects, observable, types, vocab)
-            if named is None or named[1] < cfg.min_confidence:
-                steps.append(None)
-                continue
-            action, confidence = named
-            step = TrajectoryStep(action, start_ns, end_ns, pre, post, "segmented", confidence)
-            steps.append(step)
+            steps.append(
+                _step(series, start, end, effects, series.predicates, types, vocab, cfg, 1.0)
+            )
         if all(s is not None for s in steps):
             break
         groups = [g for g, step in zip(groups, steps, strict=True) if step is not None]
     found = tuple(s for s in steps if s is not None)
     return LogicalTrajectory(series.source, found, series.state_at(0), series.state_at(-1))
+
+
+def _step(
+    series: AtomSeries,
+    start: int,
+    end: int,
+    effects: Sequence[ActionEffect],
+    observable: frozenset[str],
+    types: Mapping[str, str],
+    vocab: Vocabulary,
+    cfg: SegmentationConfig,
+    evidence: float,
+) -> TrajectoryStep | None:
+    """The named step of the window ``[start, end)`` of ``series``, or None when no action
+    explains it with at least ``cfg.min_confidence``."""
+    start_ns = int(series.ticks[start])
+    end_ns = int(series.ticks[end]) if end < series.num_steps else series.end_ns
+    pre, post = series.state_before(start_ns), series.state_from(end_ns)
+    named = name_change(pre, post, effects, observable, types, vocab)
+    if named is None:
+        return None
+    action, confidence = named
+    confidence *= evidence
+    if confidence < cfg.min_confidence:
+        return None
+    return TrajectoryStep(action, start_ns, end_ns, pre, post, "segmented", confidence)
+
+
+# --- without a gripper -------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class _Event:
+    """An event of a log without a gripper: ticks ``[first, last]``; a ``grasp`` or ``release``
+    of a move, or a ``process`` switch."""
+
+    first: int
+    last: int
+    kind: Literal["grasp", "release", "process"]
+    move: ObjectMove | None = None
+
+    @property
+    def order(self) -> tuple[int, int]:
+        """Sort key: a release before a process before a grasp at the same tick (one hand)."""
+        return (self.first, {"release": 0, "process": 1, "grasp": 2}[self.kind])
+
+
+def _segment_by_hand(
+    log: IngestedLog,
+    series: AtomSeries,
+    scene: SceneArrays,
+    effects: Sequence[ActionEffect],
+    types: Mapping[str, str],
+    vocab: Vocabulary,
+    cfg: SegmentationConfig,
+) -> LogicalTrajectory:
+    """Segmentation of a log without a tracked gripper (see the module docstring)."""
+    rate = series.config.rate_hz
+    movables = tuple(scene.names[i] for i in scene.indices_of_type("movable"))
+    merge: frozenset[tuple[int, int]] = frozenset()
+    for _ in range(3):  # rests in the air join the moves around them; a few rounds settle it
+        tracks = track_objects(log, series.ticks, movables, cfg.motion, merge=merge)
+        clean = evaluate(_hand_log(log, series.ticks, tracks), vocab, series.config)
+        in_air = _rests_in_air(clean, tracks) - merge
+        if not in_air:
+            break
+        merge = merge | in_air
+    carried = tracks.carried()
+    positions = scene.positions.copy()
+    positions[:, scene.indices_of_type("movable")] = tracks.positions
+    activity = _activity(scene, positions, False, cfg, rate)
+    calm = _calm_runs(activity <= 1.0, max(1, round(cfg.min_calm_s * rate)))
+    events = [_Event(m.grasp, m.grasp, "grasp", m) for m in tracks.moves]
+    events += [_Event(m.release, m.release, "release", m) for m in tracks.moves]
+    processes = [e for e in effects if e.event != HOLDING]
+    gap = max(1, round(cfg.merge_events_s * rate))
+    events += [_Event(a, b, "process") for a, b in _group(_event_ticks(clean, processes), gap)]
+    while True:  # drop the events whose segment no action explains, and place the others again
+        events.sort(key=lambda e: e.order)
+        steps: list[TrajectoryStep | None] = []
+        for event, (start, end) in zip(
+            events, _hand_windows(events, calm, activity, clean, tracks, carried), strict=True
+        ):
+            evidence = _evidence(event, cfg)
+            steps.append(
+                _step(clean, start, end, effects, clean.predicates, types, vocab, cfg, evidence)
+            )
+        if all(s is not None for s in steps):
+            break
+        events = [e for e, step in zip(events, steps, strict=True) if step is not None]
+    found = tuple(s for s in steps if s is not None)
+    return LogicalTrajectory(series.source, found, clean.state_at(0), clean.state_at(-1))
+
+
+def _evidence(event: _Event, cfg: SegmentationConfig) -> float:
+    """How surely a grasp or release happened: full once the object went 1.5 × ``min_lift_m``
+    and the tracker saw the moment; half for one the tracker never saw. 1 for a process."""
+    move = event.move
+    if move is None:
+        return 1.0
+    distance = min(1.0, move.excursion / (1.5 * cfg.motion.min_lift_m))
+    seen = move.grasp_seen if event.kind == "grasp" else move.release_seen
+    return distance * (0.5 + 0.5 * min(1.0, seen / 0.6))
+
+
+def _hand_log(log: IngestedLog, ticks: IntArray, tracks: ObjectTracks) -> IngestedLog:
+    """``log`` with the movable objects on their denoised tracks at every tick, and a hand: at
+    the carried object, closed, while one is carried (the one grasped last, should two be);
+    far away and open otherwise."""
+    steps = len(ticks)
+    hand = np.broadcast_to(ABSENT_GRIPPER_POSITION, (steps, 3)).copy()
+    width = np.full(steps, OPEN_GRIPPER_WIDTH)
+    for move in tracks.moves:  # sorted by grasp: a later grasp takes the hand
+        span = slice(move.grasp, move.release)
+        hand[span] = tracks.positions[span, move.index]
+        width[span] = 0.0
+    names = list(tracks.names)
+    frames = [*names, GRIPPER_FRAME]
+    positions = np.concatenate([tracks.positions, hand[:, None]], axis=1)  # (T, M + 1, 3)
+    down = np.broadcast_to((1.0, 0.0, 0.0, 0.0), (steps, 1, 4))
+    quaternions = np.concatenate([tracks.quaternions, down], axis=1)
+    index = np.repeat(np.arange(len(frames)), steps)
+    time = np.tile(ticks, len(frames))
+    p = positions.transpose(1, 0, 2).reshape(-1, 3)
+    q = quaternions.transpose(1, 0, 2).reshape(-1, 4)
+    moved = pl.DataFrame(
+        {
+            "t_ns": time,
+            "frame": pl.Series(frames, dtype=pl.String).gather(index),
+            "x": p[:, 0],
+            "y": p[:, 1],
+            "z": p[:, 2],
+            "qx": q[:, 0],
+            "qy": q[:, 1],
+            "qz": q[:, 2],
+            "qw": q[:, 3],
+        },
+        schema=log.poses.schema,
+    )
+    kept = log.poses.filter(~pl.col("frame").is_in(frames))
+    grip = pl.DataFrame(
+        {"t_ns": ticks, "object": GRIPPER_FRAME, "property": GRIPPER_WIDTH, "value": width},
+        schema=log.properties.schema,
+    )
+    properties = log.properties.filter(pl.col("object") != GRIPPER_FRAME)
+    return replace(
+        log,
+        poses=pl.concat([kept, moved]).sort("frame", "t_ns", maintain_order=True),
+        properties=pl.concat([properties, grip]),
+    )
+
+
+def _rests_in_air(series: AtomSeries, tracks: ObjectTracks) -> frozenset[tuple[int, int]]:
+    """The rests (object index, start) between two moves where the object rests on nothing."""
+    supported = np.zeros((series.num_steps, len(tracks.names)), dtype=np.bool_)
+    position = {name: k for k, name in enumerate(tracks.names)}
+    for i, atom in enumerate(series.atoms):
+        if atom.predicate in SUPPORT_PREDICATES and atom.objects and atom.objects[0] in position:
+            supported[:, position[atom.objects[0]]] |= series.values[:, i]
+    out = set()
+    for k, rests in enumerate(tracks.rests):
+        for start, end in rests[1:-1]:
+            if not supported[(start + end) // 2, k]:
+                out.add((k, start))
+    return frozenset(out)
+
+
+def _hand_windows(
+    events: Sequence[_Event],
+    calm: Sequence[tuple[int, int]],
+    activity: FloatArray,
+    series: AtomSeries,
+    tracks: ObjectTracks,
+    carried: BoolArray,
+) -> list[tuple[int, int]]:
+    """The tick window ``[start, end)`` of each event's action (see the module docstring)."""
+    steps = len(activity)
+    if not events:
+        return []
+    starts, ends = [0] * len(events), [steps] * len(events)
+    before = [b for _, b in calm if b <= events[0].first]
+    starts[0] = before[-1] if before else 0
+    after = [a for a, _ in calm if a >= events[-1].last]
+    ends[-1] = after[0] if after else steps
+    for i in range(len(events) - 1):
+        e, f = events[i], events[i + 1]
+        if e.kind == "grasp" and f.kind == "release" and e.move is f.move and e.move is not None:
+            move = e.move
+            # a calm period in the air splits the move; else its apex, surely off every support
+            inside = [
+                (a, b)
+                for a, b in calm
+                if a >= move.grasp
+                and b <= move.release
+                and carried[a:b, move.index].all()
+                and not _supported(series, tracks.names[move.index], a, b)
+            ]
+            if inside:
+                a, b = max(inside, key=lambda run: (run[1] - run[0], -run[0]))
+                ends[i], starts[i + 1] = a, b
+            else:
+                ends[i], starts[i + 1] = move.apex, move.apex + 1
+            continue
+        last, first = e.last, f.first
+        between = [(a, b) for a, b in calm if a >= last and b <= first]
+        if between:
+            a, b = max(between, key=lambda run: (run[1] - run[0], -run[0]))
+            ends[i], starts[i + 1] = a, b
+        elif first > last:  # the stillest tick from the event on: it ends one, starts the next
+            stillest = last + int(np.argmin(activity[last:first]))
+            ends[i], starts[i + 1] = stillest, stillest + 1
+        else:  # events at once: read both at the later one
+            ends[i], starts[i + 1] = last, last
+    return [(start, max(end, start + 1)) for start, end in zip(starts, ends, strict=True)]
+
+
+def _supported(series: AtomSeries, name: str, start: int, end: int) -> bool:
+    """Whether a support atom of ``name`` holds at some tick of ``[start, end)``."""
+    return any(
+        series.values[start:end, i].any()
+        for i, atom in enumerate(series.atoms)
+        if atom.predicate in SUPPORT_PREDICATES and atom.objects and atom.objects[0] == name
+    )
 
 
 def _effects(vocabulary: Vocabulary, config: SegmentationConfig) -> tuple[ActionEffect, ...]:
@@ -343,28 +433,34 @@ def _displacement_rate(values: FloatArray, window: int, rate_hz: float) -> Float
 
 
 def _activity(
-    scene: SceneArrays, gripper: bool, config: SegmentationConfig, rate: float
-) -> tuple[FloatArray, FloatArray]:
-    """The (T, M) speed of each movable object (m/s, scene order) and the (T,) activity: the
-    largest ratio of a speed or property rate to its threshold (calm where it is at most 1)."""
+    scene: SceneArrays,
+    positions: FloatArray,
+    gripper: bool,
+    config: SegmentationConfig,
+    rate: float,
+) -> FloatArray:
+    """(T,) the largest ratio of a speed or property rate to its threshold (calm where it is at
+    most 1): of the gripper and its width with a gripper, else of the movable objects at
+    ``positions`` (T, N, 3), and of every property."""
     window = max(1, round(config.speed_window_s * rate))
     speed = max(config.speed_threshold, 1e-12)
     prop_rate = max(config.property_rate_threshold, 1e-12)
-    objects = _displacement_rate(scene.positions[:, scene.indices_of_type("movable")], window, rate)
     parts = [np.zeros(scene.num_steps)]
     if gripper:
         grip = _displacement_rate(scene.gripper_position[:, np.newaxis], window, rate)
         parts.append(grip[:, 0] / speed)
         width = _displacement_rate(scene.gripper_width[:, np.newaxis, np.newaxis], window, rate)
         parts.append(width[:, 0] / prop_rate)
-    elif objects.shape[1]:
-        parts.append(objects.max(axis=1) / speed)
+    else:
+        objects = _displacement_rate(positions[:, scene.indices_of_type("movable")], window, rate)
+        if objects.shape[1]:
+            parts.append(objects.max(axis=1) / speed)
     for key in sorted(scene.properties):
         rates = _displacement_rate(scene.properties[key][..., np.newaxis], window, rate)
         if rates.shape[1]:
             parts.append(rates.max(axis=1) / prop_rate)
     activity: FloatArray = np.max(np.stack(parts), axis=0)
-    return objects, activity
+    return activity
 
 
 def _runs(flags: BoolArray) -> list[tuple[int, int]]:
@@ -381,38 +477,18 @@ def _calm_runs(calm: BoolArray, min_ticks: int) -> list[tuple[int, int]]:
     return [(a, b) for a, b in _runs(calm) if b - a >= min_ticks]
 
 
-def _event_ticks(
-    series: AtomSeries, effects: Iterable[ActionEffect], carried: BoolArray | None
-) -> list[int]:
-    """Sorted ticks at which an event predicate switches (the first tick of its new value).
-
-    ``carried`` (T, M), when given, stands in for ``holding`` (no gripper is tracked).
-    """
+def _event_ticks(series: AtomSeries, effects: Iterable[ActionEffect]) -> list[int]:
+    """Sorted ticks at which an event predicate of ``effects`` switches (the first tick of its
+    new value)."""
     predicates = {e.event for e in effects}
     columns = [
-        series.values[:, i]
-        for i, atom in enumerate(series.atoms)
-        if atom.predicate in predicates and (carried is None or atom.predicate != HOLDING)
+        series.values[:, i] for i, atom in enumerate(series.atoms) if atom.predicate in predicates
     ]
-    if carried is not None and HOLDING in predicates:
-        columns.extend(carried.T)
     if not columns:
         return []
     stacked = np.stack(columns, axis=1)
     switched = (stacked[1:] != stacked[:-1]).any(axis=1)
     return (np.flatnonzero(switched) + 1).tolist()
-
-
-def _carried(series: AtomSeries, scene: SceneArrays, moving: BoolArray) -> BoolArray:
-    """(T, M) for each movable object: it rests on or in nothing, or it moves; filtered like the
-    series (changes shorter than its minimum duration removed)."""
-    movables = [scene.names[i] for i in scene.indices_of_type("movable")]
-    supported = np.zeros((series.num_steps, len(movables)), dtype=np.bool_)
-    position = {name: k for k, name in enumerate(movables)}
-    for i, atom in enumerate(series.atoms):
-        if atom.predicate in SUPPORT_PREDICATES and atom.objects and atom.objects[0] in position:
-            supported[:, position[atom.objects[0]]] |= series.values[:, i]
-    return remove_flickers(~supported | moving[:, : len(movables)], series.config.min_ticks)
 
 
 def _group(events: Sequence[int], gap: int) -> list[tuple[int, int]]:
@@ -449,154 +525,3 @@ def _windows(
             ends[i], starts[i + 1] = stillest, stillest + 1
     # a window holds at least its event's tick (a calm period may start right at the event)
     return [(start, max(end, start + 1)) for start, end in zip(starts, ends, strict=True)]
-
-
-# --- naming ------------------------------------------------------------------------------------
-
-
-def name_change(
-    pre: State,
-    post: State,
-    effects: Iterable[ActionEffect],
-    observable: frozenset[str],
-    types: Mapping[str, str],
-    vocabulary: Vocabulary,
-) -> tuple[GroundAction, float] | None:
-    """The action of ``effects`` that best explains the change from ``pre`` to ``post``, with
-    its confidence; None when no action's key changes are observed.
-
-    ``observable`` are the predicates that could be seen to change; ``types`` maps each object
-    to its type. See the module doc for how actions are ranked.
-    """
-    evidence = _Evidence.of(pre, post, observable)
-    best: tuple[tuple[float, int, int, int], GroundAction, float] | None = None
-    for priority, effect in enumerate(effects):
-        action = vocabulary.action(effect.action)
-        param_types = dict(zip(effect.parameters, (p.type for p in action.parameters), strict=True))
-        for binding in _bindings(effect, evidence, types, param_types, vocabulary):
-            hits, total = _score(effect, binding, evidence)
-            confidence = hits / total
-            rank = (confidence, hits, effect.arity, -priority)
-            ground = GroundAction(effect.action, tuple(binding[p] for p in effect.parameters))
-            if best is None or rank > best[0]:
-                best = (rank, ground, confidence)
-    return None if best is None else (best[1], best[2])
-
-
-_Sign = Literal["+", "-", "="]  # appeared, disappeared, held before
-
-
-@dataclass(frozen=True)
-class _Evidence:
-    """What a segment shows, by predicate: the atoms it added, deleted, and that held before."""
-
-    atoms: Mapping[tuple[_Sign, str], tuple[Atom, ...]]
-    observable: frozenset[str]
-
-    @classmethod
-    def of(cls, pre: State, post: State, observable: frozenset[str]) -> _Evidence:
-        index: dict[tuple[_Sign, str], list[Atom]] = {}
-        parts: tuple[tuple[_Sign, State], ...] = (("+", post - pre), ("-", pre - post), ("=", pre))
-        for sign, atoms in parts:
-            for atom in sorted(atoms):
-                if atom.predicate in observable:
-                    index.setdefault((sign, atom.predicate), []).append(atom)
-        return cls({k: tuple(v) for k, v in index.items()}, observable)
-
-    def visible(self, patterns: Iterable[LiftedAtom]) -> list[LiftedAtom]:
-        """The patterns over observable predicates."""
-        return [p for p in patterns if p.predicate in self.observable]
-
-    def matches(
-        self,
-        sign: _Sign,
-        pattern: LiftedAtom,
-        binding: Mapping[str, str],
-        parameters: Sequence[str],
-    ) -> list[dict[str, str]]:
-        """``binding`` extended in every way that makes ``pattern`` match an atom of ``sign``."""
-        atoms = self.atoms.get((sign, pattern.predicate), ())
-        return [b for a in atoms if (b := _unify(pattern, a, binding, parameters)) is not None]
-
-
-def _unify(
-    pattern: LiftedAtom, atom: Atom, binding: Mapping[str, str], parameters: Sequence[str]
-) -> dict[str, str] | None:
-    """``binding`` extended so that ``pattern`` matches ``atom``; free variables match anything."""
-    if len(pattern.variables) != len(atom.objects):
-        return None
-    out = dict(binding)
-    local: dict[str, str] = {}
-    for var, obj in zip(pattern.variables, atom.objects, strict=True):
-        scope = out if var in parameters else local
-        if scope.setdefault(var, obj) != obj:
-            return None
-    return out
-
-
-def _bindings(
-    effect: ActionEffect,
-    evidence: _Evidence,
-    types: Mapping[str, str],
-    param_types: Mapping[str, str],
-    vocabulary: Vocabulary,
-) -> list[dict[str, str]]:
-    """Every binding of the effect's parameters under which its observable key changes are
-    observed, with distinct arguments of fitting types.
-
-    Key changes bind the parameters they mention, then required atoms that held before (where
-    one does), then any object of the parameter's type binds what is left.
-    """
-    params = effect.parameters
-    keys = [c for c in effect.changes if c.key and evidence.visible(c.atoms)]
-    if not keys:
-        return []
-    bindings: list[dict[str, str]] = [{}]
-    for change in keys:
-        bindings = [
-            extended
-            for b in bindings
-            for pattern in evidence.visible(change.atoms)
-            for extended in evidence.matches(change.sign, pattern, b, params)
-        ]
-    for required in evidence.visible(effect.requires):
-        bindings = [
-            extended
-            for b in bindings
-            for extended in (evidence.matches("=", required, b, params) or [b])
-        ]
-
-    def fits(obj: str, param: str) -> bool:
-        return vocabulary.types.is_subtype(types[obj], param_types[param])
-
-    complete: list[dict[str, str]] = []
-    for b in bindings:
-        free = [p for p in params if p not in b]
-        choices = [[o for o in sorted(types) if fits(o, p)] for p in free]
-        for objects in itertools.product(*choices):
-            full = {**b, **dict(zip(free, objects, strict=True))}
-            values = [full[p] for p in params]
-            if (
-                all(fits(full[p], p) for p in params)
-                and len(set(values)) == len(values)
-                and full not in complete
-            ):
-                complete.append(full)
-    return complete
-
-
-def _score(
-    effect: ActionEffect, binding: Mapping[str, str], evidence: _Evidence
-) -> tuple[int, int]:
-    """(observed, observable) counts of the effect's expected changes and required atoms."""
-    params = effect.parameters
-    hits = total = 0
-    for change in effect.changes:
-        patterns = evidence.visible(change.atoms)
-        if patterns:
-            total += 1
-            hits += any(evidence.matches(change.sign, p, binding, params) for p in patterns)
-    for required in evidence.visible(effect.requires):
-        total += 1
-        hits += bool(evidence.matches("=", required, binding, params))
-    return hits, total

@@ -1,0 +1,144 @@
+"""Precision and recall of segmenting generated human demonstrations, per task and noise level.
+
+    .venv/bin/python benchmarks/bench_segmentation.py [--logs 20] [--tasks stacking hanoi ...]
+        [--objects 2 3 4] [--levels 0/0/0 2/2/0.05 3/3/0.1 5/5/0.2] [--workers 2]
+
+For every task, ``--logs`` problems (seeds 0, 1, …, object counts cycling through ``--objects``)
+are placed once by the kinematic skills (:func:`dominfer.rollout.human.place_objects`) and
+written as human demonstrations (:func:`dominfer.rollout.human.record_human_demo`: hand-like
+moves, no gripper, camera-frame poses) at each noise level ``MM/DEG/DROP`` (position noise in
+mm, rotation noise in degrees, share of frames lost in runs), then ingested without labels with
+their scene files. A found action is right when it is the true one (name and objects) in the
+true order: matches are the longest common subsequence of the found and the true actions;
+precision = matches / found, recall = matches / true, summed over the logs of a cell. ``exact``
+is the share of logs segmented into exactly the true actions; ``conf`` the mean confidence of
+the found actions. The issue's bar: ≥ 0.95 up to 3 mm / 3° and 10 % drops.
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+
+DEFAULT_TASKS = (
+    "stacking",
+    "unstacking",
+    "sorting",
+    "hanoi",
+    "washing",
+    "grilling",
+    "cooking",
+    "table_cleaning",
+)
+DEFAULT_LEVELS = ("0/0/0", "1/1/0.05", "2/2/0.05", "3/3/0.1", "4/4/0.15", "5/5/0.2")
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """One log's segmentation against its truth."""
+
+    task: str
+    level: str
+    truth: int
+    found: int
+    matched: int
+    confidence: float
+    seconds: float
+
+
+def lcs(a: Sequence[object], b: Sequence[object]) -> int:
+    """The length of the longest common subsequence of ``a`` and ``b``."""
+    row = [0] * (len(b) + 1)
+    for x in a:
+        previous = 0
+        for j, y in enumerate(b, 1):
+            current = row[j]
+            row[j] = previous + 1 if x == y else max(row[j], row[j - 1])
+            previous = current
+    return row[-1]
+
+
+def run_problem(task: str, n: int, seed: int, levels: Sequence[str]) -> list[Outcome]:
+    """Place one problem, write it at every level, segment each log."""
+    from dominfer.ingest import IngestConfig, ingest
+    from dominfer.ingest.scene_file import read_scene, reader_config
+    from dominfer.rollout.human import HumanConfig, TrackerConfig, place_objects, record_human_demo
+
+    placements = place_objects(task, n, seed)
+    out = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for level in levels:
+            mm, deg, drop = (float(v) for v in level.split("/"))
+            config = HumanConfig(tracker=TrackerConfig(noise_mm=mm, noise_deg=deg, drop_rate=drop))
+            path = Path(tmp) / f"{task}-{n}-{seed}.mcap"
+            demo = record_human_demo(task, n, seed, path, config, placements=placements)
+            started = time.perf_counter()
+            reader = reader_config(read_scene(demo.scene_file))
+            result = ingest(demo.path, IngestConfig(reader=reader, ignore_labels=True))
+            seconds = time.perf_counter() - started
+            found = result.trajectory.actions
+            confidence = sum(s.confidence for s in result.trajectory.steps)
+            out.append(
+                Outcome(
+                    task,
+                    level,
+                    len(demo.actions),
+                    len(found),
+                    lcs(demo.actions, found),
+                    confidence,
+                    seconds,
+                )
+            )
+    return out
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--logs", type=int, default=20, help="logs per task and noise level")
+    parser.add_argument("--tasks", nargs="+", default=list(DEFAULT_TASKS))
+    parser.add_argument("--objects", nargs="+", type=int, default=[2, 3, 4])
+    parser.add_argument("--levels", nargs="+", default=list(DEFAULT_LEVELS))
+    parser.add_argument("--workers", type=int, default=2)
+    args = parser.parse_args()
+    jobs = [
+        (task, args.objects[seed % len(args.objects)], seed, args.levels)
+        for task in args.tasks
+        for seed in range(args.logs)
+    ]
+    started = time.perf_counter()
+    outcomes: list[Outcome] = []
+    with ProcessPoolExecutor(max_workers=args.workers) as pool:
+        for found in pool.map(run_problem, *zip(*jobs, strict=True)):
+            outcomes.extend(found)
+    print(
+        f"segmentation of generated human demos: {args.logs} logs per cell, objects "
+        f"{args.objects}, levels MM/DEG/DROP ({time.perf_counter() - started:.0f} s)"
+    )
+    print()
+    print("| task | noise mm/deg/drop | logs | true | found | precision | recall | exact | conf |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for task in args.tasks:
+        for level in args.levels:
+            cell = [o for o in outcomes if o.task == task and o.level == level]
+            truth = sum(o.truth for o in cell)
+            found = sum(o.found for o in cell)
+            matched = sum(o.matched for o in cell)
+            exact = sum(o.matched == o.truth == o.found for o in cell) / len(cell)
+            conf = sum(o.confidence for o in cell) / max(found, 1)
+            print(
+                f"| {task} | {level} | {len(cell)} | {truth} | {found} | "
+                f"{matched / max(found, 1):.3f} | {matched / max(truth, 1):.3f} | {exact:.2f} | "
+                f"{conf:.2f} |"
+            )
+    seconds = [o.seconds for o in outcomes]
+    print()
+    print(f"ingest time per log: median {sorted(seconds)[len(seconds) // 2]:.2f} s")
+
+
+if __name__ == "__main__":
+    main()
