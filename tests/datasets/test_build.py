@@ -102,7 +102,7 @@ def test_build_keeps_logs_of_unknown_problems_unlabelled(tmp_path: Path) -> None
 
 
 def test_bad_configs_are_refused() -> None:
-    with pytest.raises(DatasetError, match="takes 2 to 9 objects"):
+    with pytest.raises(DatasetError, match="stacking takes 2 to"):
         GenerateConfig(("stacking",), 1, (1,))
     with pytest.raises(DatasetError, match="listed twice"):
         GenerateConfig(("stacking", "stacking"))

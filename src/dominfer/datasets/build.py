@@ -66,7 +66,7 @@ from dominfer.errors import DatasetError
 from dominfer.ingest.pipeline import IngestConfig
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.rollout.demonstrator import DemoConfig
-from dominfer.sim.tasks import MAX_OBJECTS, TASKS, task
+from dominfer.sim.tasks import TASKS, task
 
 Progress = Callable[[int, int], None]  # (finished, total), called in the driver
 
@@ -99,12 +99,11 @@ class GenerateConfig:
         if not self.objects:
             raise DatasetError("give at least one object count")
         for name in self.tasks:
-            low = TASKS[name].min_objects
-            bad = [n for n in self.objects if not low <= n <= MAX_OBJECTS]
+            low, high = TASKS[name].min_objects, TASKS[name].max_objects
+            bad = [n for n in self.objects if not low <= n <= high]
             if bad:
                 raise DatasetError(
-                    f"task {name} takes {low} to {MAX_OBJECTS} objects, got {bad}",
-                    field="objects",
+                    f"task {name} takes {low} to {high} objects, got {bad}", field="objects"
                 )
 
     def jobs(self) -> list[EpisodeJob]:
