@@ -10,7 +10,19 @@ import sys
 import typer
 
 from dominfer import __version__
-from dominfer.cli import capture, dataset, infer, ingest, learn, plan, sim, train, viz, vocab
+from dominfer.cli import (
+    capture,
+    dataset,
+    infer,
+    ingest,
+    learn,
+    plan,
+    problem,
+    sim,
+    train,
+    viz,
+    vocab,
+)
 from dominfer.cli import eval as evaluate
 from dominfer.cli.output import print_error, reports_errors
 from dominfer.errors import DominferError
@@ -30,6 +42,7 @@ app.add_typer(capture.app, name="capture")
 app.add_typer(dataset.app, name="dataset")
 app.add_typer(train.app, name="train")
 app.add_typer(evaluate.app, name="eval")
+app.add_typer(problem.app, name="problem")
 app.command("infer")(reports_errors(infer.infer))
 app.command("learn")(reports_errors(learn.learn))
 app.command("viz")(reports_errors(viz.viz))

@@ -134,6 +134,12 @@ def human(
     noise_deg: float = typer.Option(2.0, "--noise-deg", help="Tracker rotation noise, degrees."),
     drop: float = typer.Option(0.05, "--drop", help="Share of frames lost in runs, 0-1."),
     rate: float = typer.Option(30.0, "--rate", help="Tracker frames per second."),
+    still: str | None = typer.Option(
+        None,
+        "--still",
+        help="initial or final: no moves, the scene standing still at the problem's start or "
+        "goal (for `dominfer problem from-log`).",
+    ),
 ) -> None:
     """Generate a human demonstration: objects moved by hand, seen by a pose tracker.
 
@@ -150,15 +156,18 @@ def human(
         TrackerConfig,
         record_human_demo,
     )
+    from dominfer.rollout.human_motion import STILLS
 
     if format not in FORMATS:
         raise typer.BadParameter(f"choose one of {', '.join(FORMATS)}", param_hint="--format")
+    if still is not None and still not in STILLS:
+        raise typer.BadParameter("choose initial or final", param_hint="--still")
     config = HumanConfig(
         MotionConfig(rate_hz=rate),
         TrackerConfig(noise_mm=noise_mm, noise_deg=noise_deg, drop_rate=drop),
     )
-    made = record_human_demo(task, objects, seed, out, config, format=format)
-    moves = ", ".join(" ".join(str(a) for a in m.actions) for m in made.moves)
+    made = record_human_demo(task, objects, seed, out, config, format=format, still=still)
+    moves = ", ".join(" ".join(str(a) for a in m.actions) for m in made.moves) or "none"
     typer.echo(
         f"{made.path}: {task}, {objects} objects, seed {seed}; moves: {moves}; "
         f"scene file {made.scene_file}"

@@ -29,7 +29,7 @@ from pathlib import Path
 from dominfer.errors import SimError
 from dominfer.logic.action import GroundAction
 from dominfer.rollout.human_files import FORMATS, Format, write_recording
-from dominfer.rollout.human_motion import HumanMotion, MotionConfig, Move, synthesize
+from dominfer.rollout.human_motion import HumanMotion, MotionConfig, Move, Still, synthesize
 from dominfer.rollout.human_plan import HUMAN_TASKS, Placements, place_objects
 from dominfer.rollout.human_tracker import TrackerConfig, track
 
@@ -84,19 +84,22 @@ def record_human_demo(
     *,
     format: Format = "mcap",
     placements: Placements | None = None,
+    still: Still | None = None,
 ) -> HumanDemo:
     """Generate a human demonstration of ``task_name`` and write it to ``out`` in ``format``,
     with the scene file beside it (see :mod:`dominfer.rollout.human_files`).
 
     ``placements`` (from :func:`place_objects` of the same task, count and seed) skips the
-    simulation, so that one problem can be written at several noise levels quickly.
+    simulation, so that one problem can be written at several noise levels quickly. ``still``
+    writes no moves but the scene standing still in its ``initial`` or ``final`` state, as a
+    recording of a problem's start or goal.
     """
     cfg = config or HumanConfig()
     found = placements or place_objects(task_name, n_objects, seed)
     problem = found.problem
     if (problem.task, problem.n_objects, problem.seed) != (task_name, n_objects, seed):
         raise SimError(f"the placements are of {problem.name}, not {task_name}-{n_objects}-{seed}")
-    motion = synthesize(found, cfg.motion)
+    motion = synthesize(found, cfg.motion, still=still)
     seen = track(motion, cfg.tracker)
     path, scene_file = write_recording(motion, seen, out, format)
     return HumanDemo(path, scene_file, format, motion)

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Literal
 
 import numpy as np
 
@@ -139,9 +140,16 @@ class HumanMotion:
         return {o.name: (o.position, o.quaternion) for o in self.problem.objects if o.fixture}
 
 
-def synthesize(placements: Placements, config: MotionConfig | None = None) -> HumanMotion:
+Still = Literal["initial", "final"]
+STILLS: tuple[Still, ...] = ("initial", "final")
+
+
+def synthesize(
+    placements: Placements, config: MotionConfig | None = None, *, still: Still | None = None
+) -> HumanMotion:
     """The hand-like motion of ``placements`` (see the module docstring); deterministic for a
-    problem and config."""
+    problem and config. With ``still``, no motion: the scene stands still in its initial or its
+    final state for twice ``idle_s`` (as a photo of the start or the goal would show it)."""
     cfg = config or MotionConfig()
     problem = placements.problem
     rng = np.random.default_rng([*problem_key(problem), 23])
@@ -160,8 +168,16 @@ def synthesize(placements: Placements, config: MotionConfig | None = None) -> Hu
             frames.append(({n: pose[n] for n in names}, set(), _copy(props)))
 
     moves: list[Move] = []
-    hold(cfg.idle_s)
     steps = list(placements.steps)
+    if still is not None:
+        for step in steps if still == "final" else []:
+            for name, (position, quaternion) in step.after.items():
+                pose[name] = (np.asarray(position), np.asarray(quaternion))
+            for name, values in step.properties_after.items():
+                props.setdefault(name, {}).update(values)
+        steps = []
+        hold(cfg.idle_s)
+    hold(cfg.idle_s)
     i = 0
     while i < len(steps):
         step = steps[i]
