@@ -163,6 +163,36 @@ def test_only_chunks_holding_a_wanted_topic_are_decompressed(
     assert sum(tf in c for c in channels) == len(decompressed) < len(chunks) - 5
 
 
+def records_of(data: bytes, opcode: int) -> list[int]:
+    """Offsets of a file's top-level records of ``opcode``, up to the footer."""
+    out, pos = [], len(MAGIC)
+    while pos < len(data) - len(MAGIC):
+        found, length = struct.unpack_from("<BQ", data, pos)
+        if found == opcode:
+            out.append(pos)
+        if found == 0x02:
+            break
+        pos += 9 + length
+    return out
+
+
+def test_message_indexes_that_miss_a_message_are_not_trusted(tmp_path: Path) -> None:
+    path, _ = write_reference(tmp_path / "log.mcap", "protobuf")
+    intact = read_log(path)
+    data = bytearray(path.read_bytes())
+    first = records_of(bytes(data), 0x07)[0]  # a chunk's message index of one channel
+    (size,) = struct.unpack_from("<I", data, first + 9 + 2)
+    struct.pack_into("<I", data, first + 9 + 2, size - 16)  # its last message left out
+    path.write_bytes(bytes(data))
+    log = read_log(path)  # the chunk is walked record by record instead
+    assert log.read_method == "index" and log.warnings == ()
+    assert_frame_equal(log.poses, intact.poses)
+    struct.pack_into("<I", data, first + 9 + 2, size)
+    struct.pack_into("<Q", data, first + 9 + 6 + 8, 3)  # its first message put at byte 3
+    path.write_bytes(bytes(data))
+    assert_frame_equal(read_log(path).poses, intact.poses)
+
+
 def test_a_damaged_summary_falls_back_to_the_linear_scan_with_a_warning(tmp_path: Path) -> None:
     path, _ = write_reference(tmp_path / "log.mcap", "protobuf")
     intact = read_log(path)

@@ -375,7 +375,7 @@ class _LogReader:
         if topic == cfg.properties_topic:
             handler = self._json_handler(channel, schema, PROPERTIES_SCHEMA_NAME, self._property)
         elif topic == cfg.actions_topic:
-            handler = self._json_handler(channel, schema, ACTIONS_SCHEMA_NAME, self._action)
+            handler = self._json_handler(channel, schema, ACTIONS_SCHEMA_NAME, self._actions)
         elif topic in cfg.pose_topics or cfg.discover_pose_topics:
             handler = self._pose_handler(channel, schema, here)
             if handler is not None:
@@ -434,7 +434,7 @@ class _LogReader:
         channel: Channel,
         schema: Schema | None,
         expected: str,
-        take: Callable[[bytes, Place, int], None],
+        take: Callable[[Messages, Place], None],
     ) -> _Handler | None:
         here = self.place.at(topic=channel.topic)
         if channel.message_encoding != "json" or (schema is not None and schema.name != expected):
@@ -442,37 +442,38 @@ class _LogReader:
                 here.warning(f"carries {self.found[channel.topic]}, not {expected} (json): skipped")
             )
             return None
+        return _Handler(lambda batch: take(batch, here), pose=False)
 
-        def handle(batch: Messages) -> None:
-            data = batch.data
-            rows = zip(
-                batch.start.tolist(), batch.end.tolist(), batch.log_time.tolist(), strict=True
-            )
-            for start, end, log_time in rows:
-                take(data[start:end], here, log_time)
-
-        return _Handler(handle, pose=False)
-
-    def _property(self, data: bytes, here: Place, log_time: int) -> None:
+    def _property(self, batch: Messages, here: Place) -> None:
         # A recorder writes the same values again and again with a new time, so a message that
         # differs from one already read only in its leading t_ns is not parsed again: the rest
         # of its bytes, checked once, give the same values.
         times, objects, properties, values = self.property_rows
-        head = _PROPERTY_HEAD.match(data)
-        rest = data[head.end() :] if head is not None else b""
-        rows = self.seen_properties.get(rest) if head is not None else None
-        t_ns = int(head.group(1)) if head is not None else 0
-        if rows is None or t_ns > MAX_TIME_NS:
-            sample = _from_json(PropertySample.from_json, data, here, log_time)
-            t_ns = _time(sample.t_ns, "t_ns", here, log_time)
-            rows = [(o, p, v) for o, props in sample.values.items() for p, v in props.items()]
-            if head is not None and len(self.seen_properties) < _SEEN_PROPERTIES:
-                self.seen_properties[rest] = rows
-        for obj, prop, value in rows:
-            times.append(t_ns)
-            objects.append(obj)
-            properties.append(prop)
-            values.append(value)
+        seen, match, data = self.seen_properties, _PROPERTY_HEAD.match, batch.data
+        rows = zip(batch.start.tolist(), batch.end.tolist(), batch.log_time.tolist(), strict=True)
+        for start, end, log_time in rows:
+            head = match(data, start, end)
+            rest = data[head.end() : end] if head is not None else b""
+            found = seen.get(rest) if head is not None else None
+            t_ns = int(head.group(1)) if head is not None else 0
+            if found is None or t_ns > MAX_TIME_NS:
+                message = data[start:end]
+                sample = _from_json(PropertySample.from_json, message, here, log_time)
+                t_ns = _time(sample.t_ns, "t_ns", here, log_time)
+                found = [(o, p, v) for o, props in sample.values.items() for p, v in props.items()]
+                if head is not None and len(seen) < _SEEN_PROPERTIES:
+                    seen[rest] = found
+            for obj, prop, value in found:
+                times.append(t_ns)
+                objects.append(obj)
+                properties.append(prop)
+                values.append(value)
+
+    def _actions(self, batch: Messages, here: Place) -> None:
+        data = batch.data
+        rows = zip(batch.start.tolist(), batch.end.tolist(), batch.log_time.tolist(), strict=True)
+        for start, end, log_time in rows:
+            self._action(data[start:end], here, log_time)
 
     def _action(self, data: bytes, here: Place, log_time: int) -> None:
         label = _from_json(ActionLabel.from_json, data, here, log_time)
@@ -649,7 +650,7 @@ def _fixed(poses: Mapping[str, Pose]) -> dict[str, Trajectory]:
 def _frame_places(raw: RawTransforms, place: Place) -> dict[str, Place]:
     """For each frame, where its transforms came from: the file and its topics."""
     n_topics = len(raw.topic_names)
-    pairs = np.unique(raw.child * n_topics + raw.topic)
+    pairs = np.flatnonzero(np.bincount(raw.child * n_topics + raw.topic))
     topics: dict[str, list[str]] = {}
     for child, topic in zip((pairs // n_topics).tolist(), (pairs % n_topics).tolist(), strict=True):
         topics.setdefault(raw.frame_names[child], []).append(raw.topic_names[topic])

@@ -40,7 +40,7 @@ MAX_TIME_NS = 2**63 - 1
 """The latest time dominfer can hold (int64 nanoseconds: April 2262)."""
 
 HEADER, FOOTER, SCHEMA, CHANNEL, MESSAGE, CHUNK = 0x01, 0x02, 0x03, 0x04, 0x05, 0x06
-CHUNK_INDEX, METADATA, METADATA_INDEX, DATA_END = 0x08, 0x0C, 0x0D, 0x0F
+MESSAGE_INDEX, CHUNK_INDEX, METADATA, METADATA_INDEX = 0x07, 0x08, 0x0C, 0x0D
 
 _RECORD = struct.Struct("<BQ")  # opcode, body length
 _MESSAGE = struct.Struct("<BQHIQ")  # opcode, length, channel id, sequence, log time
@@ -179,6 +179,7 @@ class _ChunkAt:
     crc: int
     compression: str
     channels: frozenset[int] | None  # channels with messages in it (None: not indexed)
+    message_indexes: tuple[int, int] = (0, 0)  # offset and length of its message indexes
 
 
 @dataclass
@@ -203,7 +204,8 @@ def _scan_indexed(reader: _Reader, index: _Index, sink: RecordSink) -> Scan:
             continue
         data = reader.chunk_records(chunk)
         result.batches += 1
-        batch, _ = _split_chunk(data, chunk.offset, wanted)
+        found = reader.indexed_messages(chunk, data, wanted)
+        batch = found if found is not None else _split_chunk(data, chunk.offset, wanted)[0]
         if len(batch):
             sink.messages(batch)
     return result
@@ -329,8 +331,9 @@ class _Reader:
         body.u64()  # message start time
         body.u64()  # message end time
         offset, length = body.u64(), body.u64()
-        channels = frozenset(body.u16_u64_map())
-        body.u64()  # message index length
+        message_indexes = body.u16_u64_map()
+        channels = frozenset(message_indexes)
+        indexes_length = body.u64()
         compression, compressed, size = body.string(), body.u64(), body.u64()
         unknown = sorted(channels - index.channels.keys())
         if unknown:
@@ -355,6 +358,7 @@ class _Reader:
             chunk.crc,
             chunk.compression,
             channels or None,
+            (min(message_indexes.values()), indexes_length) if message_indexes else (0, 0),
         )
 
     def _metadata_at(self, offset: int, length: int) -> Metadata:
@@ -405,6 +409,64 @@ class _Reader:
         if chunk.crc and zlib.crc32(out) != chunk.crc:
             raise _DamageError("the chunk's records do not match its CRC", chunk.offset)
         return out
+
+    def indexed_messages(self, chunk: _ChunkAt, data: bytes, wanted: set[int]) -> Messages | None:
+        """The messages of ``wanted`` channels in the decompressed records ``data`` of
+        ``chunk``, found through its message indexes without walking the records; None when it
+        has none, or they do not account for every message of the chunk (then walk it)."""
+        at, length = chunk.message_indexes
+        if not length:
+            return None
+        try:
+            indexes = list(_records(self.read(at, length, "message indexes"), at))
+        except _DamageError:
+            return None
+        offsets, channels = [], []
+        for opcode, _, body in indexes:
+            if opcode != MESSAGE_INDEX:
+                continue
+            channel_id, size = body.u16(), body.u32()
+            if size % 16 or size > len(body.data) - body.pos:
+                return None
+            entries = np.frombuffer(body.take(size), dtype="<u8").reshape(-1, 2)
+            offsets.append(entries[:, 1])
+            channels.append(np.full(len(entries), channel_id, dtype=np.int64))
+        if not offsets:
+            return None
+        offset = np.concatenate(offsets)
+        order = np.argsort(offset, kind="stable")
+        offset, channel = offset[order].astype(np.int64), np.concatenate(channels)[order]
+        if not len(offset) or offset[0] < 0 or offset[-1] > len(data) - _MESSAGE.size:
+            return None
+        head = _Headers(data)
+        length_of = head.u64[offset + 1]
+        end = offset + _RECORD.size + length_of.astype(np.int64)
+        ok = (
+            (head.u8[offset] == MESSAGE)
+            & (length_of >= _MESSAGE_HEAD)
+            & (length_of <= len(data))
+            & (head.u16[offset + 9] == channel)
+        )
+        if not ok.all() or (end[:-1] > offset[1:]).any() or end[-1] > len(data):
+            return None
+        # the bytes between the indexed messages must hold records, none of them a message
+        gaps = np.flatnonzero(np.r_[offset[0] != 0, end[:-1] != offset[1:], end[-1] != len(data)])
+        bounds = np.r_[0, end]
+        starts_at = np.r_[offset, len(data)]
+        for g in gaps.tolist():
+            if not _no_messages(data, int(bounds[g]), int(starts_at[g])):
+                return None
+        log_time = head.u64[offset + 15]
+        if (log_time > MAX_TIME_NS).any():
+            _time(int(log_time.max()), chunk.offset)
+        keep = np.isin(channel, list(wanted))
+        return Messages(
+            data,
+            channel[keep],
+            log_time[keep].astype(np.int64),
+            (offset + _RECORD.size + _MESSAGE_HEAD)[keep],
+            end[keep],
+        )
 
     # --- everything, from the start ------------------------------------------------------------
 
@@ -462,6 +524,31 @@ class _Reader:
     def _known_channel(self, channel: Channel) -> tuple[Channel, Schema | None]:
         """``channel`` with its schema (None if no record before it defines it)."""
         return channel, self.schemas.get(channel.schema_id)
+
+
+class _Headers:
+    """Views of a chunk's records at any byte offset: bytes, 2- and 8-byte little-endian
+    unsigned integers (padded, so that a view may start near the end)."""
+
+    def __init__(self, data: bytes) -> None:
+        padded = data + bytes(8)
+        count = len(data) + 1
+        self.u8 = np.frombuffer(padded, dtype=np.uint8)
+        self.u16: NDArray[np.uint16] = np.ndarray((count,), "<u2", padded, 0, (1,))
+        self.u64: NDArray[np.uint64] = np.ndarray((count,), "<u8", padded, 0, (1,))
+
+
+def _no_messages(data: bytes, start: int, end: int) -> bool:
+    """Whether ``data[start:end]`` is whole records, none of them a message."""
+    pos = start
+    while pos < end:
+        if end - pos < _RECORD.size:
+            return False
+        opcode, length = _RECORD.unpack_from(data, pos)
+        if opcode == MESSAGE or length > end - pos - _RECORD.size:
+            return False
+        pos += _RECORD.size + length
+    return pos == end
 
 
 def _pending(pending: list[tuple[int, int, bytes]]) -> Messages:

@@ -108,7 +108,8 @@ def check_time_order(raw: RawTransforms, place: Place, static: NDArray[np.bool_]
     rows = np.flatnonzero(~static[raw.topic])
     if len(rows) < 2:
         return
-    order = rows[np.lexsort((rows, raw.child[rows], raw.topic[rows]))]
+    key = raw.topic[rows] * len(raw.frame_names) + raw.child[rows]
+    order = rows[np.argsort(key, kind="stable")]  # by topic, then child, then reading order
     t, topic, child = raw.t_ns[order], raw.topic[order], raw.child[order]
     back = (topic[1:] == topic[:-1]) & (child[1:] == child[:-1]) & (t[1:] < t[:-1])
     if back.any():
@@ -138,8 +139,11 @@ def frame_samples(
     out: dict[str, FrameSamples] = {}
     moving = np.flatnonzero(~is_static)
     if len(moving):
-        order = moving[np.lexsort((moving, raw.t_ns[moving], raw.child[moving]))]
+        order = moving[np.argsort(raw.child[moving], kind="stable")]
         t, child = raw.t_ns[order], raw.child[order]
+        if (t[1:] < t[:-1])[child[1:] == child[:-1]].any():  # not read in time order
+            order = moving[np.lexsort((moving, raw.t_ns[moving], raw.child[moving]))]
+            t, child = raw.t_ns[order], raw.child[order]
         dup = np.zeros(len(order), dtype=bool)
         dup[:-1] = (child[1:] == child[:-1]) & (t[1:] == t[:-1])
         if dup.any():
@@ -181,7 +185,11 @@ def frame_samples(
 
 
 def _samples(raw: RawTransforms, rows: NDArray[np.intp]) -> FrameSamples:
-    codes, parent = np.unique(raw.parent[rows], return_inverse=True)
+    parents = raw.parent[rows]
+    if len(parents) and (parents == parents[0]).all():  # one parent, as most frames have
+        codes, parent = parents[:1], np.zeros(len(rows), dtype=np.int64)
+    else:
+        codes, parent = np.unique(parents, return_inverse=True)
     return FrameSamples(
         raw.t_ns[rows],
         parent.astype(np.int64),

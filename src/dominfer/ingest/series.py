@@ -92,8 +92,11 @@ def clock(log: IngestedLog, config: SeriesConfig | None = None) -> IntArray:
     IngestError when that takes more than ``config.max_ticks`` ticks, naming the frames whose
     poses lie farthest apart.
     """
-    cfg = config or SeriesConfig()
-    poses = _tracked_poses(log)
+    return _clock(log, _tracked_poses(log), config or SeriesConfig())
+
+
+def _clock(log: IngestedLog, poses: pl.DataFrame, cfg: SeriesConfig) -> IntArray:
+    """:func:`clock` of ``log``, whose tracked poses are ``poses``."""
     if poses.height == 0:
         raise IngestError(f"{log.source}: the log has no poses of its scene's objects")
     times = poses.get_column("t_ns")
@@ -141,9 +144,12 @@ def align(log: IngestedLog, config: SeriesConfig | None = None) -> tuple[IntArra
     log with gripper poses but no width gets an open gripper.
     """
     cfg = config or SeriesConfig()
-    ticks = clock(log, cfg)
+    samples = _tracked_poses(log)
+    ticks = _clock(log, samples, cfg)
     names = log.scene.names
-    tracked = set(_tracked_poses(log).get_column("frame").unique().to_list())
+    every = (*names, GRIPPER_FRAME)
+    keys = _codes(samples.get_column("frame"), every)
+    tracked = {every[k] for k in np.flatnonzero(np.bincount(keys, minlength=len(every)))}
     missing = [n for n in names if n not in tracked]
     if missing:
         raise IngestError(
@@ -151,8 +157,16 @@ def align(log: IngestedLog, config: SeriesConfig | None = None) -> tuple[IntArra
             "(check the pose topic and the frame names, or leave them out of the scene)"
         )
     has_gripper = GRIPPER_FRAME in tracked
-    frames = (*names, GRIPPER_FRAME) if has_gripper else names
-    poses = _poses_at(log, ticks, frames, cfg)  # (F, T, 7)
+    frames = every if has_gripper else names
+    if cfg.max_gap_s is not None:
+        _check_gaps(log, samples, int(ticks[-1]), cfg.max_gap_s)
+    poses = _asof(  # (F, T, 7)
+        keys,
+        samples.get_column("t_ns").to_numpy(),
+        samples.select(_POSE_COLUMNS).to_numpy().astype(np.float64),
+        len(frames),
+        ticks,
+    )
     steps = len(ticks)
     if has_gripper:
         gripper_position = poses[-1, :, :3]
@@ -202,12 +216,20 @@ def _asof(
     of the key's newest sample at or before the tick; before the key's first sample, its first
     sample (back-filled). Rows are sample ``i`` of key ``keys[i]`` at ``t_ns[i]``; of several at
     one time the last one given counts. Every key needs a sample."""
-    order = np.lexsort((t_ns, keys))  # stable: equal times keep their order
-    keys, t_ns, values = keys[order], t_ns[order], values[order]
-    bounds = np.searchsorted(keys, np.arange(count + 1))
+    cuts = np.flatnonzero(keys[1:] != keys[:-1]) + 1
+    firsts = keys[np.r_[0, cuts]] if len(keys) else keys
+    grouped = len(firsts) == len(np.unique(firsts))  # each key's rows side by side
+    if grouped and not (t_ns[1:] < t_ns[:-1])[keys[1:] == keys[:-1]].any():
+        bounds = np.r_[0, cuts, len(keys)]  # already by key and time, as a pose table is
+        rows = {int(k): (int(bounds[i]), int(bounds[i + 1])) for i, k in enumerate(firsts)}
+    else:
+        order = np.lexsort((t_ns, keys))  # stable: equal times keep their order
+        keys, t_ns, values = keys[order], t_ns[order], values[order]
+        found = np.searchsorted(keys, np.arange(count + 1))
+        rows = {k: (int(found[k]), int(found[k + 1])) for k in range(count)}
     out = np.empty((count, len(ticks), values.shape[1]))
     for key in range(count):
-        lo, hi = int(bounds[key]), int(bounds[key + 1])
+        lo, hi = rows[key]
         index = np.searchsorted(t_ns[lo:hi], ticks, side="right") - 1
         out[key] = values[lo + np.maximum(index, 0)]
     return out
@@ -219,22 +241,6 @@ def _codes(column: pl.Series, names: tuple[str, ...]) -> IntArray:
         {n: i for i, n in enumerate(names)}, return_dtype=pl.Int64
     ).to_numpy()
     return codes
-
-
-def _poses_at(
-    log: IngestedLog, ticks: IntArray, frames: tuple[str, ...], cfg: SeriesConfig
-) -> FloatArray:
-    """(F, T, 7) position and quaternion of every frame at every tick."""
-    samples = log.poses.filter(pl.col("frame").is_in(list(frames)))
-    if cfg.max_gap_s is not None:
-        _check_gaps(log, samples, int(ticks[-1]), cfg.max_gap_s)
-    return _asof(
-        _codes(samples.get_column("frame"), frames),
-        samples.get_column("t_ns").to_numpy(),
-        samples.select(_POSE_COLUMNS).to_numpy().astype(np.float64),
-        len(frames),
-        ticks,
-    )
 
 
 def _check_gaps(log: IngestedLog, samples: pl.DataFrame, end_ns: int, max_gap_s: float) -> None:
@@ -306,7 +312,7 @@ class AtomSeries:
 
     def __post_init__(self) -> None:
         ticks = np.array(self.ticks, dtype=np.int64)
-        values = np.array(self.values, dtype=np.bool_)
+        values = np.array(self.values, dtype=np.bool_, order="C")
         atoms = tuple(self.atoms)
         where = f"atom series of {self.source}"
         if ticks.ndim != 1 or len(ticks) == 0:
@@ -435,22 +441,17 @@ def evaluate(
     ticks, scene = align(log, cfg)
     evaluation = vocab.evaluate(scene)
     atoms: list[Atom] = []
-    columns: list[BoolArray] = []
+    blocks: list[BoolArray] = []
     for series in evaluation.values():
         atoms.extend(series.atoms)
-        columns.append(series.values)
+        blocks.append(series.values.T)
     order = sorted(range(len(atoms)), key=atoms.__getitem__)
-    if columns:
-        values = np.concatenate(columns, axis=1)[:, order]
+    if blocks:  # atoms by row while they are sorted and filtered: rows are contiguous
+        by_atom = np.concatenate(blocks, axis=0)[order]
+        values = _filter_atoms(by_atom, cfg.min_ticks).T
     else:
         values = np.zeros((len(ticks), 0), dtype=np.bool_)
-    return AtomSeries(
-        str(log.source),
-        ticks,
-        tuple(atoms[i] for i in order),
-        remove_flickers(values, cfg.min_ticks),
-        cfg,
-    )
+    return AtomSeries(str(log.source), ticks, tuple(atoms[i] for i in order), values, cfg)
 
 
 def remove_flickers(values: BoolArray, min_ticks: int) -> BoolArray:
@@ -462,21 +463,25 @@ def remove_flickers(values: BoolArray, min_ticks: int) -> BoolArray:
     at all is left as it is.
     """
     values = np.asarray(values, dtype=np.bool_)
-    steps, count = values.shape
-    out = values.copy()
+    filtered: BoolArray = _filter_atoms(np.array(values.T, order="C"), min_ticks).T.copy()
+    return filtered
+
+
+def _filter_atoms(by_atom: BoolArray, min_ticks: int) -> BoolArray:
+    """:func:`remove_flickers` of ``by_atom`` (A, T): one atom per row, in place."""
+    count, steps = by_atom.shape
     if min_ticks <= 1 or steps == 0 or count == 0:
-        return out
-    # a column that never changes is one run, left as it is: only the others are filtered
-    changing = np.flatnonzero((values[1:] != values[:-1]).any(axis=0))
+        return by_atom
+    # an atom that never changes is one run, left as it is: only the others are filtered
+    changing = np.flatnonzero((by_atom[:, 1:] != by_atom[:, :-1]).any(axis=1))
     if len(changing):
-        out[:, changing] = _filter_runs(values[:, changing], min_ticks)
-    return out
+        by_atom[changing] = _filter_runs(by_atom[changing], min_ticks)
+    return by_atom
 
 
-def _filter_runs(values: BoolArray, min_ticks: int) -> BoolArray:
-    """:func:`remove_flickers` of ``values`` (T, A), ``min_ticks`` > 1."""
-    steps, count = values.shape
-    by_atom = np.ascontiguousarray(values.T)  # (A, T): runs never cross a column start
+def _filter_runs(by_atom: BoolArray, min_ticks: int) -> BoolArray:
+    """The runs of ``by_atom`` (A, T), ``min_ticks`` > 1, filtered."""
+    count, steps = by_atom.shape
     change = np.ones((count, steps), dtype=np.bool_)
     change[:, 1:] = by_atom[:, 1:] != by_atom[:, :-1]
     starts = np.flatnonzero(change)
@@ -490,5 +495,5 @@ def _filter_runs(values: BoolArray, min_ticks: int) -> BoolArray:
     has_next = (next_long < len(runs)) & (column[np.minimum(next_long, len(runs) - 1)] == column)
     source = np.where(has_last, last_long, np.where(has_next, next_long, runs))
     run_values = by_atom.ravel()[starts][source]
-    filtered: BoolArray = np.repeat(run_values, lengths).reshape(count, steps).T.copy()
+    filtered: BoolArray = np.repeat(run_values, lengths).reshape(count, steps)
     return filtered

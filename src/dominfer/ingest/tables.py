@@ -14,6 +14,7 @@ read it. Nothing here needs a simulator or a model.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 from typing import Literal
 
@@ -89,7 +90,7 @@ class IngestedLog:
     # how the file was read: through its summary and chunk index, or from the start
     read_method: Literal["index", "linear"] = "linear"
 
-    @property
+    @cached_property
     def frames(self) -> tuple[str, ...]:
         """Every frame with at least one pose, sorted."""
         return tuple(sorted(self.poses.get_column("frame").unique().to_list()))

@@ -375,6 +375,8 @@ def _resolve_samples(
         )
         return Trajectory(above.t_ns, position, quaternion)
 
+    if own.parents == (world,):  # given in the world frame: nothing to compose
+        return Trajectory(own.t_ns, own.position, own.quaternion)
     n = len(own.t_ns)
     keep = np.zeros(n, dtype=bool)
     position = np.empty((n, 3))
