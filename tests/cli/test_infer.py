@@ -67,6 +67,22 @@ def test_infer_takes_problem_files(demo: Path, tmp_path: Path) -> None:
 def test_infer_usage_errors(demo: Path, tmp_path: Path) -> None:
     bad = runner.invoke(app, ["infer", str(demo), "--search", "magic", "-o", str(tmp_path)])
     assert bad.exit_code == 2
-    bad = runner.invoke(app, ["infer", str(demo), "--prior", "gat", "-o", str(tmp_path)])
+    bad = runner.invoke(app, ["infer", str(demo), "--prior", "magic", "-o", str(tmp_path)])
     assert bad.exit_code == 2
     assert not (tmp_path / "report.json").exists()
+
+
+def test_the_learning_rule_is_an_option(demo: Path, tmp_path: Path) -> None:
+    base = ["infer", str(demo), "--prior", "oracle", "-k", "1", "--probes", "0"]
+    kept = {}
+    for rule in ("needed", "effects"):
+        out = tmp_path / rule
+        result = runner.invoke(app, [*base, "--negatives", rule, "-o", str(out)])
+        assert result.exit_code == 0, result.output
+        report = json.loads((out / "report.json").read_text())
+        kept[rule] = sum(len(e["negative_preconditions"]) for e in report["evidence"].values())
+    # "effects" negates every add effect (stack: not hand_empty); "needed" drops those the rest
+    # of the precondition rules out (stack needs holding, and holding rules hand_empty out)
+    assert kept["effects"] > kept["needed"]
+    bad = runner.invoke(app, [*base, "--negatives", "magic", "-o", str(tmp_path / "x")])
+    assert bad.exit_code == 1 and "unknown negative-precondition rule" in bad.output

@@ -37,6 +37,12 @@ def infer(
     probes: int = typer.Option(
         3, "--probes", min=0, help="Probes per validation problem (0: none)."
     ),
+    negatives: str = typer.Option(
+        "needed", "--negatives", help="Negative preconditions: needed, effects, observed or none."
+    ),
+    support: float = typer.Option(
+        1.0, "--support", help="Share of instances a literal must hold in (noisy demos: 0.9)."
+    ),
     fidelity: str = typer.Option("kinematic", "--fidelity", help="kinematic or full skills."),
     motion_planner: str = typer.Option(
         "rrtconnect",
@@ -49,6 +55,7 @@ def infer(
 ) -> None:
     """Ingest the demos, search the smallest domain that solves the validation problems with
     Fast Downward and the motion planners, and write domain.pddl and report.json."""
+    from dominfer.inference.operators import LearnConfig
     from dominfer.inference.pipeline import InferConfig
     from dominfer.inference.pipeline import infer as run
     from dominfer.inference.priors import PRIORS
@@ -76,6 +83,7 @@ def infer(
         objects=tuple(objects),
         seed=seed,
         probes=probes,
+        learn=LearnConfig(negatives=negatives, support=support),
         tamp=TampConfig(fidelity=mode, motion_planner=motion_planner),
         ingest=IngestConfig(reader=reader_with_scene(scene)),
     )

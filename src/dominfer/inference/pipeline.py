@@ -14,6 +14,7 @@ from pathlib import Path
 
 from dominfer.atomic import atomic_write_text
 from dominfer.errors import InferenceError
+from dominfer.inference.operators import LearnConfig
 from dominfer.inference.priors import PRIORS, DemoStates, PriorQuery, ProblemStates, make_prior
 from dominfer.inference.report import InferenceReport
 from dominfer.inference.scoring import Element
@@ -57,6 +58,9 @@ class InferConfig:
     probes: int = 3
     # How plan(D, Q_v) runs: fidelity, time limits, replanning (its seed is replaced by `seed`).
     tamp: TampConfig = field(default_factory=TampConfig)
+    # How preconditions and effects are read off the demonstrations (negative preconditions,
+    # noise-tolerant support, implied preconditions; see dominfer.inference.operators).
+    learn: LearnConfig = field(default_factory=LearnConfig)
     # How demonstrations given as files are ingested.
     ingest: IngestConfig = field(default_factory=IngestConfig)
 
@@ -158,7 +162,15 @@ def infer(
     steps = [step for r in ingested for step in r.trajectory.steps]
     with TampValidator(problems, vocab, replace(cfg.tamp, seed=cfg.seed)) as validator:
         found = run_search(
-            cfg.search, vocab, steps, validator, scores, cfg.seed, on_candidate, cfg.probes
+            cfg.search,
+            vocab,
+            steps,
+            validator,
+            scores,
+            cfg.seed,
+            on_candidate,
+            cfg.probes,
+            cfg.learn,
         )
     report = InferenceReport.from_search(
         found,

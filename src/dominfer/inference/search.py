@@ -35,7 +35,7 @@ import numpy as np
 
 from dominfer.errors import UnknownNameError
 from dominfer.inference.evidence import evidence_ranks
-from dominfer.inference.operators import OperatorEvidence, Transition, learn_domain
+from dominfer.inference.operators import LearnConfig, OperatorEvidence, Transition, learn_domain
 from dominfer.inference.scoring import DomainSet, Element, priority_list, top_domain_set
 from dominfer.logic.domain import Domain
 from dominfer.logic.vocabulary import Vocabulary
@@ -114,13 +114,17 @@ class Evaluator:
     # validation problem before it is accepted (0: none, as in the paper's Algorithm 1); see
     # Evaluator.accepts and TampValidator.probe.
     probes: int = 3
+    # How D_ω's preconditions and effects are read off the demonstrations (None: the defaults).
+    learn: LearnConfig | None = None
     trace: list[Candidate] = field(default_factory=list)
     _memo: dict[DomainSet, ValidationOutcome] = field(default_factory=dict)
     _probed: dict[tuple[DomainSet, DomainSet], bool] = field(default_factory=dict)
 
     def domain(self, omega: DomainSet) -> tuple[Domain, dict[str, OperatorEvidence]]:
         """D_ω: the domain of ω with preconditions and effects learned from the transitions."""
-        return learn_domain(self.vocabulary, omega.predicates, omega.actions, self.transitions)
+        return learn_domain(
+            self.vocabulary, omega.predicates, omega.actions, self.transitions, config=self.learn
+        )
 
     def solves(self, omega: DomainSet, phase: Phase, change: str) -> bool:
         """Whether D_ω solves Q_v; each ω is checked once, and every check is traced."""
@@ -329,6 +333,7 @@ def run_search(
     seed: int = 0,
     on_candidate: Callable[[Candidate], None] | None = None,
     probes: int = 3,
+    learn: LearnConfig | None = None,
 ) -> SearchResult:
     """Search a domain with ``method``; the result's domain is D_ω of the final ω (or of the
     last ω tried, with ``success`` False, when nothing solved Q_v). ``probes`` bounds the
@@ -338,7 +343,7 @@ def run_search(
     except KeyError:
         raise UnknownNameError("search method", method, SEARCHES) from None
     started = time.perf_counter()
-    evaluator = Evaluator(vocabulary, transitions, validator, on_candidate, probes)
+    evaluator = Evaluator(vocabulary, transitions, validator, on_candidate, probes, learn)
     found = search(evaluator, scores, np.random.default_rng(seed))
     tried = [c for c in evaluator.trace if c.phase is not Phase.PROBE]
     omega = found if found is not None else tried[-1].omega
