@@ -6,7 +6,10 @@ Builds a dominfer log (protobuf FrameTransforms on /tf, properties on /propertie
 ``--objects`` cubes walking over the table and the gripper, at ``--rate`` Hz for ``--minutes``
 minutes, then prints the best of three times of: the mcap library decoding every message (the
 baseline), ``read_log``, the predicate series (every classifier of the vocabulary, flicker filter),
-the atom intervals, and the whole ingest; each as a ratio to the baseline, measured in this run.
+the atom intervals, and the whole ingest; each as a ratio to the baseline, measured in this run,
+beside the ratio issue 18 measured before ingest was made fast (same definitions). Wall time is
+the measure; the CPU time of the process is printed too, since on a shared machine it varies less.
+Goal (issue 18): the whole ingest within 1.5 times the baseline.
 """
 
 from __future__ import annotations
@@ -15,6 +18,7 @@ import argparse
 import math
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 from mcap.reader import make_reader
@@ -26,6 +30,8 @@ from dominfer.sim.recorder import McapRecorder
 from timing import best
 
 SECOND = 1_000_000_000
+BEFORE = {"read_log": 2.3, "evaluate": 1.9, "ingest": 4.3}  # × baseline, issue 18
+GOAL = 1.5  # the whole ingest, × baseline
 
 
 def build(path: Path, objects: int, minutes: float, rate: float) -> int:
@@ -67,6 +73,16 @@ def decode_all(path: Path) -> None:
             pass
 
 
+def cpu(fn: Callable[[], object], repeats: int = 3) -> float:
+    """The shortest CPU time of this process, in seconds, of ``repeats`` calls of ``fn``."""
+    times = []
+    for _ in range(repeats):
+        started = time.process_time()
+        fn()
+        times.append(time.process_time() - started)
+    return min(times)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--objects", type=int, default=10)
@@ -84,17 +100,28 @@ def main() -> None:
         )
         log = read_log(path)
         series = evaluate(log)
-        rows = [
-            ("mcap library: read + decode (baseline)", best(lambda: decode_all(path))),
-            ("read_log: pose and property tables", best(lambda: read_log(path))),
-            ("evaluate: predicate series", best(lambda: evaluate(log))),
-            ("intervals: atoms.parquet table", best(lambda: series.intervals())),
-            ("ingest: the whole pipeline", best(lambda: ingest(path))),
+        steps: list[tuple[str, str, Callable[[], object]]] = [
+            ("baseline", "mcap library: read + decode (baseline)", lambda: decode_all(path)),
+            ("read_log", "read_log: pose and property tables", lambda: read_log(path)),
+            ("evaluate", "evaluate: predicate series", lambda: evaluate(log)),
+            ("intervals", "intervals: atoms.parquet table", lambda: series.intervals()),
+            ("ingest", "ingest: the whole pipeline", lambda: ingest(path)),
         ]
-    base = rows[0][1]
-    print(f"{'step':44s} {'best of 3 s':>11s} {'× baseline':>10s}")
-    for name, seconds in rows:
-        print(f"{name:44s} {seconds:11.2f} {seconds / base:10.2f}")
+        rows = [(key, name, best(fn), cpu(fn)) for key, name, fn in steps]
+    base, base_cpu = rows[0][2], rows[0][3]
+    print(
+        f"{'step':40s} {'best of 3 s':>11s} {'× baseline':>10s} {'issue 18':>8s} "
+        f"{'CPU s':>6s} {'× CPU':>6s}"
+    )
+    for key, name, seconds, used in rows:
+        before = f"{BEFORE[key]:.1f}" if key in BEFORE else "-" if key != "baseline" else "1.0"
+        print(
+            f"{name:40s} {seconds:11.2f} {seconds / base:10.2f} {before:>8s} "
+            f"{used:6.2f} {used / base_cpu:6.2f}"
+        )
+    whole = rows[-1][2] / base
+    verdict = "met" if whole <= GOAL else "not met"
+    print(f"goal: the whole ingest ≤ {GOAL}× the baseline: {whole:.2f}× ({verdict})")
     print(f"atoms evaluated: {len(series.atoms)}, ticks: {len(series.ticks)}")
 
 

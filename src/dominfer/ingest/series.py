@@ -409,11 +409,13 @@ class AtomSeries:
         of :attr:`atoms`), then start.
         """
         steps = self.num_steps
-        padded = np.zeros((steps + 2, len(self.atoms)), dtype=np.int8)
-        padded[1:-1] = self.values
-        edges = np.diff(padded, axis=0).T  # (A, T + 1): 1 where a run starts, -1 after it ends
-        start_a, start_t = np.nonzero(edges == 1)
+        held = np.flatnonzero(self.values.any(axis=0))  # atoms that hold at some tick
+        padded = np.zeros((len(held), steps + 2), dtype=np.int8)
+        padded[:, 1:-1] = self.values[:, held].T
+        edges = np.diff(padded, axis=1)  # (A', T + 1): 1 where a run starts, -1 after it ends
+        start_h, start_t = np.nonzero(edges == 1)
         _, end_t = np.nonzero(edges == -1)
+        start_a = held[start_h]
         bounds = np.append(self.ticks, self.end_ns)
         names = [str(a) for a in self.atoms]
         predicates = [a.predicate for a in self.atoms]
