@@ -1,0 +1,369 @@
+"""What a behaviour-cloning policy sees: one graph of the current scene and the goal per decision.
+
+The three variants of the paper differ in how the *current* scene is encoded; the goal, which a
+problem states only as atoms, is the logical scene graph of the goal atoms in all three:
+
+- **logical**: the datasets' scene-graph encoding of the logical state
+  (:func:`dominfer.datasets.graphs.scene_graph`: type one-hot, unary and nullary predicates as node
+  features, relations as one-hot edges);
+- **continuous**: node features are the object's type and its continuous state only — position,
+  orientation, size, properties (temperature, dirt, ink, label, each with a has-it flag); edges join
+  every ordered pair of objects with their relative pose (offset, distance, relative yaw);
+- **hybrid**: both, the node features side by side and both edge sets.
+
+Current and goal live on the same nodes, so :func:`policy_graph` merges them into one graph whose
+node features are ``[current | goal]`` and whose edges are the current edges and the goal edges,
+each also reversed (a relation ``on(a, b)`` tells ``a`` about ``b`` and ``b`` about ``a``), with
+edge features ``[current forward | current reversed | goal forward | goal reversed]``. Message
+passing then mixes the two (``b`` should go on ``c`` *and* ``c`` is already in place).
+
+Every node also carries ``name_rank``: its position among the objects of its type, names sorted,
+divided by :data:`MAX_OBJECTS`. Names are the demonstrator's tie-breaker (of three dirty foods the
+planner washes ``food0`` first); without the rank, nodes that only their names tell apart look the
+same and no policy could imitate that choice.
+
+Tensor shapes of one graph of N objects (a plain ``Data``; a batch stacks ``action_mask``,
+``y_action`` and ``y_args`` by row and leaves ``y_args`` unshifted): ``x`` [N, node_dim],
+``edge_index`` [2, E], ``edge_attr`` [E, edge_dim], ``arg_mask`` [N, A·K] bool (node i has a type
+that fits argument k of action a; that arguments differ is applied while decoding),
+``action_mask`` [1, A] bool (the scene has distinct objects of fitting types for every
+parameter), and for training pairs ``y_action`` [1] and ``y_args`` [1, K] (node indices, -1 past
+the action's arity).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from enum import StrEnum
+from types import MappingProxyType
+from typing import Any
+
+import numpy as np
+import torch
+from torch_geometric.data import Data
+
+from dominfer.datasets.graphs import FeatureLayout, scene_graph
+from dominfer.errors import ModelError
+from dominfer.logic.atoms import Atom
+from dominfer.logic.geometry import Vec3
+from dominfer.logic.object_models import TABLE_CENTER
+from dominfer.logic.scene import PROPERTIES
+from dominfer.logic.vocabulary import Vocabulary
+from dominfer.sim.tasks import MAX_OBJECTS
+
+POSITION_SCALE = 0.25  # m: positions and offsets are divided by this (the table's half-depth)
+SIZE_SCALE = 0.1  # m: sizes are divided by this
+PROPERTY_NAMES = tuple(sorted(PROPERTIES))
+# Temperature in degrees Celsius maps to about 0..1 between room temperature and cooked.
+PROPERTY_OFFSET = MappingProxyType({"temperature": 20.0})
+PROPERTY_SCALE = MappingProxyType({"temperature": 80.0})
+CONTINUOUS_NODE_DIM = 3 + 6 + 3 + 2 * len(PROPERTY_NAMES)  # position, rotation, size, properties
+CONTINUOUS_EDGE_DIM = 6  # offset (3), distance, sin and cos of the relative yaw
+
+
+class Variant(StrEnum):
+    """Which encoding of the current scene a policy reads (module docstring)."""
+
+    LOGICAL = "logical"
+    CONTINUOUS = "continuous"
+    HYBRID = "hybrid"
+
+    @property
+    def logical(self) -> bool:
+        """True when the current graph holds the logical state."""
+        return self is not Variant.CONTINUOUS
+
+    @property
+    def continuous(self) -> bool:
+        """True when the current graph holds the continuous state."""
+        return self is not Variant.LOGICAL
+
+
+@dataclass(frozen=True)
+class ContinuousObject:
+    """One object's continuous state: box centre, orientation (x, y, z, w), size, properties."""
+
+    position: Vec3
+    quaternion: tuple[float, float, float, float]
+    size: Vec3
+    properties: Mapping[str, float] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        values = (*self.position, *self.quaternion, *self.size, *self.properties.values())
+        if not all(math.isfinite(v) for v in values):
+            raise ModelError(f"object state has a NaN or infinite value: {self}")
+        unknown = sorted(set(self.properties) - set(PROPERTY_NAMES))
+        if unknown:
+            raise ModelError(
+                f"unknown object properties {unknown}", hint=f"known: {', '.join(PROPERTY_NAMES)}"
+            )
+        object.__setattr__(self, "properties", MappingProxyType(dict(self.properties)))
+
+
+ContinuousState = Mapping[str, ContinuousObject]
+"""Object name → its continuous state."""
+
+
+@dataclass(frozen=True)
+class Decision:
+    """One decision point: the scene's objects and their state now, and the goal."""
+
+    objects: tuple[tuple[str, str], ...]  # (name, type), the node order
+    state: frozenset[Atom]  # the logical state now, as the classifiers see it
+    continuous: ContinuousState  # object name → continuous state (every object)
+    goal: frozenset[Atom]
+
+
+@dataclass(frozen=True)
+class GraphLayout:
+    """The widths of a variant's policy graphs for one vocabulary, and the action signatures."""
+
+    variant: Variant
+    logic: FeatureLayout
+    arities: tuple[int, ...]  # per action of ``logic.actions``
+    parameter_types: tuple[tuple[str, ...], ...]  # per action, the type of each parameter
+
+    @classmethod
+    def of(cls, variant: Variant, vocabulary: Vocabulary) -> GraphLayout:
+        """The layout of ``variant`` over ``vocabulary``."""
+        logic = FeatureLayout.of(vocabulary)
+        actions = [vocabulary.action(a) for a in logic.actions]
+        return cls(
+            variant,
+            logic,
+            tuple(len(a.parameters) for a in actions),
+            tuple(tuple(p.type for p in a.parameters) for a in actions),
+        )
+
+    @property
+    def max_arity(self) -> int:
+        """K, the number of pointer heads."""
+        return max(self.arities, default=0)
+
+    @property
+    def num_actions(self) -> int:
+        """A."""
+        return len(self.arities)
+
+    @property
+    def current_node_dim(self) -> int:
+        """Width of the current scene's node features."""
+        width = len(self.logic.types) + 1  # type one-hot and name rank, in every variant
+        if self.variant.logical:
+            width += len(self.logic.unary) + len(self.logic.nullary)
+        if self.variant.continuous:
+            width += CONTINUOUS_NODE_DIM
+        return width
+
+    @property
+    def current_edge_dim(self) -> int:
+        """Width of the current scene's edge features (logical relations, relative pose)."""
+        return self.logic.edge_dim * self.variant.logical + CONTINUOUS_EDGE_DIM * (
+            self.variant.continuous
+        )
+
+    @property
+    def node_dim(self) -> int:
+        """Width of ``x``: current then goal node features."""
+        return self.current_node_dim + self.logic.node_dim
+
+    @property
+    def edge_dim(self) -> int:
+        """Width of ``edge_attr``: current and goal features, forward and reversed."""
+        return 2 * self.current_edge_dim + 2 * self.logic.edge_dim
+
+
+def name_ranks(objects: Sequence[tuple[str, str]]) -> list[int]:
+    """Each object's position among the objects of its type, names sorted."""
+    by_type: dict[str, list[str]] = {}
+    for name, type_name in objects:
+        by_type.setdefault(type_name, []).append(name)
+    order = {t: {n: i for i, n in enumerate(sorted(ns))} for t, ns in by_type.items()}
+    return [order[t][n] for n, t in objects]
+
+
+def _continuous_nodes(objects: Sequence[tuple[str, str]], state: ContinuousState) -> torch.Tensor:
+    center = np.array(TABLE_CENTER)
+    rows = []
+    for name, _ in objects:
+        if name not in state:
+            raise ModelError(f"no continuous state for object {name!r}")
+        o = state[name]
+        x, y, z, w = o.quaternion
+        rotation = _rotation(x, y, z, w)
+        props = []
+        for key in PROPERTY_NAMES:
+            value = o.properties.get(key)
+            if value is None:
+                props += [0.0, 0.0]
+            else:
+                offset, scale = PROPERTY_OFFSET.get(key, 0.0), PROPERTY_SCALE.get(key, 1.0)
+                props += [(value - offset) / scale, 1.0]
+        rows.append(
+            [
+                *((np.array(o.position) - center) / POSITION_SCALE),
+                *rotation[:, 0],
+                *rotation[:, 1],
+                *(np.array(o.size) / SIZE_SCALE),
+                *props,
+            ]
+        )
+    return torch.tensor(np.array(rows, dtype=np.float32).reshape(len(objects), -1))
+
+
+def _rotation(x: float, y: float, z: float, w: float) -> np.ndarray:
+    norm = math.sqrt(x * x + y * y + z * z + w * w) or 1.0
+    x, y, z, w = x / norm, y / norm, z / norm, w / norm
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+def _continuous_edges(
+    objects: Sequence[tuple[str, str]], state: ContinuousState
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """Every ordered pair (i, j), i ≠ j, with the pose of j relative to i."""
+    n = len(objects)
+    pos = np.array([state[name].position for name, _ in objects]).reshape(n, 3)
+    yaw = np.array([_rotation(*state[name].quaternion)[:2, 0] for name, _ in objects]).reshape(n, 2)
+    angle = np.arctan2(yaw[:, 1], yaw[:, 0])
+    src, dst = np.nonzero(~np.eye(n, dtype=bool))
+    offset = (pos[dst] - pos[src]) / POSITION_SCALE
+    relative = angle[dst] - angle[src]
+    attr = np.concatenate(
+        [
+            offset,
+            np.linalg.norm(offset, axis=1, keepdims=True),
+            np.sin(relative)[:, None],
+            np.cos(relative)[:, None],
+        ],
+        axis=1,
+    )
+    index = torch.tensor(np.stack([src, dst]), dtype=torch.long).reshape(2, -1)
+    return index, torch.tensor(attr, dtype=torch.float32).reshape(-1, CONTINUOUS_EDGE_DIM)
+
+
+def _masks(
+    objects: Sequence[tuple[str, str]], layout: GraphLayout, vocabulary: Vocabulary
+) -> tuple[torch.Tensor, torch.Tensor]:
+    k = layout.max_arity
+    arg_mask = torch.zeros((len(objects), layout.num_actions * k), dtype=torch.bool)
+    action_mask = torch.zeros((1, layout.num_actions), dtype=torch.bool)
+    for a, types in enumerate(layout.parameter_types):
+        fits = [[vocabulary.types.is_subtype(t, want) for _, t in objects] for want in types]
+        for pos, column in enumerate(fits):
+            arg_mask[:, a * k + pos] = torch.tensor(column, dtype=torch.bool)
+        action_mask[0, a] = _has_distinct_grounding(fits)
+    return arg_mask, action_mask
+
+
+def _has_distinct_grounding(fits: list[list[bool]]) -> bool:
+    """True when each parameter can take a different fitting object (a small matching)."""
+    chosen: set[int] = set()
+
+    def assign(pos: int) -> bool:
+        if pos == len(fits):
+            return True
+        for i, ok in enumerate(fits[pos]):
+            if ok and i not in chosen:
+                chosen.add(i)
+                if assign(pos + 1):
+                    return True
+                chosen.discard(i)
+        return False
+
+    return assign(0)
+
+
+def _bidirectional(
+    index: torch.Tensor, attr: torch.Tensor, width: int, offset: int, total: int
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """``index`` and its reverse, features placed at ``offset`` (forward) and ``offset + width``
+    (reversed) of a row of ``total`` columns."""
+    e = index.shape[1]
+    out = torch.zeros((2 * e, total), dtype=torch.float32)
+    out[:e, offset : offset + width] = attr
+    out[e:, offset + width : offset + 2 * width] = attr
+    return torch.cat([index, index.flip(0)], dim=1), out
+
+
+def policy_graph(
+    decision: Decision,
+    layout: GraphLayout,
+    vocabulary: Vocabulary,
+    action: tuple[int, Sequence[int]] | None = None,
+) -> Data:
+    """The graph of ``decision`` for ``layout``'s variant; ``action`` (action index, argument
+    node indices) adds the training targets ``y_action`` and ``y_args``."""
+    objects = list(decision.objects)
+    logic = layout.logic
+    t = len(logic.types)
+    current = scene_graph(objects, decision.state, vocabulary)
+    goal = scene_graph(objects, decision.goal, vocabulary)
+    ranks = torch.tensor(name_ranks(objects), dtype=torch.float32)[:, None] / MAX_OBJECTS
+    parts = [current.x[:, :t], ranks]
+    if layout.variant.logical:
+        parts.append(current.x[:, t:])
+    if layout.variant.continuous:
+        parts.append(_continuous_nodes(objects, decision.continuous))
+    x = torch.cat([*parts, goal.x], dim=1)
+
+    total = layout.edge_dim
+    r = logic.edge_dim
+    indices: list[torch.Tensor] = []
+    attrs: list[torch.Tensor] = []
+    offset = 0
+    if layout.variant.logical:
+        i, a = _bidirectional(current.edge_index, current.edge_attr, r, offset, total)
+        indices.append(i)
+        attrs.append(a)
+        offset += 2 * r
+    if layout.variant.continuous:
+        index, attr = _continuous_edges(objects, decision.continuous)
+        i, a = _bidirectional(index, attr, CONTINUOUS_EDGE_DIM, offset, total)
+        indices.append(i)
+        attrs.append(a)
+        offset += 2 * CONTINUOUS_EDGE_DIM
+    i, a = _bidirectional(goal.edge_index, goal.edge_attr, r, offset, total)
+    indices.append(i)
+    attrs.append(a)
+    arg_mask, action_mask = _masks(objects, layout, vocabulary)
+    graph = Data(
+        x=x,
+        edge_index=torch.cat(indices, dim=1),
+        edge_attr=torch.cat(attrs, dim=0),
+        arg_mask=arg_mask,
+        action_mask=action_mask,
+        num_nodes=len(objects),
+    )
+    if action is not None:
+        a_index, args = action
+        padded = [*args, *([-1] * (layout.max_arity - len(args)))]
+        graph.y_action = torch.tensor([a_index], dtype=torch.long)
+        graph.y_args = torch.tensor([padded], dtype=torch.long)
+    return graph
+
+
+def continuous_from_world(
+    objects: Iterable[tuple[str, Vec3]],
+    poses: Mapping[str, tuple[Any, Any]],
+    properties: Mapping[str, Mapping[str, float]],
+) -> dict[str, ContinuousObject]:
+    """Continuous state from poses (name → (position, quaternion)) and properties; ``objects``
+    gives each object's name and size."""
+    out = {}
+    for name, size in objects:
+        position, quaternion = poses[name]
+        out[name] = ContinuousObject(
+            tuple(float(v) for v in position),  # type: ignore[arg-type]
+            tuple(float(v) for v in quaternion),  # type: ignore[arg-type]
+            size,
+            {k: float(v) for k, v in properties.get(name, {}).items() if k in PROPERTY_NAMES},
+        )
+    return out

@@ -1,0 +1,152 @@
+"""State–action pairs of one task from a dataset's demonstrations.
+
+Every row of a version's ``transitions`` table is one pair: the decision before the step (the
+scene's objects, the logical pre-image, the goal from ``problems``, and — for the variants that
+read it — the continuous state at the step's start) and the demonstrated action. The continuous
+state comes from the dataset too: poses from the ``poses`` table (the last sample at or before
+the step's start), properties (temperature, dirt, ink, label) from the episode's log in the
+version's ``logs/``, which is where the dataset keeps them.
+
+Episodes without a goal (a human log of no known problem) or without steps give no pairs.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import polars as pl
+
+from dominfer.datasets.dataset import Dataset
+from dominfer.errors import ModelError
+from dominfer.ingest.mcap_reader import read_log
+from dominfer.logic.action import GroundAction
+from dominfer.logic.action_names import skill_name
+from dominfer.logic.atoms import Atom
+from dominfer.models.bc.features import PROPERTY_NAMES, ContinuousObject, Decision
+
+
+@dataclass(frozen=True)
+class Pair:
+    """One demonstrated step: the decision before it and the action taken."""
+
+    episode_index: int
+    step: int
+    decision: Decision
+    action: GroundAction
+
+
+def task_pairs(dataset: Dataset, task: str, *, continuous: bool) -> list[Pair]:
+    """Every pair of ``task``'s episodes in ``dataset``, in episode and step order; with
+    ``continuous`` each decision holds the continuous state at the step's start."""
+    problems = dataset.table("problems").filter(pl.col("task") == task).sort("episode_index")
+    if problems.is_empty():
+        known = sorted(set(dataset.table("problems").get_column("task").drop_nulls().to_list()))
+        raise ModelError(
+            f"dataset {dataset.ref} has no problems of task {task!r}",
+            file=dataset.path,
+            hint=f"its tasks: {', '.join(known) or 'none'}",
+        )
+    episodes = problems.get_column("episode_index").to_list()
+    transitions = (
+        dataset.table("transitions")
+        .filter(pl.col("episode_index").is_in(episodes))
+        .sort("episode_index", "step")
+    )
+    poses = (
+        dataset.scan("poses").filter(pl.col("episode_index").is_in(episodes)).collect()
+        if continuous
+        else None
+    )
+    by_episode = transitions.partition_by("episode_index", as_dict=True, maintain_order=True)
+    out: list[Pair] = []
+    for row in problems.iter_rows(named=True):
+        steps = by_episode.get((row["episode_index"],))
+        if steps is None or not row["goal_atoms"]:
+            continue
+        out.extend(_episode_pairs(dataset, row, steps, poses))
+    return out
+
+
+def _episode_pairs(
+    dataset: Dataset, problem: dict[str, Any], steps: pl.DataFrame, poses: pl.DataFrame | None
+) -> list[Pair]:
+    index = int(problem["episode_index"])
+    objects = tuple(zip(problem["objects"], problem["types"], strict=True))
+    goal = frozenset(Atom.parse(a) for a in problem["goal_atoms"])
+    sample = None
+    if poses is not None:
+        sample = _Sampler(dataset, problem, poses.filter(pl.col("episode_index") == index))
+    out = []
+    for step in steps.iter_rows(named=True):
+        decision = Decision(
+            objects,
+            frozenset(Atom.parse(a) for a in step["pre"]),
+            {} if sample is None else sample.at(int(step["start_ns"])),
+            goal,
+        )
+        action = GroundAction(skill_name(step["action"]), tuple(step["arguments"]))
+        out.append(Pair(index, int(step["step"]), decision, action))
+    return out
+
+
+class _Sampler:
+    """The continuous state of one episode's objects at a time: poses from the table, properties
+    from the log, sizes from the problem."""
+
+    def __init__(self, dataset: Dataset, problem: dict[str, Any], poses: pl.DataFrame) -> None:
+        index = int(problem["episode_index"])
+        self.names: list[str] = list(problem["objects"])
+        self.sizes = {n: tuple(s) for n, s in zip(self.names, problem["sizes"], strict=True)}
+        self.initial = {
+            n: (tuple(p), float(y or 0.0))
+            for n, p, y in zip(self.names, problem["positions"], problem["yaws"], strict=True)
+        }
+        self.initial_props = {
+            n: json.loads(p) for n, p in zip(self.names, problem["properties"], strict=True)
+        }
+        self.poses = {
+            frame: part.sort("t_ns")
+            for (frame,), part in poses.partition_by("frame", as_dict=True).items()
+        }
+        log = dataset.log_path(index)
+        if log is None or not log.is_file():
+            raise ModelError(
+                f"episode {index} has no log, so no properties over time",
+                file=dataset.path,
+                hint="train a logical policy, or rebuild the dataset with its logs",
+            )
+        self.properties = read_log(log).properties.sort("t_ns")
+
+    def at(self, t_ns: int) -> dict[str, ContinuousObject]:
+        props: dict[str, dict[str, float]] = {n: dict(p) for n, p in self.initial_props.items()}
+        before = self.properties.filter(pl.col("t_ns") <= t_ns)
+        if not before.is_empty():
+            last = before.group_by("object", "property").agg(pl.col("value").last())
+            for row in last.iter_rows(named=True):
+                if row["object"] in props:
+                    props[row["object"]][row["property"]] = float(row["value"])
+        out = {}
+        for name in self.names:
+            table = self.poses.get(name)
+            if table is None or table.is_empty():  # a fixture with no pose samples stays put
+                position, yaw = self.initial[name]
+                quaternion = _yaw_quaternion(yaw)
+            else:
+                before = table.filter(pl.col("t_ns") <= t_ns)
+                row = before.row(-1, named=True) if len(before) else table.row(0, named=True)
+                position = (row["x"], row["y"], row["z"])
+                quaternion = (row["qx"], row["qy"], row["qz"], row["qw"])
+            out[name] = ContinuousObject(
+                position,
+                quaternion,
+                self.sizes[name],
+                {k: v for k, v in props[name].items() if k in PROPERTY_NAMES},
+            )
+        return out
+
+
+def _yaw_quaternion(yaw: float) -> tuple[float, float, float, float]:
+    return (0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2))
