@@ -285,3 +285,20 @@ def test_a_record_cut_inside_a_chunk_is_named(tmp_path: Path) -> None:
     (tmp_path / "log.mcap").write_bytes(a_log(records + records[:20]))
     with pytest.raises(IngestError, match=rf"claims {len(records) - 9} bytes, more than the 11 "):
         read_log(tmp_path / "log.mcap")
+
+
+def test_metadata_the_summary_does_not_index_is_found(tmp_path: Path) -> None:
+    from mcap.writer import IndexType, Writer
+
+    with (tmp_path / "log.mcap").open("wb") as f:
+        writer = Writer(f, index_types=IndexType.ALL & ~IndexType.METADATA)
+        writer.start()
+        writer.add_metadata(SCENE_METADATA, SCENE.to_metadata())
+        schema = writer.register_schema("foxglove.FrameTransforms", "jsonschema", b"{}")
+        channel = writer.register_channel("/tf", "json", schema)
+        writer.add_message(channel, SECOND, pose(1), SECOND)
+        writer.finish()
+    data = (tmp_path / "log.mcap").read_bytes()
+    assert 0x0D not in [opcode for opcode, _ in summary_records(data)]  # no metadata index
+    log = read_log(tmp_path / "log.mcap")
+    assert log.read_method == "index" and log.scene == SCENE

@@ -323,6 +323,8 @@ class _Reader:
         for offset, body in chunk_indexes:
             index.chunks.append(self._chunk_index(body, offset, index))
         index.chunks.sort(key=lambda c: c.offset)
+        if not metadata_at:  # a writer that indexes no metadata: find it between the chunks
+            metadata_at = self._metadata_records()
         for offset, length in metadata_at:
             index.metadata.append(self._metadata_at(offset, length))
         return index
@@ -361,6 +363,14 @@ class _Reader:
             (min(message_indexes.values()), indexes_length) if message_indexes else (0, 0),
         )
 
+    def _metadata_records(self) -> list[tuple[int, int]]:
+        """``(offset, length)`` of every metadata record, from the record headers alone."""
+        return [
+            (offset, length + _RECORD.size)
+            for opcode, offset, _, length in self._headers()
+            if opcode == METADATA
+        ]
+
     def _metadata_at(self, offset: int, length: int) -> Metadata:
         try:
             opcode, start, body_length = self.record_at(offset, self.size)
@@ -376,7 +386,13 @@ class _Reader:
 
     def _chunk_head(self, start: int, length: int) -> _ChunkAt:
         """The chunk record whose body is ``length`` bytes at ``start``, without its records."""
-        head = _Body(self.read(start, min(length, 4096), "a chunk header"), start)
+        # 40 bytes of fields around the compression's name: read again if the name is longer
+        fixed = _CHUNK_HEAD.size + 4 + 8
+        head = _Body(self.read(start, min(length, fixed + 24), "a chunk header"), start)
+        if len(head.data) >= _CHUNK_HEAD.size + 4:
+            (named,) = struct.unpack_from("<I", head.data, _CHUNK_HEAD.size)
+            if fixed + named > len(head.data):
+                head = _Body(self.read(start, min(length, fixed + named), "a chunk header"), start)
         head.limit = length
         _, _, size, crc = head.unpack(_CHUNK_HEAD)
         compression = head.string()
