@@ -77,3 +77,13 @@ def test_a_tracker_bag_needs_its_scene_file_and_a_goal(tmp_path: Path) -> None:
     assert made.object("table").position == (0.6, 0.0, -0.025)  # from the scene file
     with pytest.raises(IngestError, match="states no goal"):
         problem_from_logs(init, init, config)
+
+
+def test_the_readme_problem_file_reads() -> None:
+    import re
+
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
+    (example,) = re.findall(r"^```json\n(.*?)^```", readme, re.S | re.M)
+    problem = TaskProblem.from_json(example)
+    assert [o.name for o in problem.objects] == ["table", "a", "b"]  # the table is added
+    assert problem.object("b").yaw == 0.3 and problem.goal == {Atom.parse("on(a,b)")}

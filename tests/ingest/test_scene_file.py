@@ -176,3 +176,18 @@ def test_a_missing_or_misnamed_file(tmp_path: Path) -> None:
         read_scene(tmp_path / "none.yaml")
     with pytest.raises(IngestError, match=r"\.yaml, \.yml or \.json"):
         write_scene(read_scene(_write(tmp_path, SCENE_YAML)), tmp_path / "scene.txt")
+
+
+def test_the_readme_example_reads(tmp_path: Path) -> None:
+    import re
+
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
+    (example,) = re.findall(r"^```yaml\n(.*?)^```", readme, re.S | re.M)
+    (tmp_path / "meshes").mkdir()
+    box = ["v 0 0 0", "v .08 0 0", "v .08 .08 0", "v 0 .08 0"]
+    box += ["v 0 0 .1", "v .08 0 .1", "v .08 .08 .1", "v 0 .08 .1"]
+    box += ["f 1 4 3 2", "f 5 6 7 8", "f 1 2 6 5", "f 2 3 7 6", "f 3 4 8 7", "f 4 1 5 8"]
+    (tmp_path / "meshes" / "mug.obj").write_text("\n".join(box) + "\n")
+    scene = read_scene(_write(tmp_path, example))
+    assert scene.entry("mug").object.size == pytest.approx((0.08, 0.08, 0.1))
+    assert scene.fixed_poses()["table"] == ((0.6, 0.0, -0.025), ID)

@@ -9,6 +9,7 @@ anchors, tags other than ``!!opencv-matrix``, or multi-line strings.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -18,6 +19,7 @@ from dominfer.log_format import as_pose
 from dominfer.logic.geometry import Pose
 
 _SUFFIXES = (".yaml", ".yml", ".json")
+_COMMENT = re.compile(r"\s+#.*$")
 
 
 def read_config(path: str | Path, what: str) -> dict[str, Any]:
@@ -78,7 +80,10 @@ def _value(node: Any, source: Path, what: str, key: str) -> Any:
     if node.isReal():
         return float(node.real())
     if node.isString():
-        return str(node.string())
+        text = str(node.string())
+        # OpenCV keeps a comment after a plain YAML scalar (``mesh: a.obj  # note``) in the
+        # value; a plain scalar cannot hold " #", so it is cut there (JSON has no comments)
+        return _COMMENT.sub("", text) if source.suffix.lower() != ".json" else text
     if node.type() == cv2.FILE_NODE_NONE or node.empty():
         return None
     raise IngestError(f"{source}: {what}: {key} holds a value of an unknown kind")
