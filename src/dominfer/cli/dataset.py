@@ -13,6 +13,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from typer.core import TyperCommand
 
 from dominfer.cli.output import reports_errors
+from dominfer.cli.scene_option import SCENE_HELP, reader_with_scene
 
 if TYPE_CHECKING:
     from dominfer.datasets.build import BuildResult
@@ -168,6 +169,7 @@ def build_(
     ray_address: str | None = typer.Option(
         None, "--ray-address", help="Ray cluster to use (ray.init(address=...)); default local."
     ),
+    scene: Path | None = typer.Option(None, "--scene", help=SCENE_HELP),
 ) -> None:
     """Turn existing logs (simulated or human, labelled or not) into a dataset version.
 
@@ -175,8 +177,9 @@ def build_(
     to ingest is reported, skipped and recorded in the manifest.
     """
     from dominfer.datasets.build import BuildConfig, build
+    from dominfer.ingest.pipeline import IngestConfig
 
-    config = BuildConfig(labels=labels)
+    config = BuildConfig(labels=labels, ingest=IngestConfig(reader=reader_with_scene(scene)))
     ex = _executor(executor, workers, ray_address)
     result = _run_with_progress(
         "building",
