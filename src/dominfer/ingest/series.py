@@ -154,7 +154,9 @@ def align(log: IngestedLog, config: SeriesConfig | None = None) -> tuple[IntArra
     if missing:
         raise IngestError(
             f"{log.source}: no pose at all for object(s) {', '.join(missing)} of the scene "
-            "(check the pose topic and the frame names, or leave them out of the scene)"
+            "(check the pose topic and the frame names; give a fixture no frame tracks, such as "
+            "the table, its pose in the scene file passed with --scene; or leave them out of "
+            "the scene)"
         )
     has_gripper = GRIPPER_FRAME in tracked
     frames = every if has_gripper else names
