@@ -397,6 +397,8 @@ def _unnormalized(rng: random.Random, spec: Spec) -> Spec:
 
 
 def _time_back(rng: random.Random, spec: Spec) -> Spec:
+    if len(spec.ticks) < 2:
+        return spec
     i = rng.randrange(1, len(spec.ticks))
     back = spec.ticks[max(0, i - rng.randrange(1, 10))][0]
     which = rng.choice(("stamp", "log", "both"))
@@ -410,7 +412,7 @@ def _time_back(rng: random.Random, spec: Spec) -> Spec:
 
 
 def _duplicated(rng: random.Random, spec: Spec) -> Spec:
-    picked = rng.sample(range(len(spec.ticks)), rng.choice((1, 5, 30)))
+    picked = rng.sample(range(len(spec.ticks)), min(len(spec.ticks), rng.choice((1, 5, 30))))
     return replace(spec, duplicate=frozenset(picked))
 
 
@@ -452,7 +454,7 @@ def _wrong_encoding(rng: random.Random, spec: Spec) -> Spec:
 
 
 def _garbage_payload(rng: random.Random, spec: Spec) -> Spec:
-    picked = set(rng.sample(range(len(spec.ticks)), rng.choice((1, 3, 10))))
+    picked = set(rng.sample(range(len(spec.ticks)), min(len(spec.ticks), rng.choice((1, 3, 10)))))
     seed = rng.randrange(2**32)
 
     def payload(i: int, data: bytes) -> bytes:
@@ -588,12 +590,13 @@ def make_case(
         path.write_bytes(data)
         return kind, base, path
     kind = rng.choice(sorted(EDITS))
-    spec = EDITS[kind](rng, specs[base])
-    if rng.random() < 0.1:  # and a second edit
-        spec = EDITS[rng.choice(sorted(EDITS))](rng, spec)
     try:
+        spec = EDITS[kind](rng, specs[base])
+        if rng.random() < 0.1:  # and a second edit
+            spec = EDITS[rng.choice(sorted(EDITS))](rng, spec)
         write(spec, path)
-    except Exception as exc:  # the writer refused the edit: nothing for ingest to read
+    except Exception as exc:  # the edit could not be made or written: nothing for ingest to read
+        path.write_bytes(written[base])
         return f"{kind} (not written: {type(exc).__name__})", base, path
     return kind, base, path
 
