@@ -19,8 +19,12 @@ frame and the time, and saying what to do; where the data can still be used it i
 reported as an :class:`~dominfer.ingest.tables.IngestWarning` (see
 :mod:`dominfer.ingest.pose_checks`). A file that is not MCAP, or damaged inside, is an error. A
 file cut short (a recording that crashed: no closing magic) is read as far as it is intact,
-with a warning saying where it ends, unless ``ReaderConfig(truncated="error")``
-(:mod:`dominfer.ingest.mcap_records`). Nothing is ever written.
+with a warning saying where it ends, unless ``ReaderConfig(truncated="error")``. An intact file
+is read through its summary and chunk index; one whose index is damaged is read from the start,
+with a warning (:mod:`dominfer.ingest.mcap_records`; ``IngestedLog.read_method`` says which).
+What one log may make the reader allocate is bounded by ``ReaderConfig.max_chunk_bytes`` and
+``max_samples``, and stamps must lie between 1970 and 2262 (int64 nanoseconds). Nothing is ever
+written.
 """
 
 from __future__ import annotations
