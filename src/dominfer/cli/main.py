@@ -18,6 +18,7 @@ from dominfer.cli import (
     learn,
     plan,
     problem,
+    run,
     sim,
     train,
     viz,
@@ -41,6 +42,7 @@ app.command("ingest")(reports_errors(ingest.ingest))
 app.add_typer(capture.app, name="capture")
 app.add_typer(dataset.app, name="dataset")
 app.add_typer(train.app, name="train")
+app.add_typer(run.app, name="run")
 app.add_typer(evaluate.app, name="eval")
 app.add_typer(problem.app, name="problem")
 app.command("infer")(reports_errors(infer.infer))

@@ -1,4 +1,4 @@
-"""``dominfer train``: models learned from datasets (``estimator`` now; more to come)."""
+"""``dominfer train``: models learned from datasets (``estimator``, ``bc``)."""
 
 from __future__ import annotations
 
@@ -36,7 +36,7 @@ def estimator(
     lr: float = typer.Option(3e-3, "--lr", min=0.0, help="AdamW learning rate."),
     seed: int = typer.Option(0, "--seed", help="Seed of the weights, the order, the split."),
     threads: int = typer.Option(
-        0, "--threads", min=0, help="CPU threads for torch (0: torch's default)."
+        1, "--threads", min=1, help="CPU threads of torch (small graphs: one is fastest)."
     ),
 ) -> None:
     """Train the GAT predicate and action estimators on a dataset's labelled problems (composed
@@ -45,13 +45,11 @@ def estimator(
     The weights are the best epoch's on the validation split; the temperatures that calibrate
     the scores are fitted on that split. The same dataset, options and seed give the same model.
     """
-    import torch
-
     from dominfer.models.training import EpochStats, TrainConfig, train_on_dataset
 
-    if threads:
-        torch.set_num_threads(threads)
-    config = TrainConfig(epochs=epochs, batch_size=batch_size, lr=lr, patience=patience, seed=seed)
+    config = TrainConfig(
+        epochs=epochs, batch_size=batch_size, lr=lr, patience=patience, seed=seed, threads=threads
+    )
     console = Console(stderr=True)
     progress = Progress(
         TextColumn("[bold]training"),
@@ -95,5 +93,94 @@ def estimator(
         f"on; best epoch {result.best_epoch} of {len(result.history)}; "
         f"val loss {metrics['val_loss']:.4f}, val AP {metrics['val_average_precision']:.3f}; "
         f"{result.time_s:.1f} s"
+    )
+    typer.echo(f"wrote {written}")
+
+
+@app.command("bc")
+@reports_errors
+def bc(
+    dataset: str = typer.Option(
+        ..., "--dataset", "-d", help="Dataset to train on: NAME@VERSION, or NAME for its latest."
+    ),
+    task: str = typer.Option(..., "--task", "-t", help="Task whose demonstrations to imitate."),
+    variant: str = typer.Option(
+        "logical", "--variant", help="logical, continuous or hybrid: what the policy reads."
+    ),
+    out: Path = typer.Option(..., "--out", "-o", help="Policy folder to write."),
+    root: Path = typer.Option(Path("datasets"), "--root", help="Folder of the datasets."),
+    epochs: int = typer.Option(300, "--epochs", min=1, help="Most epochs (early stopping)."),
+    patience: int = typer.Option(
+        40, "--patience", min=1, help="Epochs without a better validation score before stopping."
+    ),
+    batch_size: int = typer.Option(32, "--batch-size", min=1, help="State–action pairs per step."),
+    lr: float = typer.Option(3e-3, "--lr", min=0.0, help="Adam learning rate."),
+    seed: int = typer.Option(0, "--seed", help="Seed of the weights, the order, the split."),
+    threads: int = typer.Option(
+        1, "--threads", min=1, help="CPU threads of torch (small graphs: one is fastest)."
+    ),
+) -> None:
+    """Train a behaviour-cloning policy (BC-logical, BC-continuous or BC-hybrid) on one task's
+    demonstrations in a dataset, and write model.safetensors and config.json.
+
+    The state–action pairs are the steps of the task's episodes; a fifth of the episodes is
+    held out for validation and early stopping. The same dataset, options and seed give the
+    same policy. `dominfer run bc` runs it closed-loop in simulation.
+    """
+    import torch
+
+    from dominfer.models.bc import BCTrainConfig, Variant, save_policy, train_bc
+    from dominfer.models.bc.train import EpochStats
+
+    try:
+        chosen = Variant(variant)
+    except ValueError:
+        raise typer.BadParameter(
+            "choose logical, continuous or hybrid", param_hint="--variant"
+        ) from None
+    if threads:
+        torch.set_num_threads(threads)
+    config = BCTrainConfig(
+        task,
+        chosen,
+        max_epochs=epochs,
+        patience=patience,
+        batch_size=batch_size,
+        learning_rate=lr,
+        seed=seed,
+    )
+    progress = Progress(
+        TextColumn(f"[bold]training BC-{chosen} {task}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn("{task.fields[scores]}"),
+        TimeElapsedColumn(),
+        console=Console(stderr=True),
+    )
+    with progress:
+        bar = progress.add_task("epochs", total=epochs, scores="")
+
+        def show(stats: EpochStats, _total: int) -> None:
+            held = (
+                ""
+                if stats.validation_accuracy is None
+                else f"  val acc {stats.validation_accuracy:.3f}"
+            )
+            scores = f"loss {stats.train_loss:.4f}  acc {stats.train_accuracy:.3f}{held}"
+            progress.update(bar, completed=stats.epoch, scores=scores)
+
+        result = train_bc(root, dataset, config, progress=show)
+        progress.update(bar, total=result.epochs)
+    written = save_policy(result.policy, out, result.summary())
+    held = (
+        "no held-out pairs"
+        if result.validation_accuracy is None
+        else f"held-out accuracy {result.validation_accuracy:.3f} on {result.validation_pairs} "
+        f"pairs of {len(result.validation_episodes)} episodes"
+    )
+    typer.echo(
+        f"BC-{chosen} {task} on {result.dataset}: training accuracy {result.train_accuracy:.3f} "
+        f"on {result.train_pairs} pairs of {len(result.train_episodes)} episodes, {held}; "
+        f"best epoch {result.best_epoch} of {result.epochs}; {result.time_s:.1f} s"
     )
     typer.echo(f"wrote {written}")

@@ -12,10 +12,18 @@ problem states only as atoms, is the logical scene graph of the goal atoms in al
 - **hybrid**: both, the node features side by side and both edge sets.
 
 Current and goal live on the same nodes, so :func:`policy_graph` merges them into one graph whose
-node features are ``[current | goal]`` and whose edges are the current edges and the goal edges,
-each also reversed (a relation ``on(a, b)`` tells ``a`` about ``b`` and ``b`` about ``a``), with
-edge features ``[current forward | current reversed | goal forward | goal reversed]``. Message
+node features are ``[current | goal]`` and whose edges are the current edges and the goal edges.
+Logical edges also run reversed (a relation ``on(a, b)`` tells ``a`` about ``b`` and ``b`` about
+``a``); the continuous edges join every ordered pair already. Edge features are
+``[logical forward | logical reversed | relative pose | goal forward | goal reversed]``, the
+parts of the variant only. Message
 passing then mixes the two (``b`` should go on ``c`` *and* ``c`` is already in place).
+
+Graph attention reads edge features only in its attention weights; what a node passes on is its
+own features. So each logical part (the current state's, the goal's) also marks at every node,
+per relation, whether the node is the first or a later argument of one of its atoms (``b`` in
+``on(a, b)`` of the goal is a later argument of ``on``): two blocks alike but for the direction
+of a goal relation would otherwise send the same messages and get the same embedding.
 
 Every node also carries ``name_rank``: its position among the objects of its type, names sorted,
 divided by :data:`MAX_OBJECTS`. Names are the demonstrator's tie-breaker (of three dirty foods the
@@ -152,27 +160,27 @@ class GraphLayout:
         """Width of the current scene's node features."""
         width = len(self.logic.types) + 1  # type one-hot and name rank, in every variant
         if self.variant.logical:
-            width += len(self.logic.unary) + len(self.logic.nullary)
+            width += len(self.logic.unary) + len(self.logic.nullary) + 2 * self.logic.edge_dim
         if self.variant.continuous:
             width += CONTINUOUS_NODE_DIM
         return width
 
     @property
     def current_edge_dim(self) -> int:
-        """Width of the current scene's edge features (logical relations, relative pose)."""
-        return self.logic.edge_dim * self.variant.logical + CONTINUOUS_EDGE_DIM * (
-            self.variant.continuous
-        )
+        """Width of the current scene's edge features: logical relations forward and reversed,
+        relative pose."""
+        logical = 2 * self.logic.edge_dim if self.variant.logical else 0
+        return logical + (CONTINUOUS_EDGE_DIM if self.variant.continuous else 0)
 
     @property
     def node_dim(self) -> int:
-        """Width of ``x``: current then goal node features."""
-        return self.current_node_dim + self.logic.node_dim
+        """Width of ``x``: current then goal node features (the goal's with its incidences)."""
+        return self.current_node_dim + self.logic.node_dim + 2 * self.logic.edge_dim
 
     @property
     def edge_dim(self) -> int:
-        """Width of ``edge_attr``: current and goal features, forward and reversed."""
-        return 2 * self.current_edge_dim + 2 * self.logic.edge_dim
+        """Width of ``edge_attr``: the current scene's, then the goal's forward and reversed."""
+        return self.current_edge_dim + 2 * self.logic.edge_dim
 
 
 def name_ranks(objects: Sequence[tuple[str, str]]) -> list[int]:
@@ -281,6 +289,17 @@ def _has_distinct_grounding(fits: list[list[bool]]) -> bool:
     return assign(0)
 
 
+def _incidences(graph: Data) -> torch.Tensor:
+    """[N, 2R]: 1 where the node is the first (columns :R) or a later (R:) argument of a true
+    relation of each kind."""
+    n, r = graph.num_nodes, graph.edge_attr.shape[1]
+    out = torch.zeros((n, 2 * r), dtype=torch.float32)
+    src, dst = graph.edge_index
+    out[:, :r].index_add_(0, src, graph.edge_attr)
+    out[:, r:].index_add_(0, dst, graph.edge_attr)
+    return out.clamp_(max=1.0)
+
+
 def _bidirectional(
     index: torch.Tensor, attr: torch.Tensor, width: int, offset: int, total: int
 ) -> tuple[torch.Tensor, torch.Tensor]:
@@ -309,10 +328,10 @@ def policy_graph(
     ranks = torch.tensor(name_ranks(objects), dtype=torch.float32)[:, None] / MAX_OBJECTS
     parts = [current.x[:, :t], ranks]
     if layout.variant.logical:
-        parts.append(current.x[:, t:])
+        parts += [current.x[:, t:], _incidences(current)]
     if layout.variant.continuous:
         parts.append(_continuous_nodes(objects, decision.continuous))
-    x = torch.cat([*parts, goal.x], dim=1)
+    x = torch.cat([*parts, goal.x, _incidences(goal)], dim=1)
 
     total = layout.edge_dim
     r = logic.edge_dim
@@ -326,10 +345,11 @@ def policy_graph(
         offset += 2 * r
     if layout.variant.continuous:
         index, attr = _continuous_edges(objects, decision.continuous)
-        i, a = _bidirectional(index, attr, CONTINUOUS_EDGE_DIM, offset, total)
-        indices.append(i)
-        attrs.append(a)
-        offset += 2 * CONTINUOUS_EDGE_DIM
+        placed = torch.zeros((index.shape[1], total), dtype=torch.float32)
+        placed[:, offset : offset + CONTINUOUS_EDGE_DIM] = attr
+        indices.append(index)
+        attrs.append(placed)
+        offset += CONTINUOUS_EDGE_DIM
     i, a = _bidirectional(goal.edge_index, goal.edge_attr, r, offset, total)
     indices.append(i)
     attrs.append(a)

@@ -4,10 +4,10 @@
 and verifies the version, takes the task's state–action pairs (:mod:`~dominfer.models.bc.pairs`),
 sets aside a validation share of the *episodes* (so no step of a held-out demonstration is seen),
 and minimises the cross-entropy of the action's name plus that of each argument with Adam, one
-epoch over the training pairs at a time, keeping the weights of the epoch with the highest
-validation accuracy (among equals, the highest training accuracy, then the lowest training loss
-while some training pairs are still wrong; see ``_better``) and stopping when none of that has
-improved for ``patience`` epochs. The same config,
+epoch over the training pairs at a time. Early stopping keeps the weights of the best epoch —
+first one that fits its training pairs (``fit_accuracy``), then the most held-out steps right,
+then the most training steps right, then the lowest training loss (``_better``) — and stops when
+no epoch has been better for ``patience`` epochs. The same config,
 dataset and seed give the same weights. Accuracy is the share of pairs whose decoded ground action
 (:meth:`BCPolicy.decode`) equals the demonstrated one, name and every argument.
 """
@@ -44,6 +44,7 @@ class BCTrainConfig:
     max_epochs: int = 300  # upper bound on passes over the training pairs
     patience: int = 40  # epochs without a better score (see _better) before stopping
     min_loss_drop: float = 0.02  # the share by which the training loss must fall to count
+    fit_accuracy: float = 0.95  # training accuracy from which held-out accuracy decides
     batch_size: int = 32
     learning_rate: float = 3e-3
     weight_decay: float = 1e-5
@@ -57,11 +58,15 @@ class BCTrainConfig:
     def __post_init__(self) -> None:
         if self.task not in TASKS:
             raise UnknownNameError("task", self.task, TASKS)
+        if self.variant not in tuple(Variant):
+            raise UnknownNameError("variant", str(self.variant), (v.value for v in Variant))
         object.__setattr__(self, "variant", Variant(self.variant))
         if self.max_epochs < 1 or self.patience < 1 or self.batch_size < 1:
             raise ModelError("max_epochs, patience and batch_size must be >= 1")
         if not self.learning_rate > 0 or self.weight_decay < 0:
             raise ModelError("learning_rate must be > 0 and weight_decay >= 0")
+        if not 0.0 <= self.fit_accuracy <= 1.0:
+            raise ModelError(f"fit_accuracy must lie in [0, 1], got {self.fit_accuracy}")
         if not 0.0 <= self.min_loss_drop < 1.0:
             raise ModelError(f"min_loss_drop must lie in [0, 1), got {self.min_loss_drop}")
         if not 0.0 <= self.validation_fraction < 1.0:
@@ -203,7 +208,7 @@ def train_bc(
         history.append(stats)
         if progress is not None:
             progress(stats, config.max_epochs)
-        if _better(stats, best, config.min_loss_drop):
+        if _better(stats, best, config):
             best, best_epoch = stats, epoch
             best_state = copy.deepcopy(policy.net.state_dict())
         elif epoch - best_epoch >= config.patience:
@@ -226,23 +231,32 @@ def train_bc(
     )
 
 
-def _better(stats: EpochStats, best: EpochStats | None, min_drop: float) -> bool:
-    """True when ``stats`` beats ``best``: more held-out steps right; or as many and more
-    training steps right; or as many of both, not all training steps right yet, and a training
-    loss lower by at least the share ``min_drop``.
+def _better(stats: EpochStats, best: EpochStats | None, config: BCTrainConfig) -> bool:
+    """True when the weights after ``stats``' epoch beat those after ``best``'s.
 
-    Held-out accuracy comes first, but not the held-out loss: a demonstrator's arbitrary choices
-    (the planner's tie-breaks, its detours) make that loss rise while the policy still learns
-    the rest, and it would stop training long before the policy has learned what it was shown.
+    In this order: having learned what it was shown (training accuracy at least
+    ``config.fit_accuracy``), then more held-out steps right, then more training steps right;
+    with all three equal, a training loss lower by the share ``config.min_loss_drop`` while some
+    training steps are still wrong. Held-out accuracy decides only among policies that fit their
+    training pairs, and the held-out loss not at all: the demonstrator's arbitrary choices (the
+    planner's tie-breaks and detours) make it rise, and a handful of held-out steps is noisy,
+    either of which would stop training long before the policy has learned its demonstrations.
     """
     if best is None:
         return True
-    ours, theirs = stats.validation_accuracy or 0.0, best.validation_accuracy or 0.0
-    if ours != theirs:
-        return ours > theirs
-    if stats.train_accuracy != best.train_accuracy:
-        return stats.train_accuracy > best.train_accuracy
-    return stats.train_accuracy < 1.0 and stats.train_loss < best.train_loss * (1.0 - min_drop)
+
+    def key(s: EpochStats) -> tuple[bool, float, float]:
+        return (
+            s.train_accuracy >= config.fit_accuracy,
+            s.validation_accuracy or 0.0,
+            s.train_accuracy,
+        )
+
+    if key(stats) != key(best):
+        return key(stats) > key(best)
+    return stats.train_accuracy < 1.0 and stats.train_loss < best.train_loss * (
+        1.0 - config.min_loss_drop
+    )
 
 
 def _seed_everything(seed: int) -> None:

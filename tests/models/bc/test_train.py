@@ -1,0 +1,60 @@
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import torch
+
+from dominfer.errors import ModelError, UnknownNameError
+from dominfer.logic.vocabulary import Vocabulary
+from dominfer.models.bc import BCTrainConfig, BCTrainResult, train_bc
+from dominfer.models.bc.train import split_episodes
+
+
+def test_the_policy_learns_what_it_was_shown(stacking_logical: BCTrainResult) -> None:
+    result = stacking_logical
+    assert result.train_accuracy >= 0.95
+    assert result.validation_accuracy is not None and result.validation_pairs > 0
+    assert not set(result.train_episodes) & set(result.validation_episodes)
+    assert result.summary()["train_accuracy"] == result.train_accuracy
+
+
+def test_the_same_seed_gives_the_same_policy_and_another_seed_another(bc_root: Path) -> None:
+    def weights(seed: int) -> dict[str, torch.Tensor]:
+        config = BCTrainConfig("washing", "continuous", max_epochs=3, seed=seed)
+        return train_bc(bc_root, "small", config).policy.net.state_dict()
+
+    first, again, other = weights(0), weights(0), weights(1)
+    assert all(torch.equal(first[k], again[k]) for k in first)
+    assert not all(torch.equal(first[k], other[k]) for k in first)
+
+
+def test_early_stopping_stops_before_max_epochs(bc_root: Path) -> None:
+    config = BCTrainConfig("stacking", "logical", max_epochs=400, patience=5)
+    result = train_bc(bc_root, "small", config)
+    assert result.epochs < 400 and result.epochs - result.best_epoch == 5
+    assert len(result.history) == result.epochs
+
+
+def test_validation_split_is_by_episode_and_deterministic() -> None:
+    train, held = split_episodes(range(10), 0.2, seed=0)
+    assert len(held) == 2 and sorted(train + held) == list(range(10))
+    assert split_episodes(range(10), 0.2, seed=0) == (train, held)
+    assert split_episodes(range(10), 0.2, seed=3) != (train, held)
+    assert split_episodes([4], 0.2, seed=0) == ((4,), ())
+    assert split_episodes(range(5), 0.0, seed=0) == (tuple(range(5)), ())
+
+
+def test_a_dataset_of_another_vocabulary_is_refused(bc_root: Path) -> None:
+    other = Vocabulary.default().with_params("near", max_distance=0.5)
+    with pytest.raises(ModelError, match="another vocabulary"):
+        train_bc(bc_root, "small", BCTrainConfig("stacking"), vocabulary=other)
+
+
+def test_config_checks_its_fields() -> None:
+    with pytest.raises(UnknownNameError, match="unknown task 'cleaning'"):
+        BCTrainConfig("cleaning")
+    with pytest.raises(UnknownNameError, match=r"unknown variant 'symbolic'.*continuous, hybrid"):
+        BCTrainConfig("stacking", "symbolic")  # type: ignore[arg-type]
+    with pytest.raises(ModelError, match="validation_fraction"):
+        BCTrainConfig("stacking", validation_fraction=1.0)
