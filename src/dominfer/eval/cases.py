@@ -10,7 +10,6 @@ write nothing but their own folder: a killed run leaves no half-made preparation
 
 from __future__ import annotations
 
-import importlib
 import json
 import time
 from dataclasses import dataclass
@@ -163,23 +162,27 @@ def _infer(job: Preparation, chosen: Method, folder: Path, mode: Fidelity) -> di
 
 
 def _train_policy(job: Preparation, chosen: Method, folder: Path) -> dict[str, object]:
-    try:
-        bc = _bc()
-    except ImportError:
-        raise EvalError(
-            f"{chosen.name}: the behaviour-cloning policies are not available in this build"
-        ) from None
+    from dominfer.models.bc import BCTrainConfig, Variant, save_policy, train_bc
+
     if not job.dataset:
         raise EvalError(
-            f"{chosen.name} trains on a dataset", hint="give --dataset ROOT:NAME@VERSION"
+            f"{chosen.name} trains on a dataset's demonstrations",
+            hint="give --dataset ROOT:NAME@VERSION (see dominfer dataset generate)",
         )
-    trained = bc.train_for_eval(job.dataset, job.task, chosen.policy, folder)
-    return dict(trained)
-
-
-def _bc() -> Any:
-    """The behaviour-cloning module (``dominfer.models.bc``), imported when a policy is asked."""
-    return importlib.import_module("dominfer.models.bc")
+    root, _, ref = job.dataset.rpartition(":")
+    trained = train_bc(
+        root or "datasets", ref, BCTrainConfig(job.task, variant=Variant(chosen.policy))
+    )
+    summary: dict[str, object] = {
+        "dataset": trained.dataset,
+        "train_pairs": trained.train_pairs,
+        "train_accuracy": trained.train_accuracy,
+        "validation_accuracy": trained.validation_accuracy,
+        "epochs": trained.epochs,
+        "train_s": round(trained.time_s, 3),
+    }
+    save_policy(trained.policy, folder / "policy", training=summary)
+    return summary
 
 
 def run_case(case: Case) -> ResultRow:
@@ -245,19 +248,23 @@ def _domain_case(case: Case, info: dict[str, object], started: float) -> ResultR
 
 
 def _policy_case(case: Case, started: float) -> ResultRow:
+    from dominfer.models.bc import RunConfig, load_policy, run_policy
     from dominfer.sim.tasks import sample_problem
+    from dominfer.sim.world import Fidelity
 
+    policy = load_policy(Path(case.prepared) / "policy", task=case.task)
     problem = sample_problem(case.task, case.objects, case.seed)
-    run = _bc().run_for_eval(case.prepared, problem, case.limit_s)
+    config = RunConfig(fidelity=Fidelity(case.fidelity), timeout_s=case.limit_s)
+    run = run_policy(policy, problem, config)
     return _row(
         case,
         started,
-        success=bool(run["success"]),
-        queries=int(run["skills"]),
-        requested=int(run["skills"]),
-        plan_length=int(run["steps"]),
-        reason=str(run["reason"]),
-        detail=str(run.get("detail", "")),
+        success=run.success,
+        queries=run.skills,
+        requested=run.skills,
+        plan_length=len(run.executed),
+        reason=str(run.reason),
+        detail=run.detail,
         validation=0,
     )
 
