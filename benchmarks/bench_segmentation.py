@@ -12,7 +12,8 @@ their scene files. A found action is right when it is the true one (name and obj
 true order: matches are the longest common subsequence of the found and the true actions;
 precision = matches / found, recall = matches / true, summed over the logs of a cell. ``exact``
 is the share of logs segmented into exactly the true actions; ``conf`` the mean confidence of
-the found actions. The issue's bar: ≥ 0.95 up to 3 mm / 3° and 10 % drops.
+the found actions. The issue's bar: ≥ 0.95 up to 3 mm / 3° and 10 % drops; the last two default
+levels go past the grid of 5 mm / 5° to show how it degrades.
 """
 
 from __future__ import annotations
@@ -35,7 +36,16 @@ DEFAULT_TASKS = (
     "cooking",
     "table_cleaning",
 )
-DEFAULT_LEVELS = ("0/0/0", "1/1/0.05", "2/2/0.05", "3/3/0.1", "4/4/0.15", "5/5/0.2")
+DEFAULT_LEVELS = (
+    "0/0/0",
+    "1/1/0.05",
+    "2/2/0.05",
+    "3/3/0.1",
+    "4/4/0.15",
+    "5/5/0.2",
+    "8/8/0.3",
+    "12/12/0.4",
+)
 
 
 @dataclass(frozen=True)

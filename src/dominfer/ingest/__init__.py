@@ -6,7 +6,11 @@
   flicker removed, as an :class:`~dominfer.ingest.series.AtomSeries`;
 - :func:`~dominfer.ingest.trajectory.from_labels` and :func:`~dominfer.ingest.segmentation.segment`:
   the logical trajectory, from action labels or found in the data;
-- :func:`~dominfer.ingest.pipeline.ingest`: all three for one file.
+- :func:`~dominfer.ingest.pipeline.ingest`: all three for one file;
+- :func:`~dominfer.ingest.scene_file.read_scene`: the scene file of logs that do not say which
+  objects they show (``--scene``);
+- :func:`~dominfer.ingest.problem_from_logs.problem_from_logs`: a validation problem from a
+  recorded initial scene and a recorded goal scene.
 
 Nothing here imports the simulator or a model: real logs ingest on a machine without them.
 """

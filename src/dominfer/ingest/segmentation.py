@@ -245,6 +245,7 @@ def _segment_by_hand(
             break
         merge = merge | in_air
     carried = tracks.carried()
+    supported = _supported(clean, tracks.names)
     positions = scene.positions.copy()
     positions[:, scene.indices_of_type("movable")] = tracks.positions
     activity = _activity(scene, positions, False, cfg, rate)
@@ -258,7 +259,7 @@ def _segment_by_hand(
         events.sort(key=lambda e: e.order)
         steps: list[TrajectoryStep | None] = []
         for event, (start, end) in zip(
-            events, _hand_windows(events, calm, activity, clean, tracks, carried), strict=True
+            events, _hand_windows(events, calm, activity, supported, carried), strict=True
         ):
             evidence = _evidence(event, cfg)
             steps.append(
@@ -329,13 +330,19 @@ def _hand_log(log: IngestedLog, ticks: IntArray, tracks: ObjectTracks) -> Ingest
     )
 
 
-def _rests_in_air(series: AtomSeries, tracks: ObjectTracks) -> frozenset[tuple[int, int]]:
-    """The rests (object index, start) between two moves where the object rests on nothing."""
-    supported = np.zeros((series.num_steps, len(tracks.names)), dtype=np.bool_)
-    position = {name: k for k, name in enumerate(tracks.names)}
+def _supported(series: AtomSeries, names: Sequence[str]) -> BoolArray:
+    """(T, M): each object of ``names`` rests on or in something (a support atom holds)."""
+    supported = np.zeros((series.num_steps, len(names)), dtype=np.bool_)
+    position = {name: k for k, name in enumerate(names)}
     for i, atom in enumerate(series.atoms):
         if atom.predicate in SUPPORT_PREDICATES and atom.objects and atom.objects[0] in position:
             supported[:, position[atom.objects[0]]] |= series.values[:, i]
+    return supported
+
+
+def _rests_in_air(series: AtomSeries, tracks: ObjectTracks) -> frozenset[tuple[int, int]]:
+    """The rests (object index, start) between two moves where the object rests on nothing."""
+    supported = _supported(series, tracks.names)
     out = set()
     for k, rests in enumerate(tracks.rests):
         for start, end in rests[1:-1]:
@@ -348,8 +355,7 @@ def _hand_windows(
     events: Sequence[_Event],
     calm: Sequence[tuple[int, int]],
     activity: FloatArray,
-    series: AtomSeries,
-    tracks: ObjectTracks,
+    supported: BoolArray,
     carried: BoolArray,
 ) -> list[tuple[int, int]]:
     """The tick window ``[start, end)`` of each event's action (see the module docstring)."""
@@ -372,7 +378,7 @@ def _hand_windows(
                 if a >= move.grasp
                 and b <= move.release
                 and carried[a:b, move.index].all()
-                and not _supported(series, tracks.names[move.index], a, b)
+                and not supported[a:b, move.index].any()
             ]
             if inside:
                 a, b = max(inside, key=lambda run: (run[1] - run[0], -run[0]))
@@ -391,15 +397,6 @@ def _hand_windows(
         else:  # events at once: read both at the later one
             ends[i], starts[i + 1] = last, last
     return [(start, max(end, start + 1)) for start, end in zip(starts, ends, strict=True)]
-
-
-def _supported(series: AtomSeries, name: str, start: int, end: int) -> bool:
-    """Whether a support atom of ``name`` holds at some tick of ``[start, end)``."""
-    return any(
-        series.values[start:end, i].any()
-        for i, atom in enumerate(series.atoms)
-        if atom.predicate in SUPPORT_PREDICATES and atom.objects and atom.objects[0] == name
-    )
 
 
 def _effects(vocabulary: Vocabulary, config: SegmentationConfig) -> tuple[ActionEffect, ...]:

@@ -1,2 +1,4 @@
-"""Scripted demonstrations: a task's reference domain run through the plan-and-execute loop in
-simulation and recorded to MCAP (:mod:`~dominfer.rollout.demonstrator`)."""
+"""Demonstrations made in simulation: scripted ones, a task's reference domain run through the
+plan-and-execute loop and recorded to MCAP (:mod:`~dominfer.rollout.demonstrator`), and generated
+human ones, the objects moved by hand and seen by a pose tracker (:mod:`~dominfer.rollout.human`).
+"""
