@@ -808,3 +808,21 @@ def test_a_scene_with_numbers_python_will_not_parse_is_an_error(tmp_path: Path) 
             w.transforms("/tf", SECOND, blocks(0))
         with pytest.raises(IngestError, match=r"log\.mcap: dominfer\.scene"):
             read_log(tmp_path / "log.mcap")
+
+
+def test_poses_of_garbage_size_warn_through_no_numpy_warning(tmp_path: Path) -> None:
+    import warnings
+
+    with LogWriter(tmp_path / "log.mcap", "protobuf") as w:
+        w.transforms("/tf_static", 0, [("world", "camera", (1.5e308, 0.0, 0.0), ID)])
+        for k in range(3):
+            w.transforms("/tf", k * SECOND, [("camera", "block0", (1.5e308, 0.0, 0.0), ID)])
+    with LogWriter(tmp_path / "quaternion.mcap", "protobuf") as w:
+        w.transforms("/tf", SECOND, [("world", "block0", (0.0, 0.0, 0.0), (1e200, 0.0, 0.0, 1.0))])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # a RuntimeWarning of numpy fails the test
+        log = read_log(tmp_path / "log.mcap")
+        x = log.poses.filter(pl.col("frame") == "block0").get_column("x").to_list()
+        assert x == [math.inf] * 3  # 1.5e308 + 1.5e308 overflowed
+        with pytest.raises(IngestError, match=r"quaternion .* has norm inf"):
+            read_log(tmp_path / "quaternion.mcap")

@@ -489,6 +489,12 @@ class _LogReader:
     def finish(self, method: Literal["index", "linear"] = "linear") -> IngestedLog:
         """The log read so far (through the file's ``method``), checked and resolved into the
         world frame."""
+        # poses of garbage size (1e300 m) overflow to inf on the way and are refused or carried
+        # as they are; numpy's warnings about it would only print where a library must not
+        with np.errstate(over="ignore", invalid="ignore"):
+            return self._finish(method)
+
+    def _finish(self, method: Literal["index", "linear"]) -> IngestedLog:
         cfg, place = self.cfg, self.place
         self._check_topics()
         scene = self._scene()

@@ -443,7 +443,8 @@ def evaluate(
     cfg = config or SeriesConfig()
     vocab = vocabulary or Vocabulary.default()
     ticks, scene = align(log, cfg)
-    evaluation = vocab.evaluate(scene)
+    with np.errstate(over="ignore", invalid="ignore"):  # huge poses: comparisons stay exact
+        evaluation = vocab.evaluate(scene)
     atoms: list[Atom] = []
     blocks: list[BoolArray] = []
     for series in evaluation.values():
