@@ -26,16 +26,12 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
-DEFAULT_TASKS = (
-    "stacking",
-    "unstacking",
-    "sorting",
-    "hanoi",
-    "washing",
-    "grilling",
-    "cooking",
-    "table_cleaning",
-)
+from dominfer.rollout.human_plan import HUMAN_TASKS
+from dominfer.sim.tasks import TASKS
+
+DEFAULT_TASKS = tuple(t for t in HUMAN_TASKS if not TASKS[t].composed)
+"""The basic tasks a human demonstration is generated for: stacking, unstacking, sorting, Hanoi
+and the kitchen tasks."""
 DEFAULT_LEVELS = (
     "0/0/0",
     "1/1/0.05",
