@@ -82,8 +82,9 @@ def test_a_run_resumes_without_redoing_finished_cases(tmp_path: Path) -> None:
     again: list[ResultRow] = []
     assert len(run_eval(config, tmp_path, on_row=again.append)) == 2
     assert again == []  # nothing left to do
-    lost = ResultStore(tmp_path).rows_dir / f"{rows[0].key}.json"
-    lost.unlink()  # as if the run had been killed before this case finished
+    # as if the first run had been killed before this case finished (and before the table)
+    (ResultStore(tmp_path).rows_dir / f"{rows[0].key}.json").unlink()
+    (tmp_path / "results.parquet").unlink()
     run_eval(config, tmp_path, on_row=again.append)
     assert [r.key for r in again] == [rows[0].key]
 

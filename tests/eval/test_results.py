@@ -33,6 +33,19 @@ def test_rows_are_kept_one_file_each_and_gathered_into_parquet(tmp_path: Path) -
     assert solved == [(1,)]
 
 
+def test_a_folder_kept_without_its_row_files_still_resumes(tmp_path: Path) -> None:
+    store = ResultStore(tmp_path)
+    store.add(row(seed=1))
+    store.add(row(seed=2))
+    store.table()
+    for path in store.rows_dir.glob("*.json"):
+        path.unlink()
+    assert store.done() == {row(seed=1).key, row(seed=2).key}
+    store.add(row(seed=2, success=False))  # a row file replaces the table's row of its case
+    assert [r.success for r in store.rows()] == [True, False]
+    assert len(store.table()) == 2
+
+
 def test_keys_name_the_case_and_stay_file_names() -> None:
     key = ResultRow("search-cost", "hill-climbing", "a/b c", 3, 0, True, 0, 0, 0, 0, "").key
     assert key == "search-cost.hill-climbing.a_b_c.3.0"

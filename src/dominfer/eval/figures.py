@@ -74,7 +74,9 @@ def _axes_grid(count: int) -> tuple[Figure, list[Axes]]:
     rows = math.ceil(count / cols)
     from matplotlib.ticker import MaxNLocator
 
-    fig, axes = plt.subplots(rows, cols, figsize=(3.6 * cols, 2.9 * rows), squeeze=False)
+    fig, axes = plt.subplots(
+        rows, cols, figsize=(3.6 * cols, 2.9 * rows), squeeze=False, layout="constrained"
+    )
     flat = [ax for row in axes for ax in row]
     for ax in flat:
         ax.xaxis.set_major_locator(MaxNLocator(integer=True))

@@ -4,7 +4,9 @@ A case is one (experiment, method, task, objects, seed): one fresh problem solve
 or one search run. Each finished case is written at once as a small JSON file under
 ``<out>/rows/`` (atomically), so an interrupted run resumes where it stopped without redoing or
 duplicating a case; :meth:`ResultStore.table` gathers them into ``results.parquet`` (written with
-polars, format version in the file's metadata column ``format``).
+polars, format version in each row's ``format`` column). The rows of ``results.parquet`` count as
+finished too, so a results folder kept without its ``rows/`` (as the repository keeps
+``results/eval``) still resumes.
 """
 
 from __future__ import annotations
@@ -79,9 +81,7 @@ class ResultStore:
 
     def done(self) -> set[str]:
         """The keys of the cases already finished."""
-        if not self.rows_dir.is_dir():
-            return set()
-        return {p.stem for p in self.rows_dir.glob("*.json")}
+        return {row.key for row in self.rows()}
 
     def add(self, row: ResultRow) -> None:
         """Keep ``row`` (atomically: a case is either finished or not)."""
@@ -89,8 +89,14 @@ class ResultStore:
         atomic_write_text(self.rows_dir / f"{row.key}.json", json.dumps(asdict(row)) + "\n")
 
     def rows(self) -> list[ResultRow]:
-        """Every finished case, sorted by key."""
-        out = []
+        """Every finished case, sorted by key: ``results.parquet``'s rows, and the row files
+        (which replace a parquet row of the same case)."""
+        out: dict[str, ResultRow] = {}
+        table = self.folder / RESULTS_FILE
+        if table.is_file():
+            for values in read_results(table).iter_rows(named=True):
+                row = ResultRow(**values)
+                out[row.key] = row
         for path in sorted(self.rows_dir.glob("*.json")) if self.rows_dir.is_dir() else ():
             try:
                 data = json.loads(path.read_text(encoding="utf-8"))
@@ -99,8 +105,8 @@ class ResultStore:
                 raise EvalError(f"not a result row: {exc}", file=path) from None
             if row.format != RESULTS_FORMAT:
                 raise EvalError(f"row format {row.format!r} is not {RESULTS_FORMAT!r}", file=path)
-            out.append(row)
-        return out
+            out[row.key] = row
+        return [out[key] for key in sorted(out)]
 
     def table(self) -> pl.DataFrame:
         """Every finished case as a table; also written to ``results.parquet``."""
