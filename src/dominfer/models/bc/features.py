@@ -16,8 +16,8 @@ node features are ``[current | goal]`` and whose edges are the current edges and
 Logical edges also run reversed (a relation ``on(a, b)`` tells ``a`` about ``b`` and ``b`` about
 ``a``); the continuous edges join every ordered pair already. Edge features are
 ``[logical forward | logical reversed | relative pose | goal forward | goal reversed]``, the
-parts of the variant only. Message
-passing then mixes the two (``b`` should go on ``c`` *and* ``c`` is already in place).
+parts of the variant only. Message passing then mixes the two (``b`` should go on ``c`` *and*
+``c`` is already in place).
 
 Graph attention reads edge features only in its attention weights; what a node passes on is its
 own features. So each logical part (the current state's, the goal's) also marks at every node,
@@ -26,7 +26,7 @@ per relation, whether the node is the first or a later argument of one of its at
 of a goal relation would otherwise send the same messages and get the same embedding.
 
 Every node also carries ``name_rank``: its position among the objects of its type, names sorted,
-divided by :data:`MAX_OBJECTS`. Names are the demonstrator's tie-breaker (of three dirty foods the
+divided by :data:`RANK_SCALE`. Names are the demonstrator's tie-breaker (of three dirty foods the
 planner washes ``food0`` first); without the rank, nodes that only their names tell apart look the
 same and no policy could imitate that choice.
 
@@ -59,7 +59,6 @@ from dominfer.logic.geometry import Vec3
 from dominfer.logic.object_models import TABLE_CENTER
 from dominfer.logic.scene import PROPERTIES
 from dominfer.logic.vocabulary import Vocabulary
-from dominfer.sim.tasks import MAX_OBJECTS
 
 POSITION_SCALE = 0.25  # m: positions and offsets are divided by this (the table's half-depth)
 SIZE_SCALE = 0.1  # m: sizes are divided by this
@@ -68,6 +67,9 @@ PROPERTY_NAMES = tuple(sorted(PROPERTIES))
 PROPERTY_OFFSET = MappingProxyType({"temperature": 20.0})
 PROPERTY_SCALE = MappingProxyType({"temperature": 80.0})
 CONTINUOUS_NODE_DIM = 3 + 6 + 3 + 2 * len(PROPERTY_NAMES)  # position, rotation, size, properties
+# Name ranks are divided by this: a fixed number, so that a checkpoint's inputs mean the same
+# whatever the largest scene the sampler draws.
+RANK_SCALE = 10.0
 CONTINUOUS_EDGE_DIM = 6  # offset (3), distance, sin and cos of the relative yaw
 
 
@@ -325,7 +327,7 @@ def policy_graph(
     t = len(logic.types)
     current = scene_graph(objects, decision.state, vocabulary)
     goal = scene_graph(objects, decision.goal, vocabulary)
-    ranks = torch.tensor(name_ranks(objects), dtype=torch.float32)[:, None] / MAX_OBJECTS
+    ranks = torch.tensor(name_ranks(objects), dtype=torch.float32)[:, None] / RANK_SCALE
     parts = [current.x[:, :t], ranks]
     if layout.variant.logical:
         parts += [current.x[:, t:], _incidences(current)]
