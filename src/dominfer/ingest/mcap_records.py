@@ -449,11 +449,11 @@ class _Reader:
             channels.append(np.full(len(entries), channel_id, dtype=np.int64))
         if not offsets:
             return None
-        offset = np.concatenate(offsets)
-        order = np.argsort(offset, kind="stable")
-        offset, channel = offset[order].astype(np.int64), np.concatenate(channels)[order]
-        if not len(offset) or offset[0] < 0 or offset[-1] > len(data) - _MESSAGE.size:
-            return None
+        found = np.concatenate(offsets)
+        if not len(found) or int(found.max()) > len(data) - _MESSAGE.size:
+            return None  # (unsigned: an offset of a damaged index past 2^63 is caught here too)
+        order = np.argsort(found, kind="stable")
+        offset, channel = found[order].astype(np.int64), np.concatenate(channels)[order]
         head = _Headers(data)
         length_of = head.u64[offset + 1]
         end = offset + _RECORD.size + length_of.astype(np.int64)
