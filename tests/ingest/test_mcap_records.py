@@ -188,6 +188,10 @@ def test_message_indexes_that_miss_a_message_are_not_trusted(tmp_path: Path) -> 
     assert log.read_method == "index" and log.warnings == ()
     assert_frame_equal(log.poses, intact.poses)
     struct.pack_into("<I", data, first + 9 + 2, size)
+    struct.pack_into("<I", data, first + 9 + 2, size + 10**6)  # entries beyond its record
+    path.write_bytes(bytes(data))
+    assert_frame_equal(read_log(path).poses, intact.poses)
+    struct.pack_into("<I", data, first + 9 + 2, size)
     for offset in (3, 2**63 + 5, 2**64 - 1, 10**6):  # its first message put somewhere else
         struct.pack_into("<Q", data, first + 9 + 6 + 8, offset)
         path.write_bytes(bytes(data))

@@ -433,20 +433,19 @@ class _Reader:
         at, length = chunk.message_indexes
         if not length:
             return None
-        try:
-            indexes = list(_records(self.read(at, length, "message indexes"), at))
-        except _DamageError:
-            return None
         offsets, channels = [], []
-        for opcode, _, body in indexes:
-            if opcode != MESSAGE_INDEX:
-                continue
-            channel_id, size = body.u16(), body.u32()
-            if size % 16 or size > len(body.data) - body.pos:
-                return None
-            entries = np.frombuffer(body.take(size), dtype="<u8").reshape(-1, 2)
-            offsets.append(entries[:, 1])
-            channels.append(np.full(len(entries), channel_id, dtype=np.int64))
+        try:
+            for opcode, _, body in _records(self.read(at, length, "message indexes"), at):
+                if opcode != MESSAGE_INDEX:
+                    continue
+                channel_id, size = body.u16(), body.u32()
+                if size % 16:
+                    return None
+                entries = np.frombuffer(body.take(size), dtype="<u8").reshape(-1, 2)
+                offsets.append(entries[:, 1])
+                channels.append(np.full(len(entries), channel_id, dtype=np.int64))
+        except _DamageError:  # message indexes are not covered by the chunk's CRC
+            return None
         if not offsets:
             return None
         found = np.concatenate(offsets)
