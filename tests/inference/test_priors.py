@@ -6,6 +6,7 @@ import pytest
 import torch
 
 from dominfer.errors import InferenceError, ModelError, UnknownNameError
+from dominfer.inference.evidence import GOAL, NONE
 from dominfer.inference.pipeline import InferConfig
 from dominfer.inference.priors import (
     DemoStates,
@@ -75,13 +76,15 @@ def test_demonstrations_are_read_with_the_goal_s_predicates(model: Path) -> None
     objects = tuple((o.name, o.type) for o in p.objects)
     initial = p.initial_state(VOCAB)
     # a demo's final state: the goal and atoms that merely hold at the end
-    final = frozenset(p.goal | {a for a in initial if a.predicate in ("near", "touching")})
-    with_problem = _query("stacking", range(100, 101))
+    final = frozenset(p.goal | {a for a in initial if a.predicate in ("near", "on_table")})
     demo = DemoStates(objects, initial, final)
-    prior = GatPrior(model, abstain=False)
-    only_problem = prior.scores(VOCAB, with_problem)
-    both = prior.scores(VOCAB, PriorQuery("stacking", (demo,), with_problem.problems))
-    assert both != only_problem  # the demonstration counts
+    prior = GatPrior(model, abstain=False, use_evidence=False)
+    # with a validation goal stated in `on`, the demo counts as the problem (initial, goal)
+    problem = ProblemStates(objects, initial, p.goal)
+    assert prior.scores(VOCAB, PriorQuery("stacking", (demo,), (problem,))) == prior.scores(
+        VOCAB, PriorQuery("stacking", (), (problem, problem))
+    )
+    # alone, its goal is what it changed
     alone = prior.scores(VOCAB, PriorQuery("stacking", (demo,)))
     assert predicate("on") in top_domain_set(alone)
     with pytest.raises(InferenceError, match="neither"):
@@ -104,3 +107,17 @@ def test_a_model_of_another_vocabulary_is_refused(model: Path) -> None:
     other = VOCAB.with_params("near", max_distance=0.5)
     with pytest.raises(ModelError, match="trained for vocabulary"):
         GatPrior(model).scores(other, _query("washing"))
+
+
+def test_the_evidence_bounds_what_the_network_may_say(model: Path) -> None:
+    query = _query("washing")
+    plain = GatPrior(model).scores(VOCAB, query)
+    evidence = {predicate("near"): (GOAL, 0.3), action("wash"): (NONE, 0.0)}
+    bounded = GatPrior(model).scores(VOCAB, PriorQuery("washing", (), query.problems, evidence))
+    assert plain[action("wash")] > 0.5 and bounded[action("wash")] <= GatPrior.USELESS
+    assert bounded[predicate("near")] >= GatPrior.CERTAIN  # a goal predicate is needed
+    assert bounded[predicate("cleaned")] == plain[predicate("cleaned")]
+    unbounded = GatPrior(model, use_evidence=False).scores(
+        VOCAB, PriorQuery("washing", (), query.problems, evidence)
+    )
+    assert unbounded == plain

@@ -14,6 +14,7 @@ from pathlib import Path
 
 from dominfer.atomic import atomic_write_text
 from dominfer.errors import InferenceError
+from dominfer.inference.evidence import evidence_ranks
 from dominfer.inference.operators import LearnConfig
 from dominfer.inference.priors import PRIORS, DemoStates, PriorQuery, ProblemStates, make_prior
 from dominfer.inference.report import InferenceReport
@@ -148,6 +149,7 @@ def infer(
         )
     else:
         problems = sample_validation(task, cfg.validation, cfg.objects, seed=1000 + cfg.seed)
+    steps = [step for r in ingested for step in r.trajectory.steps]
     query = PriorQuery(
         task,
         tuple(_states(r) for r in ingested),
@@ -157,9 +159,9 @@ def infer(
             )
             for p in problems
         ),
+        evidence_ranks(vocab, steps, [p.goal for p in problems]),
     )
     scores = make_prior(cfg.prior, cfg.model).scores(vocab, query)
-    steps = [step for r in ingested for step in r.trajectory.steps]
     with TampValidator(problems, vocab, replace(cfg.tamp, seed=cfg.seed)) as validator:
         found = run_search(
             cfg.search,

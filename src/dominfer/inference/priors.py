@@ -9,12 +9,13 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Protocol
 
 from dominfer.errors import InferenceError, UnknownNameError
+from dominfer.inference.evidence import GOAL, NONE
 from dominfer.inference.scoring import Element, action, predicate
 from dominfer.logic.action import State
 from dominfer.logic.action_names import skill_name
@@ -52,6 +53,9 @@ class PriorQuery:
     task: str | None
     demos: tuple[DemoStates, ...] = ()
     problems: tuple[ProblemStates, ...] = ()
+    # The evidence the demonstrations and the goals give each element (tier, density: see
+    # dominfer.inference.evidence); empty when not computed.
+    evidence: Mapping[Element, tuple[int, float]] = field(default_factory=dict)
 
 
 class Prior(Protocol):
@@ -130,17 +134,31 @@ class GatPrior:
     nothing about a new task. With ``abstain`` (the default) such elements score 1/2, as under
     the uniform prior, and the search orders them by the demonstrations' evidence.
 
+    With the query's evidence (``use_evidence``, the default), two scores are not the network's
+    to give: a predicate a validation goal states is needed (no domain without it can state
+    Q_v) and scores at least :attr:`CERTAIN`; an element the demonstrations give no evidence for
+    (an action never demonstrated, a predicate that no demonstrated action needs or changes
+    and no goal states) adds nothing to a domain learned from them and scores at most
+    :attr:`USELESS`, whatever the network says.
+
     Args:
         model: the model folder (``model.safetensors`` and ``config.json``); None for the model
             that ships with dominfer.
         abstain: score 1/2 for the elements no training problem needed.
+        use_evidence: bound the scores by the query's evidence (above).
     """
+
+    CERTAIN = 0.99
+    USELESS = 0.01
 
     name = "gat"
 
-    def __init__(self, model: str | Path | None = None, abstain: bool = True) -> None:
+    def __init__(
+        self, model: str | Path | None = None, abstain: bool = True, use_evidence: bool = True
+    ) -> None:
         self.model = None if model is None else Path(model)
         self.abstain = abstain
+        self.use_evidence = use_evidence
         self._loaded: dict[str, TrainedEstimator] = {}
 
     def estimator(self, vocabulary: Vocabulary) -> TrainedEstimator:
@@ -181,6 +199,14 @@ class GatPrior:
             for n, count in support[1].items():
                 if count == 0:
                     scores[action(n)] = 0.5
+        if self.use_evidence:
+            for element, (tier, _) in query.evidence.items():
+                if element not in scores:
+                    continue
+                if tier == GOAL:
+                    scores[element] = max(scores[element], self.CERTAIN)
+                elif tier == NONE:
+                    scores[element] = min(scores[element], self.USELESS)
         return scores
 
 

@@ -28,7 +28,7 @@ from dominfer.atomic import atomic_folder
 from dominfer.datasets.graphs import FeatureLayout
 from dominfer.errors import ModelError
 from dominfer.logic.vocabulary import Vocabulary
-from dominfer.models.estimator import DomainEstimator, EstimatorConfig
+from dominfer.models.estimator import DomainEstimator, EstimatorConfig, mention_columns
 
 ESTIMATOR_FORMAT = "dominfer.estimator/1"
 CONFIG = "config.json"
@@ -76,7 +76,12 @@ class EstimatorCard:
     def build(self) -> DomainEstimator:
         """A fresh (untrained) network of this architecture."""
         return DomainEstimator(
-            self.node_dim, self.edge_dim, len(self.predicates), len(self.actions), self.config
+            self.node_dim,
+            self.edge_dim,
+            len(self.predicates),
+            len(self.actions),
+            self.config,
+            mention_columns(self.node_columns, self.relations, self.predicates),
         )
 
     def to_json(self) -> str:

@@ -35,7 +35,7 @@ from dominfer.errors import ModelError
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.models.calibration import Calibration, CalibrationMetrics, average_precision
 from dominfer.models.checkpoint import DatasetRef, EstimatorCard
-from dominfer.models.estimator import DomainEstimator, EstimatorConfig
+from dominfer.models.estimator import DomainEstimator, EstimatorConfig, mention_columns
 from dominfer.models.trained import TrainedEstimator
 
 
@@ -52,13 +52,21 @@ class TrainConfig:
     val_fraction: float = 0.2  # share of the problems held out for validation and calibration
     seed: int = 0  # initial weights, dropout, shuffling and the validation split
     calibrate: bool = True  # fit the temperatures (False: T = 1)
+    # CPU threads of torch while training (restored after): scene graphs of a few objects are
+    # too small to split, and more threads only wait on each other (15x slower on a busy
+    # two-core machine).
+    threads: int = 1
+    # Per training problem and step, the chance that both graphs lose their object types: the
+    # types alone tell the training tasks apart (food and a sink: washing), and a model that
+    # reads nothing else cannot score a new task's goal; 0: never.
+    type_dropout: float = 0.5
     model: EstimatorConfig = field(default_factory=EstimatorConfig)
 
     def __post_init__(self) -> None:
-        if self.epochs < 1 or self.batch_size < 1 or self.patience < 1:
+        if self.epochs < 1 or self.batch_size < 1 or self.patience < 1 or self.threads < 1:
             raise ModelError(
-                f"epochs, batch_size and patience must be >= 1, got {self.epochs}, "
-                f"{self.batch_size}, {self.patience}"
+                f"epochs, batch_size, patience and threads must be >= 1, got {self.epochs}, "
+                f"{self.batch_size}, {self.patience}, {self.threads}"
             )
         if not (self.lr > 0.0 and self.weight_decay >= 0.0):
             raise ModelError(
@@ -66,6 +74,8 @@ class TrainConfig:
             )
         if self.min_delta < 0.0:
             raise ModelError(f"min_delta must be >= 0, got {self.min_delta}")
+        if not 0.0 <= self.type_dropout < 1.0:
+            raise ModelError(f"type_dropout must lie in [0, 1), got {self.type_dropout}")
         if not 0.0 < self.val_fraction < 1.0:
             raise ModelError(f"val_fraction must lie in (0, 1), got {self.val_fraction}")
 
@@ -178,6 +188,66 @@ def _mean_ap(scores: Tensor, labels: Tensor) -> float:
     return sum(kept) / len(kept) if kept else math.nan
 
 
+def _drop_types(batch: Any, types: int, p: float) -> None:
+    """Zero the type columns of both graphs of a random share ``p`` of the batch's problems."""
+    dropped = torch.rand(int(batch.num_graphs)) < p
+    keep = (~dropped[batch.batch]).to(batch.x_init.dtype).unsqueeze(1)
+    for key in ("x_init", "x_goal"):
+        x = batch[key].clone()
+        x[:, :types] = x[:, :types] * keep
+        batch[key] = x
+
+
+def _fit(
+    train: Sequence[ProblemGraphs],
+    val: Sequence[ProblemGraphs],
+    layout: FeatureLayout,
+    cfg: TrainConfig,
+    on_epoch: Callable[[EpochStats], None] | None,
+) -> tuple[DomainEstimator, list[EpochStats], int]:
+    """The training loop: the network with the best epoch's weights, the epochs, the best one."""
+    history: list[EpochStats] = []
+    with torch.random.fork_rng(devices=[]):
+        torch.manual_seed(cfg.seed)
+        model = DomainEstimator(
+            layout.node_dim,
+            layout.edge_dim,
+            layout.num_predicates,
+            layout.num_actions,
+            cfg.model,
+            mention_columns(layout.node_columns(), layout.relations, layout.predicates),
+        )
+        shuffle = torch.Generator().manual_seed(cfg.seed)
+        train_loader = DataLoader(train, cfg.batch_size, shuffle=True, generator=shuffle)
+        val_loader = DataLoader(val, cfg.batch_size, shuffle=False)
+        optimizer = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
+        best_loss, best_epoch, best_state = math.inf, 0, copy.deepcopy(model.state_dict())
+        for epoch in range(1, cfg.epochs + 1):
+            model.train()
+            total = 0.0
+            for batch in train_loader:
+                if cfg.type_dropout:
+                    _drop_types(batch, len(layout.types), cfg.type_dropout)
+                optimizer.zero_grad()
+                loss = _loss(model, batch)
+                loss.backward()  # type: ignore[no-untyped-call]
+                optimizer.step()
+                total += float(loss.detach()) * batch.num_graphs
+            val_loss, _, _ = _evaluate(model, val_loader)
+            better = val_loss < best_loss - cfg.min_delta
+            if better:
+                best_loss, best_epoch = val_loss, epoch
+                best_state = copy.deepcopy(model.state_dict())
+            stats = EpochStats(epoch, total / len(train), val_loss, better)
+            history.append(stats)
+            if on_epoch is not None:
+                on_epoch(stats)
+            if epoch - best_epoch >= cfg.patience:
+                break
+        model.load_state_dict(best_state)
+    return model, history, best_epoch
+
+
 def train_estimator(
     graphs: Sequence[ProblemGraphs],
     vocabulary: Vocabulary,
@@ -210,39 +280,13 @@ def train_estimator(
                 hint="build them with dominfer.datasets.graphs for the same vocabulary",
             )
     started = time.perf_counter()
-    history: list[EpochStats] = []
-    with torch.random.fork_rng(devices=[]):
-        torch.manual_seed(cfg.seed)
-        model = DomainEstimator(
-            layout.node_dim, layout.edge_dim, layout.num_predicates, layout.num_actions, cfg.model
-        )
-        shuffle = torch.Generator().manual_seed(cfg.seed)
-        train_loader = DataLoader(train, cfg.batch_size, shuffle=True, generator=shuffle)
-        val_loader = DataLoader(val, cfg.batch_size, shuffle=False)
-        optimizer = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
-        best_loss, best_epoch, best_state = math.inf, 0, copy.deepcopy(model.state_dict())
-        for epoch in range(1, cfg.epochs + 1):
-            model.train()
-            total = 0.0
-            for batch in train_loader:
-                optimizer.zero_grad()
-                loss = _loss(model, batch)
-                loss.backward()  # type: ignore[no-untyped-call]
-                optimizer.step()
-                total += float(loss.detach()) * batch.num_graphs
-            val_loss, _, _ = _evaluate(model, val_loader)
-            better = val_loss < best_loss - cfg.min_delta
-            if better:
-                best_loss, best_epoch = val_loss, epoch
-                best_state = copy.deepcopy(model.state_dict())
-            stats = EpochStats(epoch, total / len(train), val_loss, better)
-            history.append(stats)
-            if on_epoch is not None:
-                on_epoch(stats)
-            if epoch - best_epoch >= cfg.patience:
-                break
-        model.load_state_dict(best_state)
-    model.eval()
+    threads = torch.get_num_threads()
+    torch.set_num_threads(cfg.threads)
+    try:
+        model, history, best_epoch = _fit(train, val, layout, cfg, on_epoch)
+    finally:
+        torch.set_num_threads(threads)
+    val_loader = DataLoader(val, cfg.batch_size, shuffle=False)
     val_loss, logits, labels = _evaluate(model, val_loader)
     train_loss, _, _ = _evaluate(model, DataLoader(train, cfg.batch_size, shuffle=False))
     p = layout.num_predicates
