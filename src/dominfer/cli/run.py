@@ -27,7 +27,7 @@ def bc(
     seed: int = typer.Option(0, "--seed", "-s", help="Seed of the first sampled problem."),
     count: int = typer.Option(1, "--count", "-k", min=1, help="Sample K problems, seeds S..S+K-1."),
     max_steps: int = typer.Option(
-        0, "--max-steps", min=0, help="Step budget (0: 6 per movable object + 10)."
+        0, "--max-steps", min=0, help="Step budget (0: 10 per movable object + 20)."
     ),
     timeout: float = typer.Option(30.0, "--timeout", help="Wall-clock limit per problem, s."),
     fidelity: str = typer.Option(

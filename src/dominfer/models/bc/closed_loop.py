@@ -30,8 +30,10 @@ from dominfer.models.bc.policy import BCPolicy
 from dominfer.sim.skills import SkillFailure, SkillRunner
 from dominfer.sim.world import Fidelity, World
 
-STEPS_PER_OBJECT = 6  # the default step budget: this many per movable object, plus STEPS_EXTRA
-STEPS_EXTRA = 10
+# The default step budget: this many per movable object, plus STEPS_EXTRA. Room for an optimal
+# five-disk Hanoi (62 steps) and for every other task's plans at nine objects, with detours.
+STEPS_PER_OBJECT = 10
+STEPS_EXTRA = 20
 
 
 @dataclass(frozen=True)
