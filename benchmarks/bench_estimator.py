@@ -52,9 +52,9 @@ COMPOSED = [t.name for t in TASKS.values() if t.composed]
 
 def _model(
     args: argparse.Namespace, name: str, holdout: list[str], vocabulary: Vocabulary
-) -> tuple[TrainedEstimator, float | None]:
+) -> tuple[TrainedEstimator, tuple[float, float] | None]:
     """The model trained without ``holdout``, from ``--models`` if it is there; its training
-    time when trained now."""
+    time (wall, CPU) when trained now."""
     folder = Path(args.models) / name
     config = TrainConfig(seed=args.seed, threads=args.threads)
     fingerprint = Dataset.open(args.root, args.train).manifest.fingerprint
@@ -67,9 +67,9 @@ def _model(
             and card.training.get("holdout_tasks") == sorted(holdout)
         ):
             return load_estimator(folder, vocabulary), None
-    started = time.perf_counter()
+    started, cpu = time.perf_counter(), time.process_time()
     result = train_on_dataset(args.root, args.train, config, holdout_tasks=holdout)
-    took = time.perf_counter() - started
+    took = (time.perf_counter() - started, time.process_time() - cpu)
     result.estimator.save(folder)
     return result.estimator, took
 
@@ -115,8 +115,9 @@ def main() -> None:
         )
     else:
         print(
-            f"  trained now: {took:.1f} s wall ({card.training['time_s']:.1f} s in the loop), "
-            f"{card.training['epochs_run']} epochs, best {card.training['best_epoch']}"
+            f"  trained now: {took[0]:.1f} s wall, {took[1]:.1f} s CPU (on a busy machine the "
+            f"difference is waiting), {card.training['epochs_run']} epochs, best "
+            f"{card.training['best_epoch']}"
         )
 
     # 2. leave one task out

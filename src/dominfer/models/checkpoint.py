@@ -208,6 +208,10 @@ def save_checkpoint(folder: str | Path, model: DomainEstimator, card: EstimatorC
         save_file(state, str(stage / WEIGHTS), metadata={"format": ESTIMATOR_FORMAT})
         sealed = replace(card, weights_sha256=_sha256(stage / WEIGHTS))
         (stage / CONFIG).write_text(sealed.to_json(), encoding="utf-8")
+        # the staging files are private (0600); a model is data to share, like any output
+        for name in (CONFIG, WEIGHTS):
+            (stage / name).chmod(0o644)
+    target.chmod(0o755)
     return target
 
 
