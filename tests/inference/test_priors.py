@@ -6,7 +6,7 @@ import pytest
 import torch
 
 from dominfer.errors import InferenceError, ModelError, UnknownNameError
-from dominfer.inference.evidence import GOAL, NONE
+from dominfer.inference.evidence import DEMONSTRATED, GOAL, NONE, PRECONDITION
 from dominfer.inference.pipeline import InferConfig
 from dominfer.inference.priors import (
     DemoStates,
@@ -61,16 +61,6 @@ def test_the_gat_prior_scores_a_trained_task_s_elements_high(model: Path) -> Non
     assert all(0.0 <= u <= 1.0 for u in scores.values())
 
 
-def test_it_abstains_on_elements_no_training_problem_needed(model: Path) -> None:
-    query = _query("painting")
-    abstaining = GatPrior(model).scores(VOCAB, query)
-    assert abstaining[predicate("drawn")] == 0.5 and abstaining[action("draw")] == 0.5
-    assert abstaining[predicate("near")] == 0.5  # a distractor: nothing learned either
-    learned = GatPrior(model, abstain=False).scores(VOCAB, query)
-    assert learned[predicate("drawn")] < 0.5 and learned[action("draw")] < 0.5
-    assert abstaining[action("pick")] == learned[action("pick")] > 0.5
-
-
 def test_demonstrations_are_read_with_the_goal_s_predicates(model: Path) -> None:
     p = sample_problem("stacking", 3, 5)
     objects = tuple((o.name, o.type) for o in p.objects)
@@ -78,7 +68,7 @@ def test_demonstrations_are_read_with_the_goal_s_predicates(model: Path) -> None
     # a demo's final state: the goal and atoms that merely hold at the end
     final = frozenset(p.goal | {a for a in initial if a.predicate in ("near", "on_table")})
     demo = DemoStates(objects, initial, final)
-    prior = GatPrior(model, abstain=False, use_evidence=False)
+    prior = GatPrior(model, use_evidence=False)
     # with a validation goal stated in `on`, the demo counts as the problem (initial, goal)
     problem = ProblemStates(objects, initial, p.goal)
     assert prior.scores(VOCAB, PriorQuery("stacking", (demo,), (problem,))) == prior.scores(
@@ -112,10 +102,18 @@ def test_a_model_of_another_vocabulary_is_refused(model: Path) -> None:
 def test_the_evidence_bounds_what_the_network_may_say(model: Path) -> None:
     query = _query("washing")
     plain = GatPrior(model).scores(VOCAB, query)
-    evidence = {predicate("near"): (GOAL, 0.3), action("wash"): (NONE, 0.0)}
+    assert plain == GatPrior(model).network_scores(VOCAB, query)  # no evidence, no bounds
+    evidence = {
+        predicate("near"): (GOAL, 0.3),  # as if a goal stated it
+        action("stack"): (DEMONSTRATED, 0.0),  # as if the demo stacked
+        predicate("on"): (PRECONDITION, 0.1),
+        action("wash"): (NONE, 0.0),  # as if the demo never washed
+    }
     bounded = GatPrior(model).scores(VOCAB, PriorQuery("washing", (), query.problems, evidence))
     assert plain[action("wash")] > 0.5 and bounded[action("wash")] <= GatPrior.USELESS
     assert bounded[predicate("near")] >= GatPrior.CERTAIN  # a goal predicate is needed
+    assert plain[action("stack")] < 0.1 and bounded[action("stack")] == 0.45 < 0.5
+    assert bounded[predicate("on")] == GatPrior.FLOORS[PRECONDITION]
     assert bounded[predicate("cleaned")] == plain[predicate("cleaned")]
     unbounded = GatPrior(model, use_evidence=False).scores(
         VOCAB, PriorQuery("washing", (), query.problems, evidence)

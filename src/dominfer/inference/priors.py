@@ -12,10 +12,11 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from types import MappingProxyType
 from typing import TYPE_CHECKING, Protocol
 
 from dominfer.errors import InferenceError, UnknownNameError
-from dominfer.inference.evidence import GOAL, NONE
+from dominfer.inference.evidence import DEMONSTRATED, EFFECT, GOAL, NONE, PRECONDITION
 from dominfer.inference.scoring import Element, action, predicate
 from dominfer.logic.action import State
 from dominfer.logic.action_names import skill_name
@@ -126,38 +127,41 @@ class GatPrior:
     every demonstration, whose goal is its final state restricted to the predicates the
     validation goals are stated in (the final state's other atoms — ``near``, ``touching`` —
     are what the demonstration happened to leave, not what it was asked; without validation
-    problems, the atoms the demonstration made true). A score is the mean over those pairs.
+    problems, the atoms the demonstration made true). u_e is the mean over those pairs.
 
-    The estimators only speak for the elements that some training problem needed: an element
-    needed by none (a distractor, or an element of a task unlike any trained on, such as
-    ``labeled`` when no training task labels) was only ever seen as a 0, so its low score says
-    nothing about a new task. With ``abstain`` (the default) such elements score 1/2, as under
-    the uniform prior, and the search orders them by the demonstrations' evidence.
+    With the query's evidence (``use_evidence``, the default), the network decides what joins
+    ω_top, but not what the demonstrations rule in or out. Trained on eight or nine tasks, it is
+    confidently wrong on a task unlike them (leave-one-task-out: it reads a held-out stacking
+    task as sorting and scores the demonstrated ``stack`` 0.0), so the score of an element is
+    bounded by its evidence tier (:mod:`dominfer.inference.evidence`):
 
-    With the query's evidence (``use_evidence``, the default), two scores are not the network's
-    to give: a predicate a validation goal states is needed (no domain without it can state
-    Q_v) and scores at least :attr:`CERTAIN`; an element the demonstrations give no evidence for
-    (an action never demonstrated, a predicate that no demonstrated action needs or changes
-    and no goal states) adds nothing to a domain learned from them and scores at most
-    :attr:`USELESS`, whatever the network says.
+    - a predicate a validation goal states is needed (no domain without it can state Q_v):
+      at least :attr:`CERTAIN`;
+    - a demonstrated action, a predicate some demonstrated action changes, or one that held
+      before every instance of one: at least :attr:`FLOORS` of its tier, all below 1/2, so the
+      priority list L still runs through them in the uniform prior's order where the network
+      does not claim them;
+    - an element the demonstrations give no evidence for (an action never demonstrated, a
+      predicate no demonstrated action needs or changes and no goal states) adds nothing to a
+      domain learned from them: at most :attr:`USELESS`, whatever the network says.
 
     Args:
         model: the model folder (``model.safetensors`` and ``config.json``); None for the model
             that ships with dominfer.
-        abstain: score 1/2 for the elements no training problem needed.
-        use_evidence: bound the scores by the query's evidence (above).
+        use_evidence: bound the scores by the query's evidence (above); False: the network's
+            scores as they are.
     """
 
     CERTAIN = 0.99
+    FLOORS: Mapping[int, float] = MappingProxyType(
+        {DEMONSTRATED: 0.45, EFFECT: 0.3, PRECONDITION: 0.2}
+    )
     USELESS = 0.01
 
     name = "gat"
 
-    def __init__(
-        self, model: str | Path | None = None, abstain: bool = True, use_evidence: bool = True
-    ) -> None:
+    def __init__(self, model: str | Path | None = None, use_evidence: bool = True) -> None:
         self.model = None if model is None else Path(model)
-        self.abstain = abstain
         self.use_evidence = use_evidence
         self._loaded: dict[str, TrainedEstimator] = {}
 
@@ -170,8 +174,8 @@ class GatPrior:
             self._loaded[key] = load_estimator(self.model, vocabulary)
         return self._loaded[key]
 
-    def scores(self, vocabulary: Vocabulary, query: PriorQuery) -> dict[Element, float]:
-        """The mean calibrated u_e over the query's problems and demonstrations."""
+    def network_scores(self, vocabulary: Vocabulary, query: PriorQuery) -> dict[Element, float]:
+        """The mean calibrated u_e of the network over the query's problems and demonstrations."""
         from dominfer.datasets.graphs import problem_graphs
 
         estimator = self.estimator(vocabulary)
@@ -191,22 +195,22 @@ class GatPrior:
         scores.update(
             {action(n): float(u) for n, u in zip(estimator.actions, u_a.mean(0), strict=True)}
         )
-        support = estimator.label_support()
-        if self.abstain and support is not None:
-            for n, count in support[0].items():
-                if count == 0:
-                    scores[predicate(n)] = 0.5
-            for n, count in support[1].items():
-                if count == 0:
-                    scores[action(n)] = 0.5
-        if self.use_evidence:
-            for element, (tier, _) in query.evidence.items():
-                if element not in scores:
-                    continue
-                if tier == GOAL:
-                    scores[element] = max(scores[element], self.CERTAIN)
-                elif tier == NONE:
-                    scores[element] = min(scores[element], self.USELESS)
+        return scores
+
+    def scores(self, vocabulary: Vocabulary, query: PriorQuery) -> dict[Element, float]:
+        """The network's scores, bounded by the query's evidence (class docstring)."""
+        scores = self.network_scores(vocabulary, query)
+        if not self.use_evidence:
+            return scores
+        for element, (tier, _) in query.evidence.items():
+            if element not in scores:
+                continue
+            if tier == GOAL:
+                scores[element] = max(scores[element], self.CERTAIN)
+            elif tier == NONE:
+                scores[element] = min(scores[element], self.USELESS)
+            elif tier in self.FLOORS:
+                scores[element] = max(scores[element], self.FLOORS[tier])
         return scores
 
 

@@ -54,17 +54,6 @@ class TrainedEstimator:
         """The actions scored, in column order."""
         return self.card.actions
 
-    def label_support(self) -> tuple[dict[str, int], dict[str, int]] | None:
-        """(predicates, actions): how many training problems needed each element, if the card
-        records it."""
-        support = self.card.training.get("label_support")
-        if not isinstance(support, dict):
-            return None
-        return (
-            {str(k): int(v) for k, v in support["predicates"].items()},
-            {str(k): int(v) for k, v in support["actions"].items()},
-        )
-
     def logits(self, graphs: Sequence[ProblemGraphs]) -> tuple[Tensor, Tensor]:
         """Raw logits ([B, P], [B, A]) of ``graphs``, before the temperatures."""
         if not graphs:
