@@ -172,8 +172,8 @@ def _calibrate(logits: Tensor, labels: Tensor, fit: bool) -> Calibration:
 def _label_support(
     graphs: Sequence[ProblemGraphs], layout: FeatureLayout
 ) -> dict[str, dict[str, int]]:
-    """Per predicate and action, how many training problems need it: where it is 0, the model
-    learned nothing about the element being needed (the ``gat`` prior abstains there)."""
+    """Per predicate and action, how many training problems need it (for the card: where it is
+    0, the model has only ever seen the element unneeded)."""
     y_p = torch.cat([g.y_p for g in graphs]).sum(dim=0)
     y_a = torch.cat([g.y_a for g in graphs]).sum(dim=0)
     return {
