@@ -119,3 +119,17 @@ def test_the_evidence_bounds_what_the_network_may_say(model: Path) -> None:
         VOCAB, PriorQuery("washing", (), query.problems, evidence)
     )
     assert unbounded == plain
+
+
+def test_infer_with_the_shipped_model(tmp_path: Path) -> None:
+    from dominfer.inference.pipeline import infer
+    from dominfer.rollout.demonstrator import record_demo
+
+    demo = record_demo("washing", 3, 0, tmp_path / "washing.mcap")
+    result = infer([demo.path], InferConfig(prior="gat", validation=2))
+    assert result.success and result.report.prior == "gat"
+    assert {"pick", "put_in_sink", "wash"} <= result.domain.action_names
+    # the shipped model puts the task's elements into ω_top: the search starts there
+    assert {"action:wash", "predicate:cleaned"} <= set(result.report.omega_top)
+    uniform = infer([demo.path], InferConfig(prior="uniform", validation=2))
+    assert uniform.report.omega_top == () and uniform.domain == result.domain
