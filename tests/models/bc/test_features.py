@@ -45,7 +45,7 @@ def test_graph_widths_follow_the_layout(variant: Variant, vocabulary: Vocabulary
     logic = layout.logic
     incidences = 2 * logic.edge_dim
     logical_cols = len(logic.unary) + len(logic.nullary) + incidences
-    expected = len(logic.types) + 1 + logic.node_dim + incidences
+    expected = len(logic.types) + 2 + logic.node_dim + incidences
     expected += logical_cols * variant.logical + CONTINUOUS_NODE_DIM * variant.continuous
     assert layout.node_dim == expected
 
@@ -84,11 +84,12 @@ def test_logical_relations_run_both_ways(vocabulary: Vocabulary) -> None:
     graph = policy_graph(decision, layout, vocabulary)
     on = layout.logic.relations.index("on")
     r = layout.logic.edge_dim
-    edges = {
-        (int(s), int(t)): row.nonzero().flatten().tolist()
+    edges = sorted(
+        (int(s), int(t), row.nonzero().flatten().tolist())
         for (s, t), row in zip(graph.edge_index.T, graph.edge_attr, strict=True)
-    }
-    assert edges == {(1, 2): [on], (2, 1): [r + on]}
+    )
+    order = layout.edge_dim - 2  # a and b are next and previous by name, too
+    assert edges == [(1, 2, [on]), (1, 2, [order]), (2, 1, [r + on]), (2, 1, [order + 1])]
 
 
 def test_continuous_edges_join_every_pair_with_the_relative_pose(vocabulary: Vocabulary) -> None:
@@ -139,6 +140,26 @@ def test_name_ranks_count_within_a_type() -> None:
     assert name_ranks(objects) == [0, 1, 0, 0]
 
 
+def test_name_order_joins_each_object_to_the_next_of_its_type(vocabulary: Vocabulary) -> None:
+    """Three foods in a washing scene: food0 → food1 → food2, first and last flagged, the same
+    pattern whatever the number of foods."""
+    layout = GraphLayout.of(Variant.CONTINUOUS, vocabulary)
+    decision = decision_of("washing", 3, 0, vocabulary)
+    graph = policy_graph(decision, layout, vocabulary)
+    names = [name for name, _ in decision.objects]
+    nxt = layout.edge_dim - 2
+    pairs = {
+        (names[s], names[t])
+        for (s, t), row in zip(graph.edge_index.T, graph.edge_attr, strict=True)
+        if row[nxt] == 1.0
+    }
+    assert pairs == {("food0", "food1"), ("food1", "food2")}
+    t = len(layout.logic.types)
+    flags = {names[i]: graph.x[i, t : t + 2].tolist() for i in range(len(names))}
+    assert flags["food0"] == [1.0, 0.0] and flags["food1"] == [0.0, 0.0]
+    assert flags["food2"] == [0.0, 1.0] and flags["sink"] == [1.0, 1.0]
+
+
 def test_goal_incidences_tell_the_top_block_from_the_bottom_one(vocabulary: Vocabulary) -> None:
     """Blocks alike but for the direction of the goal's ``on`` get different node features."""
     layout = GraphLayout.of(Variant.LOGICAL, vocabulary)
@@ -147,9 +168,9 @@ def test_goal_incidences_tell_the_top_block_from_the_bottom_one(vocabulary: Voca
     graph = policy_graph(
         Decision(objects, state, {}, frozenset({Atom("on", ("a", "b"))})), layout, vocabulary
     )
-    rank = len(layout.logic.types)
+    order = len(layout.logic.types)
     a, b = graph.x[1].clone(), graph.x[2].clone()
-    a[rank] = b[rank] = 0.0  # the name ranks differ too; here only the goal should
+    a[order : order + 2] = b[order : order + 2] = 0.0  # first and last by name differ too
     r = layout.logic.edge_dim
     on = layout.logic.relations.index("on")
     assert not torch.equal(a, b)

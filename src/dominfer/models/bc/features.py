@@ -15,9 +15,9 @@ Current and goal live on the same nodes, so :func:`policy_graph` merges them int
 node features are ``[current | goal]`` and whose edges are the current edges and the goal edges.
 Logical edges also run reversed (a relation ``on(a, b)`` tells ``a`` about ``b`` and ``b`` about
 ``a``); the continuous edges join every ordered pair already. Edge features are
-``[logical forward | logical reversed | relative pose | goal forward | goal reversed]``, the
-parts of the variant only. Message passing then mixes the two (``b`` should go on ``c`` *and*
-``c`` is already in place).
+``[logical forward | logical reversed | relative pose | goal forward | goal reversed | next |
+previous]``, the current scene's parts of the variant only. Message passing then mixes the two
+(``b`` should go on ``c`` *and* ``c`` is already in place).
 
 Graph attention reads edge features only in its attention weights; what a node passes on is its
 own features. So each logical part (the current state's, the goal's) also marks at every node,
@@ -25,10 +25,13 @@ per relation, whether the node is the first or a later argument of one of its at
 ``on(a, b)`` of the goal is a later argument of ``on``): two blocks alike but for the direction
 of a goal relation would otherwise send the same messages and get the same embedding.
 
-Every node also carries ``name_rank``: its position among the objects of its type, names sorted,
-divided by :data:`RANK_SCALE`. Names are the demonstrator's tie-breaker (of three dirty foods the
-planner washes ``food0`` first); without the rank, nodes that only their names tell apart look the
-same and no policy could imitate that choice.
+Names are the demonstrator's tie-breaker (of three dirty foods the planner washes ``food0``
+first), so the graph also holds their order, as a relation: in every variant, an *order* edge
+joins each object to the next of its type by name (forward ``next``, reversed ``previous``), and
+two node flags mark the first and the last of its type. Without it, nodes that only their names
+tell apart look the same and no policy could imitate that choice; as a relation rather than a
+rank number it means the same in a scene of nine foods as in one of three ("wash the first food
+whose previous one is clean"), where a rank of 5 would be a value never seen in training.
 
 Tensor shapes of one graph of N objects (a plain ``Data``; a batch stacks ``action_mask``,
 ``y_action`` and ``y_args`` by row and leaves ``y_args`` unshifted): ``x`` [N, node_dim],
@@ -67,9 +70,8 @@ PROPERTY_NAMES = tuple(sorted(PROPERTIES))
 PROPERTY_OFFSET = MappingProxyType({"temperature": 20.0})
 PROPERTY_SCALE = MappingProxyType({"temperature": 80.0})
 CONTINUOUS_NODE_DIM = 3 + 6 + 3 + 2 * len(PROPERTY_NAMES)  # position, rotation, size, properties
-# Name ranks are divided by this: a fixed number, so that a checkpoint's inputs mean the same
-# whatever the largest scene the sampler draws.
-RANK_SCALE = 10.0
+ORDER_NODE_DIM = 2  # first and last of its type by name
+ORDER_EDGE_DIM = 2  # next and previous of its type by name
 CONTINUOUS_EDGE_DIM = 6  # offset (3), distance, sin and cos of the relative yaw
 
 
@@ -160,7 +162,7 @@ class GraphLayout:
     @property
     def current_node_dim(self) -> int:
         """Width of the current scene's node features."""
-        width = len(self.logic.types) + 1  # type one-hot and name rank, in every variant
+        width = len(self.logic.types) + ORDER_NODE_DIM  # in every variant
         if self.variant.logical:
             width += len(self.logic.unary) + len(self.logic.nullary) + 2 * self.logic.edge_dim
         if self.variant.continuous:
@@ -181,8 +183,9 @@ class GraphLayout:
 
     @property
     def edge_dim(self) -> int:
-        """Width of ``edge_attr``: the current scene's, then the goal's forward and reversed."""
-        return self.current_edge_dim + 2 * self.logic.edge_dim
+        """Width of ``edge_attr``: the current scene's, the goal's forward and reversed, then the
+        name order's."""
+        return self.current_edge_dim + 2 * self.logic.edge_dim + ORDER_EDGE_DIM
 
 
 def name_ranks(objects: Sequence[tuple[str, str]]) -> list[int]:
@@ -192,6 +195,24 @@ def name_ranks(objects: Sequence[tuple[str, str]]) -> list[int]:
         by_type.setdefault(type_name, []).append(name)
     order = {t: {n: i for i, n in enumerate(sorted(ns))} for t, ns in by_type.items()}
     return [order[t][n] for n, t in objects]
+
+
+def _name_order(objects: Sequence[tuple[str, str]]) -> tuple[torch.Tensor, torch.Tensor]:
+    """Node flags [N, 2] (first, last of its type by name) and the edges [2, E] from each object
+    to the next of its type."""
+    ranks = name_ranks(objects)
+    node = {(t, r): i for i, ((_, t), r) in enumerate(zip(objects, ranks, strict=True))}
+    flags = torch.zeros((len(objects), ORDER_NODE_DIM), dtype=torch.float32)
+    src, dst = [], []
+    for i, ((_, t), r) in enumerate(zip(objects, ranks, strict=True)):
+        flags[i, 0] = float(r == 0)
+        following = node.get((t, r + 1))
+        if following is None:
+            flags[i, 1] = 1.0
+        else:
+            src.append(i)
+            dst.append(following)
+    return flags, torch.tensor([src, dst], dtype=torch.long).reshape(2, len(src))
 
 
 def _continuous_nodes(objects: Sequence[tuple[str, str]], state: ContinuousState) -> torch.Tensor:
@@ -327,8 +348,8 @@ def policy_graph(
     t = len(logic.types)
     current = scene_graph(objects, decision.state, vocabulary)
     goal = scene_graph(objects, decision.goal, vocabulary)
-    ranks = torch.tensor(name_ranks(objects), dtype=torch.float32)[:, None] / RANK_SCALE
-    parts = [current.x[:, :t], ranks]
+    order_flags, order_edges = _name_order(objects)
+    parts = [current.x[:, :t], order_flags]
     if layout.variant.logical:
         parts += [current.x[:, t:], _incidences(current)]
     if layout.variant.continuous:
@@ -353,6 +374,11 @@ def policy_graph(
         attrs.append(placed)
         offset += CONTINUOUS_EDGE_DIM
     i, a = _bidirectional(goal.edge_index, goal.edge_attr, r, offset, total)
+    indices.append(i)
+    attrs.append(a)
+    offset += 2 * r
+    ones = torch.ones((order_edges.shape[1], 1), dtype=torch.float32)
+    i, a = _bidirectional(order_edges, ones, 1, offset, total)
     indices.append(i)
     attrs.append(a)
     arg_mask, action_mask = _masks(objects, layout, vocabulary)
