@@ -23,40 +23,17 @@ from mcap.reader import make_reader
 from mcap.writer import CompressionType, Writer
 
 from dominfer.ingest.mcap_reader import read_log
-from dominfer.log_format import SCENE_METADATA, SceneInfo, SceneObject
+from dominfer.log_format import (
+    ROS2_TF_DEFINITION,
+    ROS2_TF_MESSAGE,
+    SCENE_METADATA,
+    SceneInfo,
+    SceneObject,
+)
 from dominfer.sim.recorder import McapRecorder
 from timing import best
 
 SECOND = 1_000_000_000
-TF_DEFINITION = "\n".join(
-    [
-        "geometry_msgs/TransformStamped[] transforms",
-        "=" * 80,
-        "MSG: geometry_msgs/TransformStamped",
-        "std_msgs/Header header",
-        "string child_frame_id",
-        "Transform transform",
-        "=" * 80,
-        "MSG: std_msgs/Header",
-        "builtin_interfaces/Time stamp",
-        "string frame_id",
-        "=" * 80,
-        "MSG: geometry_msgs/Transform",
-        "Vector3 translation",
-        "Quaternion rotation",
-        "=" * 80,
-        "MSG: geometry_msgs/Vector3",
-        "float64 x",
-        "float64 y",
-        "float64 z",
-        "=" * 80,
-        "MSG: geometry_msgs/Quaternion",
-        "float64 x",
-        "float64 y",
-        "float64 z",
-        "float64 w",
-    ]
-)
 Frame = dict[str, tuple[tuple[float, float, float], tuple[float, float, float, float]]]
 
 
@@ -114,7 +91,7 @@ def write_ros2(path: Path, scene: SceneInfo, samples: list[tuple[int, Frame]]) -
     with path.open("wb") as f:
         writer = Ros2Writer(f, compression=CompressionType.LZ4)
         writer.add_metadata(SCENE_METADATA, scene.to_metadata())
-        schema = writer.register_msgdef("tf2_msgs/msg/TFMessage", TF_DEFINITION)
+        schema = writer.register_msgdef(ROS2_TF_MESSAGE, ROS2_TF_DEFINITION)
         for t, poses in samples:
             stamp = {"sec": t // SECOND, "nanosec": t % SECOND}
             transforms = [

@@ -233,39 +233,10 @@ def _write_foxglove(writer: Any, spec: Spec) -> None:
         writer.add_message(actions, 0, raw, 0)
 
 
-TF_DEFINITION = "\n".join(
-    [
-        "geometry_msgs/TransformStamped[] transforms",
-        "=" * 80,
-        "MSG: geometry_msgs/TransformStamped",
-        "std_msgs/Header header",
-        "string child_frame_id",
-        "Transform transform",
-        "=" * 80,
-        "MSG: std_msgs/Header",
-        "builtin_interfaces/Time stamp",
-        "string frame_id",
-        "=" * 80,
-        "MSG: geometry_msgs/Transform",
-        "Vector3 translation",
-        "Quaternion rotation",
-        "=" * 80,
-        "MSG: geometry_msgs/Vector3",
-        "float64 x",
-        "float64 y",
-        "float64 z",
-        "=" * 80,
-        "MSG: geometry_msgs/Quaternion",
-        "float64 x",
-        "float64 y",
-        "float64 z",
-        "float64 w",
-    ]
-)
-
-
 def _write_ros2(writer: Any, spec: Spec) -> None:
-    schema = writer.register_msgdef("tf2_msgs/msg/TFMessage", TF_DEFINITION)
+    from dominfer.log_format import ROS2_TF_DEFINITION, ROS2_TF_MESSAGE
+
+    schema = writer.register_msgdef(ROS2_TF_MESSAGE, ROS2_TF_DEFINITION)
     for i, (t, poses) in enumerate(spec.ticks):
         transforms = []
         for f, (p, q) in poses.items():

@@ -612,3 +612,42 @@ def _expect_keys(
         known = ", ".join(sorted(required | optional))
         raise _fail(f"unknown key(s) {', '.join(unknown)} (known: {known})", where)
     return data
+
+
+ROS2_TF_MESSAGE = "tf2_msgs/msg/TFMessage"
+"""The ROS 2 message of transforms, as a bag carries it (readers also take it, see ingest.ros2)."""
+_ROS2_SEPARATOR = "=" * 80
+ROS2_TF_DEFINITION = "\n".join(
+    [
+        "geometry_msgs/TransformStamped[] transforms",
+        _ROS2_SEPARATOR,
+        "MSG: geometry_msgs/TransformStamped",
+        "std_msgs/Header header",
+        "string child_frame_id",
+        "Transform transform",
+        _ROS2_SEPARATOR,
+        "MSG: geometry_msgs/Transform",
+        "Vector3 translation",
+        "Quaternion rotation",
+        _ROS2_SEPARATOR,
+        "MSG: geometry_msgs/Vector3",
+        "float64 x",
+        "float64 y",
+        "float64 z",
+        _ROS2_SEPARATOR,
+        "MSG: geometry_msgs/Quaternion",
+        "float64 x 0",
+        "float64 y 0",
+        "float64 z 0",
+        "float64 w 1",
+        _ROS2_SEPARATOR,
+        "MSG: std_msgs/Header",
+        "builtin_interfaces/Time stamp",
+        "string frame_id",
+        _ROS2_SEPARATOR,
+        "MSG: builtin_interfaces/Time",
+        "int32 sec",
+        "uint32 nanosec",
+    ]
+)
+"""Its ``ros2msg`` definition, for writers of ROS 2 bags (the human-demo generator, benchmarks)."""

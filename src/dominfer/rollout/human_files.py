@@ -27,7 +27,14 @@ import numpy as np
 from dominfer.atomic import atomic_folder, atomic_path
 from dominfer.errors import SimError
 from dominfer.ingest.scene_file import SceneFile, write_scene
-from dominfer.log_format import TF_STATIC_TOPIC, TF_TOPIC, WORLD_FRAME, PropertySample
+from dominfer.log_format import (
+    ROS2_TF_DEFINITION,
+    ROS2_TF_MESSAGE,
+    TF_STATIC_TOPIC,
+    TF_TOPIC,
+    WORLD_FRAME,
+    PropertySample,
+)
 from dominfer.logic.geometry import Pose, rotation_matrices
 from dominfer.rollout.human_motion import HumanMotion
 from dominfer.rollout.human_tracker import Observation
@@ -94,43 +101,6 @@ def _write_mcap(motion: HumanMotion, seen: Observation, path: Path) -> None:
                 rec.write_properties(PropertySample(t, values))
 
 
-_TF_MESSAGE = "tf2_msgs/msg/TFMessage"
-_SEPARATOR = "=" * 80
-_TF_DEFINITION = "\n".join(
-    [
-        "geometry_msgs/TransformStamped[] transforms",
-        _SEPARATOR,
-        "MSG: geometry_msgs/TransformStamped",
-        "std_msgs/Header header",
-        "string child_frame_id",
-        "Transform transform",
-        _SEPARATOR,
-        "MSG: geometry_msgs/Transform",
-        "Vector3 translation",
-        "Quaternion rotation",
-        _SEPARATOR,
-        "MSG: geometry_msgs/Vector3",
-        "float64 x",
-        "float64 y",
-        "float64 z",
-        _SEPARATOR,
-        "MSG: geometry_msgs/Quaternion",
-        "float64 x 0",
-        "float64 y 0",
-        "float64 z 0",
-        "float64 w 1",
-        _SEPARATOR,
-        "MSG: std_msgs/Header",
-        "builtin_interfaces/Time stamp",
-        "string frame_id",
-        _SEPARATOR,
-        "MSG: builtin_interfaces/Time",
-        "int32 sec",
-        "uint32 nanosec",
-    ]
-)
-
-
 def _transform(t_ns: int, parent: str, child: str, pose: Pose) -> dict[str, object]:
     (x, y, z), (qx, qy, qz, qw) = pose
     return {
@@ -150,7 +120,7 @@ def _write_ros2(motion: HumanMotion, seen: Observation, path: Path) -> None:
     start = int(motion.times_ns[0])
     with atomic_path(path) as tmp, tmp.open("wb") as stream:
         writer = Writer(stream, compression=CompressionType.LZ4)
-        schema = writer.register_msgdef(_TF_MESSAGE, _TF_DEFINITION)
+        schema = writer.register_msgdef(ROS2_TF_MESSAGE, ROS2_TF_DEFINITION)
         static = {"transforms": [_transform(start, WORLD_FRAME, CAMERA_FRAME, motion.camera)]}
         writer.write_message(TF_STATIC_TOPIC, schema, static, start, start)
         for sequence, (index, t) in enumerate(enumerate(motion.times_ns.tolist())):
