@@ -5,19 +5,14 @@ behaviour-cloning baselines). The graph attention layers are the estimators' sce
 (:class:`dominfer.models.scene_encoder.SceneGraphEncoder`: GAT layers of Veličković et al. that
 also read the edge features, residual, ELU), here over the policy graph of
 :mod:`dominfer.models.bc.features`; the graph embedding is the mean and the maximum of the node
-embeddings, mapped to ``hidden``. The action head scores every action at every node that may be
-its first argument, from the node's embedding and the graph's, and takes the log-sum-exp over
-those nodes: the name is chosen for some object, so its score means the same among nine objects
-as among the three of the demonstrations (a head on the pooled embedding alone saw that vector
-drift with the number of objects and mistook "wash the food in the sink" for "pick it up
-again"). Pointer head k scores every node as argument k of an action from the node's embedding, the
+embeddings, mapped to ``hidden``. The action head scores every action from the graph embedding.
+Pointer head k scores every node as argument k of an action from the node's embedding, the
 graph's, the action's (learned, one per action) and the sum of the embeddings of the arguments
 already chosen, so ``stack(o, u)`` picks ``u`` knowing ``o``.
 
 Shapes (B graphs, ΣN nodes, N the most nodes of a graph, M actions scored per graph):
 ``encode(x [ΣN, node_dim], edge_index [2, E], edge_attr [E, edge_dim], batch [ΣN])`` →
-``h`` [ΣN, hidden], ``g`` [B, hidden]; ``action_logits(h_dense [B, N, hidden], g, fits [B, N, A])``
-→ [B, A];
+``h`` [ΣN, hidden], ``g`` [B, hidden]; ``action_logits(g)`` → [B, A];
 ``pointer_logits(k, h_dense [B, N, hidden], g, actions [B, M], context [B, M, hidden])`` →
 [B, M, N].
 """
@@ -81,9 +76,9 @@ class PolicyNet(nn.Module):
         h = config.encoder.hidden
         self.encoder = SceneGraphEncoder(config.node_dim, config.edge_dim, config.encoder)
         self.readout = nn.Sequential(nn.Linear(self.encoder.out_dim, h), nn.ELU())
-        self.action_node = nn.Linear(h, h)
-        self.action_graph = nn.Linear(h, h, bias=False)
-        self.action_out = nn.Sequential(nn.ELU(), nn.Linear(h, config.num_actions))
+        self.action_head = nn.Sequential(
+            nn.Linear(h, h), nn.ELU(), nn.Linear(h, config.num_actions)
+        )
         self.action_embedding = nn.Embedding(config.num_actions, h)
         k = max(config.max_arity, 1)
         # Pointer heads as a sum of one linear map per input part: the same function as one
@@ -108,16 +103,9 @@ class PolicyNet(nn.Module):
         g = self.readout(torch.cat([global_mean_pool(h, batch), global_max_pool(h, batch)], 1))
         return h, g
 
-    def action_logits(
-        self, h_dense: torch.Tensor, g: torch.Tensor, fits: torch.Tensor
-    ) -> torch.Tensor:
-        """Scores of every action [B, A]: the log-sum-exp over the nodes that may be its first
-        argument (``fits`` [B, N, A]) of each node's score for it, so that the name is chosen
-        for an object and means the same among three objects as among nine."""
-        per_node = self.action_out(
-            self.action_node(h_dense) + self.action_graph(g)[:, None, :]
-        )  # [B, N, A]
-        out: torch.Tensor = torch.logsumexp(per_node.masked_fill(~fits, -1e9), dim=1)
+    def action_logits(self, g: torch.Tensor) -> torch.Tensor:
+        """Scores of every action [B, A]."""
+        out: torch.Tensor = self.action_head(g)
         return out
 
     def pointer_logits(

@@ -101,11 +101,10 @@ class BCPolicy:
     def loss(self, batch: Batch) -> torch.Tensor:
         """Mean cross-entropy of the demonstrated action's name and of each of its arguments."""
         h, g = self.net.encode(batch.x, batch.edge_index, batch.edge_attr, batch.batch)
+        logits = self.net.action_logits(g).masked_fill(~batch.action_mask, _MASKED)
+        loss = torch.nn.functional.cross_entropy(logits, batch.y_action)
         h_dense, valid = to_dense_batch(h, batch.batch)
         masks = self._arg_masks(batch, valid)  # [B, N, A, K]
-        logits = self.net.action_logits(h_dense, g, masks[..., 0])
-        logits = logits.masked_fill(~batch.action_mask, _MASKED)
-        loss = torch.nn.functional.cross_entropy(logits, batch.y_action)
         rows = torch.arange(len(batch.y_action))
         context = torch.zeros_like(g)
         taken = torch.zeros_like(valid)
@@ -140,10 +139,11 @@ class BCPolicy:
     def decode(self, batch: Batch) -> list[Choice]:
         """The best type-respecting action of every graph of ``batch`` (module docstring)."""
         h, g = self.net.encode(batch.x, batch.edge_index, batch.edge_attr, batch.batch)
+        logp = torch.log_softmax(
+            self.net.action_logits(g).masked_fill(~batch.action_mask, _MASKED), dim=1
+        )
         h_dense, valid = to_dense_batch(h, batch.batch)
         masks = self._arg_masks(batch, valid)  # [B, N, A, K]
-        logits = self.net.action_logits(h_dense, g, masks[..., 0])
-        logp = torch.log_softmax(logits.masked_fill(~batch.action_mask, _MASKED), dim=1)
         b, n = valid.shape
         a_count = self.layout.num_actions
         actions = torch.arange(a_count).expand(b, a_count)
