@@ -8,7 +8,7 @@ import torch
 from dominfer.errors import ModelError, UnknownNameError
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.models.bc import BCTrainConfig, BCTrainResult, train_bc
-from dominfer.models.bc.train import split_episodes
+from dominfer.models.bc.train import EpochStats, _better, split_episodes
 
 
 def test_the_policy_learns_what_it_was_shown(stacking_logical: BCTrainResult) -> None:
@@ -34,6 +34,15 @@ def test_early_stopping_stops_before_max_epochs(bc_root: Path) -> None:
     result = train_bc(bc_root, "small", config)
     assert result.epochs < 400 and result.epochs - result.best_epoch == 5
     assert len(result.history) == result.epochs
+
+
+def test_once_every_step_is_right_a_clearly_lower_loss_still_counts() -> None:
+    config = BCTrainConfig("stacking")
+    first_fit = EpochStats(10, 2.6, 1.0, 2.7, 1.0)  # right by a hair: near-uniform scores
+    assert _better(EpochStats(11, 1.0, 1.0, 1.2, 1.0), first_fit, config)
+    assert not _better(EpochStats(11, 2.59, 1.0, 2.7, 1.0), first_fit, config)  # < min_loss_drop
+    assert not _better(EpochStats(11, 0.1, 1.0, 0.2, 0.5), first_fit, config)  # held-out worse
+    assert _better(EpochStats(11, 9.0, 0.96, 9.0, 1.0), EpochStats(10, 1.0, 0.9, 1.0, 1.0), config)
 
 
 def test_validation_split_is_by_episode_and_deterministic() -> None:

@@ -6,9 +6,9 @@ sets aside a validation share of the *episodes* (so no step of a held-out demons
 and minimises the cross-entropy of the action's name plus that of each argument with Adam, one
 epoch over the training pairs at a time. Early stopping keeps the weights of the best epoch —
 first one that fits its training pairs (``fit_accuracy``), then the most held-out steps right,
-then the most training steps right, then the lowest training loss (``_better``) — and stops when
-no epoch has been better for ``patience`` epochs. The same config,
-dataset and seed give the same weights. Accuracy is the share of pairs whose decoded ground action
+then the most training steps right, then a training loss lower by ``min_loss_drop``
+(``_better``) — and stops when no epoch has been better for ``patience`` epochs. The same
+config, dataset and seed give the same weights. Accuracy is the share of pairs whose decoded ground action
 (:meth:`BCPolicy.decode`) equals the demonstrated one, name and every argument.
 """
 
@@ -236,8 +236,10 @@ def _better(stats: EpochStats, best: EpochStats | None, config: BCTrainConfig) -
 
     In this order: having learned what it was shown (training accuracy at least
     ``config.fit_accuracy``), then more held-out steps right, then more training steps right;
-    with all three equal, a training loss lower by the share ``config.min_loss_drop`` while some
-    training steps are still wrong. Held-out accuracy decides only among policies that fit their
+    with all three equal, a training loss lower by the share ``config.min_loss_drop``, also once
+    every training step is right: the first epoch that gets them all right does so by a hair (its
+    joint log-probabilities were near uniform, about -2.7 on two-block stacking) and chose the
+    wrong block on fresh problems. Held-out accuracy decides only among policies that fit their
     training pairs, and the held-out loss not at all: the demonstrator's arbitrary choices (the
     planner's tie-breaks and detours) make it rise, and a handful of held-out steps is noisy,
     either of which would stop training long before the policy has learned its demonstrations.
@@ -254,9 +256,7 @@ def _better(stats: EpochStats, best: EpochStats | None, config: BCTrainConfig) -
 
     if key(stats) != key(best):
         return key(stats) > key(best)
-    return stats.train_accuracy < 1.0 and stats.train_loss < best.train_loss * (
-        1.0 - config.min_loss_drop
-    )
+    return stats.train_loss < best.train_loss * (1.0 - config.min_loss_drop)
 
 
 def _seed_everything(seed: int) -> None:
