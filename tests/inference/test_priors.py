@@ -1,5 +1,6 @@
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import pytest
@@ -133,3 +134,14 @@ def test_infer_with_the_shipped_model(tmp_path: Path) -> None:
     assert {"action:wash", "predicate:cleaned"} <= set(result.report.omega_top)
     uniform = infer([demo.path], InferConfig(prior="uniform", validation=2))
     assert uniform.report.omega_top == () and uniform.domain == result.domain
+    # report.json says which model scored, and only for the prior that reads one
+    from dominfer.inference.report import InferenceReport
+    from dominfer.models.trained import default_model_path
+
+    card = json.loads((default_model_path() / "config.json").read_text())
+    model = result.report.model
+    assert model["folder"] == "default" and model["weights_sha256"] == card["weights"]["sha256"]
+    assert model["dataset"].startswith("basic-train@") and len(model["dataset_fingerprint"]) > 8
+    again = InferenceReport.from_value(result.report.to_value())
+    assert again.model == model and uniform.report.model == {}
+    assert "model" not in uniform.report.to_value()

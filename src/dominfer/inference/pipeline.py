@@ -16,7 +16,14 @@ from dominfer.atomic import atomic_write_text
 from dominfer.errors import InferenceError
 from dominfer.inference.evidence import evidence_ranks
 from dominfer.inference.operators import LearnConfig
-from dominfer.inference.priors import PRIORS, DemoStates, PriorQuery, ProblemStates, make_prior
+from dominfer.inference.priors import (
+    PRIORS,
+    DemoStates,
+    GatPrior,
+    PriorQuery,
+    ProblemStates,
+    make_prior,
+)
 from dominfer.inference.report import InferenceReport
 from dominfer.inference.scoring import Element
 from dominfer.inference.search import SEARCHES, Candidate, SearchResult, run_search
@@ -161,7 +168,9 @@ def infer(
         ),
         evidence_ranks(vocab, steps, [p.goal for p in problems]),
     )
-    scores = make_prior(cfg.prior, cfg.model).scores(vocab, query)
+    prior = make_prior(cfg.prior, cfg.model)
+    scores = prior.scores(vocab, query)
+    model = prior.model_record(vocab) if isinstance(prior, GatPrior) else {}
     with TampValidator(problems, vocab, replace(cfg.tamp, seed=cfg.seed)) as validator:
         found = run_search(
             cfg.search,
@@ -181,6 +190,7 @@ def infer(
         scores=scores,
         demos=[r.trajectory.source for r in ingested],
         problems=problems,
+        model=model,
     )
     return InferenceResult(task, tuple(ingested), tuple(problems), scores, found, report)
 

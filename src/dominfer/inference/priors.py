@@ -174,6 +174,18 @@ class GatPrior:
             self._loaded[key] = load_estimator(self.model, vocabulary)
         return self._loaded[key]
 
+    def model_record(self, vocabulary: Vocabulary) -> dict[str, str]:
+        """Which model scored: its folder ("default" for the one shipped), the dataset version
+        it was trained on and that version's fingerprint, and its weights' SHA-256 (what
+        ``report.json`` records under ``model``)."""
+        card = self.estimator(vocabulary).card
+        return {
+            "folder": "default" if self.model is None else str(self.model),
+            "dataset": "" if card.dataset is None else str(card.dataset),
+            "dataset_fingerprint": "" if card.dataset is None else card.dataset.fingerprint,
+            "weights_sha256": card.weights_sha256,
+        }
+
     def network_scores(self, vocabulary: Vocabulary, query: PriorQuery) -> dict[Element, float]:
         """The mean calibrated u_e of the network over the query's problems and demonstrations."""
         from dominfer.datasets.graphs import problem_graphs

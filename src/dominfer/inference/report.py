@@ -110,11 +110,15 @@ class InferenceReport:
     candidates: tuple[CandidateRecord, ...]
     totals: Totals
     validation: tuple[ValidationRecord, ...] | None = None  # None: the report has no field
+    # The prior's model, for a prior that reads one (gat): folder ("default": the one shipped),
+    # dataset, dataset_fingerprint, weights_sha256. Empty for the others.
+    model: Mapping[str, str] = field(default_factory=dict)
     source: str = field(default="", compare=False)  # the file it was read from, if any
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "scores", MappingProxyType(dict(self.scores)))
         object.__setattr__(self, "evidence", MappingProxyType(dict(self.evidence)))
+        object.__setattr__(self, "model", MappingProxyType(dict(self.model)))
 
     @classmethod
     def from_search(
@@ -126,6 +130,7 @@ class InferenceReport:
         scores: Mapping[Element, float],
         demos: Sequence[str],
         problems: Sequence[TaskProblem],
+        model: Mapping[str, str] | None = None,
     ) -> InferenceReport:
         """The report of a search ``result`` on the validation ``problems``, in their order."""
         start = top_domain_set(scores)
@@ -182,6 +187,7 @@ class InferenceReport:
                 _validation(problem, outcomes[i] if i < len(outcomes) else None)
                 for i, problem in enumerate(problems)
             ),
+            model=dict(model or {}),
         )
 
     # --- JSON ---------------------------------------------------------------------------------
@@ -210,6 +216,8 @@ class InferenceReport:
             ],
             "totals": {**vars(self.totals), "requested_queries": self.totals.requested_queries},
         }
+        if self.model:
+            value["model"] = dict(self.model)
         if self.validation is not None:
             value["validation"] = [
                 {
@@ -298,6 +306,7 @@ class InferenceReport:
                 for i, c in enumerate(r.get("candidates", list))
             ),
             totals=r.record(Totals, data.get("totals", {}), "totals", _totals),
+            model={str(k): str(v) for k, v in r.get("model", dict, {}).items()},
             validation=None
             if raw_validation is None
             else tuple(

@@ -73,7 +73,13 @@ def summary_markdown(report: InferenceReport) -> str:
         f"# Inference: {report.task or 'custom task'}",
         "",
         f"- report: `{report.source}`",
-        f"- prior: {report.prior}, search: {report.method}",
+        f"- prior: {report.prior}, search: {report.method}"
+        + (
+            f" (model {report.model.get('folder', '?')}, trained on "
+            f"{report.model.get('dataset') or '?'})"
+            if report.model
+            else ""
+        ),
         f"- solved Q_v: **{'yes' if report.success else 'no'}**",
         f"- ω ({len(report.omega)}): {', '.join(report.omega)}",
         f"- ω_top: {', '.join(report.omega_top)}",

@@ -8,8 +8,8 @@ epoch over the training pairs at a time. Early stopping keeps the weights of the
 first one that fits its training pairs (``fit_accuracy``), then the most held-out steps right,
 then the most training steps right, then a training loss lower by ``min_loss_drop``
 (``_better``) — and stops when no epoch has been better for ``patience`` epochs. The same
-config, dataset and seed give the same weights. Accuracy is the share of pairs whose decoded ground action
-(:meth:`BCPolicy.decode`) equals the demonstrated one, name and every argument.
+config, dataset and seed give the same weights. Accuracy is the share of pairs whose decoded
+ground action (:meth:`BCPolicy.decode`) equals the demonstrated one, name and every argument.
 """
 
 from __future__ import annotations
