@@ -46,6 +46,39 @@ def test_a_folder_kept_without_its_row_files_still_resumes(tmp_path: Path) -> No
     assert len(store.table()) == 2
 
 
+def test_forgotten_cases_leave_the_table_and_the_row_files(tmp_path: Path) -> None:
+    store = ResultStore(tmp_path)
+    for seed in (1, 2):
+        store.add(row(seed=seed))
+        store.add(row("ours-gat", seed=seed))
+    store.table()
+    store.add(row(seed=3))  # a row file not yet gathered
+    dropped = store.forget(methods=["ours-uniform"])
+    assert sorted(r.seed for r in dropped) == [1, 2, 3]
+    assert {r.method for r in store.rows()} == {"ours-gat"}
+    assert set(read_results(tmp_path)["method"]) == {"ours-gat"}
+    assert not [p for p in store.rows_dir.glob("*.json") if "ours-uniform" in p.name]
+    assert store.forget(tasks=["washing"]) == []  # nothing matches: nothing changes
+    assert len(store.rows()) == 2
+    with pytest.raises(EvalError, match="at least one filter"):
+        store.forget()
+
+
+def test_eval_forget_from_the_command_line(tmp_path: Path) -> None:
+    from typer.testing import CliRunner
+
+    from dominfer.cli.main import app
+
+    store = ResultStore(tmp_path)
+    store.add(row(seed=1))
+    store.add(row("ours-gat", seed=1))
+    args = ["eval", "forget", str(tmp_path), "-m", "ours-gat", "-n", "3", "-e", "success"]
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code == 0, result.output
+    assert "forgot 1 case(s)" in result.output
+    assert [r.method for r in store.rows()] == ["ours-uniform"]
+
+
 def test_keys_name_the_case_and_stay_file_names() -> None:
     key = ResultRow("search-cost", "hill-climbing", "a/b c", 3, 0, True, 0, 0, 0, 0, "").key
     assert key == "search-cost.hill-climbing.a_b_c.3.0"

@@ -181,6 +181,26 @@ def report(
     typer.echo(f"figures: {', '.join(str(p) for p in written)}")
 
 
+@app.command("forget")
+@reports_errors
+def forget(
+    results: Path = typer.Argument(..., help="A results folder.", exists=True, file_okay=False),
+    experiment: str | None = typer.Option(
+        None, "--experiment", "-e", help="success, search-cost or validation-size."
+    ),
+    method: list[str] = typer.Option([], "--method", "-m", help="Methods (repeatable)."),
+    task: list[str] = typer.Option([], "--task", "-t", help="Tasks (repeatable)."),
+    objects: list[int] = typer.Option([], "--objects", "-n", help="Object counts (repeatable)."),
+) -> None:
+    """Drop finished cases (all filters must match), so the next run measures them again."""
+    from dominfer.eval.results import ResultStore
+
+    dropped = ResultStore(results).forget(
+        experiment=experiment, methods=method, tasks=task, objects=objects
+    )
+    typer.echo(f"forgot {len(dropped)} case(s) of {results}")
+
+
 @app.command("domain")
 @reports_errors
 def domain(

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 import re
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 from typing import Any
@@ -107,6 +108,48 @@ class ResultStore:
                 raise EvalError(f"row format {row.format!r} is not {RESULTS_FORMAT!r}", file=path)
             out[row.key] = row
         return [out[key] for key in sorted(out)]
+
+    def forget(
+        self,
+        *,
+        experiment: str | None = None,
+        methods: Sequence[str] = (),
+        tasks: Sequence[str] = (),
+        objects: Sequence[int] = (),
+    ) -> list[ResultRow]:
+        """Drop the finished cases that match every filter given (an empty one matches all),
+        so that the next run of their experiment measures them again; returns them.
+
+        For rows measured under conditions that should not count (a machine busy with other
+        jobs makes 30 s limits bite). ``results.parquet`` is rewritten atomically first, then
+        the row files go: an interruption leaves at worst a row file that still counts.
+        """
+        if experiment is None and not (methods or tasks or objects):
+            raise EvalError(
+                "forget needs at least one filter (experiment, method, task or objects)",
+                file=self.folder,
+                hint="delete the folder to start over",
+            )
+
+        def matches(row: ResultRow) -> bool:
+            return (
+                (experiment is None or row.experiment == experiment)
+                and (not methods or row.method in methods)
+                and (not tasks or row.task in tasks)
+                and (not objects or row.objects in objects)
+            )
+
+        rows = self.rows()
+        dropped = [r for r in rows if matches(r)]
+        if not dropped:
+            return []
+        kept = [r for r in rows if not matches(r)]
+        frame = pl.DataFrame([asdict(r) for r in kept], schema=_SCHEMA, orient="row")
+        with atomic_path(self.folder / RESULTS_FILE) as tmp:
+            frame.write_parquet(tmp)
+        for row in dropped:
+            (self.rows_dir / f"{row.key}.json").unlink(missing_ok=True)
+        return dropped
 
     def table(self) -> pl.DataFrame:
         """Every finished case as a table; also written to ``results.parquet``."""
