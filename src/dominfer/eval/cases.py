@@ -170,6 +170,7 @@ def _train_policy(job: Preparation, chosen: Method, folder: Path) -> dict[str, o
             hint="give --dataset ROOT:NAME@VERSION (see dominfer dataset generate)",
         )
     root, _, ref = job.dataset.rpartition(":")
+    _one_torch_thread()
     trained = train_bc(
         root or "datasets", ref, BCTrainConfig(job.task, variant=Variant(chosen.policy))
     )
@@ -183,6 +184,14 @@ def _train_policy(job: Preparation, chosen: Method, folder: Path) -> dict[str, o
     }
     save_policy(trained.policy, folder / "policy", training=summary)
     return summary
+
+
+def _one_torch_thread() -> None:
+    """Torch in a worker uses one thread: the pool already runs one case per core, and the
+    policy graphs are too small to split (two threads per worker were many times slower)."""
+    import torch
+
+    torch.set_num_threads(1)
 
 
 def run_case(case: Case) -> ResultRow:
@@ -252,6 +261,7 @@ def _policy_case(case: Case, started: float) -> ResultRow:
     from dominfer.sim.tasks import sample_problem
     from dominfer.sim.world import Fidelity
 
+    _one_torch_thread()
     policy = load_policy(Path(case.prepared) / "policy", task=case.task)
     problem = sample_problem(case.task, case.objects, case.seed)
     config = RunConfig(fidelity=Fidelity(case.fidelity), timeout_s=case.limit_s)
