@@ -1,0 +1,20 @@
+(define (domain inferred)
+    (:requirements :negative-preconditions :strips :typing)
+    (:types
+        fixture support - object
+        bin region sink stove table - fixture
+        movable peg - support
+        block disk food paper pen plate - movable
+    )
+    (:predicates (hand_empty) (holding ?a - movable)  (in_bin ?a - movable))
+    (:action pick
+        :parameters (?o - movable)
+        :precondition (hand_empty)
+        :effect (and (holding ?o) (not (hand_empty)))
+    )
+     (:action put_in_bin
+        :parameters (?o - movable)
+        :precondition (holding ?o)
+        :effect (and (hand_empty) (in_bin ?o) (not (holding ?o)))
+    )
+)

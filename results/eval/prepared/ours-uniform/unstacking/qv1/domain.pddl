@@ -1,0 +1,20 @@
+(define (domain inferred)
+    (:requirements :negative-preconditions :strips :typing)
+    (:types
+        fixture support - object
+        bin region sink stove table - fixture
+        movable peg - support
+        block disk food paper pen plate - movable
+    )
+    (:predicates (clear ?a - support)  (hand_empty) (holding ?a - movable)  (on ?a - movable ?b - support)  (on_table ?a - movable))
+    (:action put_down
+        :parameters (?o - movable)
+        :precondition (and (clear ?o) (holding ?o))
+        :effect (and (hand_empty) (on_table ?o) (not (holding ?o)))
+    )
+     (:action unstack
+        :parameters (?o - movable ?u - support)
+        :precondition (and (clear ?o) (hand_empty) (on ?o ?u))
+        :effect (and (clear ?u) (holding ?o) (not (hand_empty)) (not (on ?o ?u)))
+    )
+)
