@@ -7,7 +7,7 @@ import pytest
 
 from dominfer.errors import UnknownNameError
 from dominfer.eval.experiments import EvalConfig, plan_eval, preset, run_eval
-from dominfer.eval.figures import PAPER_LABEL, summary_markdown, write_figures
+from dominfer.eval.figures import PAPER_LABEL, method_styles, summary_markdown, write_figures
 from dominfer.eval.results import EvalError, ResultRow, ResultStore
 from dominfer.inference.report import InferenceReport
 
@@ -100,6 +100,18 @@ def test_validation_size_cases_plan_with_the_domain_inferred_from_k_problems(
     assert row["success"], row
     report = tmp_path / "prepared" / "ours-uniform" / "stacking" / "qv1" / "report.json"
     assert len(InferenceReport.read(report).validation or ()) == 1
+
+
+def test_each_method_keeps_one_style_in_every_panel() -> None:
+    methods = ["bc-logical", "ours-uniform", "ours-gat", "bc-hybrid", "ours-gat"]
+    styles = method_styles(methods)
+    assert sorted(styles) == sorted(set(methods))
+    assert len({s["color"] for s in styles.values()}) == 4  # a colour each
+    assert styles["ours-gat"]["marker"] == styles["ours-uniform"]["marker"] == "o"
+    assert styles["bc-hybrid"]["marker"] == "s"
+    # two lines of a family that lie on each other stay visible: filled and hollow
+    assert styles["ours-gat"]["markerfacecolor"] != styles["ours-uniform"]["markerfacecolor"]
+    assert method_styles(list(reversed(methods))) == styles  # the order given does not matter
 
 
 def test_figures_and_summary_from_a_table(tmp_path: Path) -> None:

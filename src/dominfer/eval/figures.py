@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import polars as pl
 
@@ -22,6 +22,7 @@ from dominfer.atomic import atomic_path, atomic_write_text
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
+    from matplotlib.lines import Line2D
 
 # The paper's composed-task table: success (%) of its method at 3…9 objects.
 PAPER_COMPOSED: Mapping[str, Mapping[int, float]] = {
@@ -98,25 +99,62 @@ def _save(fig: Figure, stem: Path) -> list[Path]:
     return paths
 
 
+# Markers by method family, so that lines lying on each other (two priors finding the same
+# domain) stay visible; colours from the tab10 cycle by the method's place among all shown.
+_MARKERS = {"ours": "o", "bc": "s", "given": "D"}
+
+
+def method_styles(methods: list[str]) -> dict[str, dict[str, Any]]:
+    """One plot style per method, the same in every panel: colour by the method's place in
+    ``methods`` (sorted), marker by its family (ours-…, bc-…), hollow markers for the second
+    and later methods of a family."""
+    styles: dict[str, dict[str, Any]] = {}
+    seen: dict[str, int] = {}
+    for i, method in enumerate(sorted(set(methods))):
+        family = method.split("-", 1)[0]
+        nth = seen.get(family, 0)
+        seen[family] = nth + 1
+        color = f"C{i % 10}"
+        styles[method] = {
+            "color": color,
+            "marker": _MARKERS.get(family, "^"),
+            "markersize": 7 - 1.5 * min(nth, 2),
+            "markerfacecolor": color if nth == 0 else "none",
+        }
+    return styles
+
+
 def _success_figure(rates: pl.DataFrame, stem: Path, ylabel: str) -> list[Path]:
     tasks = sorted(set(rates["task"].to_list()))
+    styles = method_styles(rates["method"].to_list())
     fig, axes = _axes_grid(len(tasks))
+    handles: dict[str, Line2D] = {}
     for ax, name in zip(axes, tasks, strict=True):
         mine = rates.filter(pl.col("task") == name)
         for method in sorted(set(mine["method"].to_list())):
             rows = mine.filter(pl.col("method") == method).sort("objects")
-            ax.plot(rows["objects"], rows["success_pct"], marker="o", label=method)
+            (line,) = ax.plot(rows["objects"], rows["success_pct"], label=method, **styles[method])
+            handles.setdefault(method, line)
         paper = PAPER_COMPOSED.get(name)
         if paper:
-            ax.plot(list(paper), list(paper.values()), "k--", alpha=0.6, label=PAPER_LABEL)
+            (line,) = ax.plot(
+                list(paper), list(paper.values()), "k--", alpha=0.6, label=PAPER_LABEL
+            )
+            handles.setdefault(PAPER_LABEL, line)
         ax.set_title(name)
         ax.set_ylim(-5, 105)
         ax.set_xlabel("objects")
         if ax.get_subplotspec().is_first_col():  # type: ignore[union-attr]
             ax.set_ylabel(ylabel)
         ax.grid(alpha=0.3)
-    if axes:
-        axes[0].legend(fontsize=7)
+    if handles:  # one legend for the figure: every method, wherever it appears
+        fig.legend(
+            list(handles.values()),
+            list(handles),
+            loc="outside upper center",
+            ncols=min(len(handles), 6),
+            fontsize=8,
+        )
     return _save(fig, stem)
 
 
