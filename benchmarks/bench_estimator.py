@@ -44,7 +44,8 @@ from dominfer.models.training import TrainConfig, train_on_dataset
 from dominfer.planning.execute import TampConfig
 from dominfer.planning.tamp import TampValidator
 from dominfer.rollout.demonstrator import DemoConfig, record_demo
-from dominfer.sim.tasks import TASKS, sample_problem
+from dominfer.sim.tasks import TASKS
+from fresh import fresh_problems, solved_per_size
 
 BASIC = [t.name for t in TASKS.values() if not t.composed]
 COMPOSED = [t.name for t in TASKS.values() if t.composed]
@@ -175,11 +176,7 @@ def main() -> None:
         for name in args.tasks:
             log = record_demo(name, 3, 0, Path(tmp) / f"{name}.mcap", DemoConfig()).path
             demos = [ingest(log)]
-            fresh = [
-                sample_problem(name, n, 7000 + 100 * n + i)
-                for n in args.sizes
-                for i in range(args.fresh)
-            ]
+            fresh = fresh_problems(name, args.sizes, args.fresh)
             with TampValidator(fresh, vocabulary, patient) as judge:
                 for prior in args.priors:
                     started = time.perf_counter()
@@ -196,10 +193,9 @@ def main() -> None:
                     took = time.perf_counter() - started
                     r = found.search
                     outcome = judge.validate(r.domain)
-                    per_size = []
-                    for k, _ in enumerate(args.sizes):
-                        chunk = outcome.problems[k * args.fresh : (k + 1) * args.fresh]
-                        per_size.append(f"{sum(p.success for p in chunk):>2d}")
+                    per_size = [
+                        f"{k:>2d}" for k in solved_per_size(outcome, args.sizes, args.fresh)
+                    ]
                     print(
                         f"{name:15s} {prior:8s} {'yes' if r.success else 'no':>4s} "
                         f"{len(found.report.omega_top):6d} {len(r.omega):4d} {len(r.trace):5d} "

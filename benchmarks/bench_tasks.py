@@ -25,8 +25,9 @@ from dominfer.logic.vocabulary import Vocabulary
 from dominfer.planning.execute import TampConfig
 from dominfer.planning.tamp import TampValidator
 from dominfer.rollout.demonstrator import DemoConfig, record_demo
-from dominfer.sim.tasks import TASKS, sample_problem
+from dominfer.sim.tasks import TASKS
 from dominfer.sim.world import Fidelity
+from fresh import fresh_problems, solved_per_size
 
 BASIC = [t.name for t in TASKS.values() if not t.composed]
 
@@ -68,11 +69,7 @@ def main() -> None:
                 )
                 for seed in range(args.demos)
             ]
-            fresh = [
-                sample_problem(name, n, 7000 + 100 * n + i)
-                for n in args.sizes
-                for i in range(args.fresh)
-            ]
+            fresh = fresh_problems(name, args.sizes, args.fresh)
             with TampValidator(fresh, vocabulary, patient) as judge:
                 for prior in args.priors:
                     started = time.perf_counter()
@@ -89,10 +86,9 @@ def main() -> None:
                     r = inferred.search
                     took = time.perf_counter() - started
                     outcome = judge.validate(r.domain)
-                    per_size = []
-                    for k, _ in enumerate(args.sizes):
-                        chunk = outcome.problems[k * args.fresh : (k + 1) * args.fresh]
-                        per_size.append(f"{sum(p.success for p in chunk):>3d}")
+                    per_size = [
+                        f"{k:>3d}" for k in solved_per_size(outcome, args.sizes, args.fresh)
+                    ]
                     reasons = sorted({p.describe() for p in outcome.problems if not p.success})
                     print(
                         f"{name:15s} {prior:8s} {'yes' if r.success else 'no':>4s} "
