@@ -143,17 +143,17 @@ class ResultStore:
         dropped = [r for r in rows if matches(r)]
         if not dropped:
             return []
-        kept = [r for r in rows if not matches(r)]
-        frame = pl.DataFrame([asdict(r) for r in kept], schema=_SCHEMA, orient="row")
-        with atomic_path(self.folder / RESULTS_FILE) as tmp:
-            frame.write_parquet(tmp)
+        self._write_table([r for r in rows if not matches(r)])
         for row in dropped:
             (self.rows_dir / f"{row.key}.json").unlink(missing_ok=True)
         return dropped
 
     def table(self) -> pl.DataFrame:
         """Every finished case as a table; also written to ``results.parquet``."""
-        rows = self.rows()
+        return self._write_table(self.rows())
+
+    def _write_table(self, rows: list[ResultRow]) -> pl.DataFrame:
+        """``rows`` as ``results.parquet`` (atomically), and as the frame written."""
         frame = pl.DataFrame([asdict(r) for r in rows], schema=_SCHEMA, orient="row")
         self.folder.mkdir(parents=True, exist_ok=True)
         with atomic_path(self.folder / RESULTS_FILE) as tmp:
