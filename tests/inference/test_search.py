@@ -7,7 +7,7 @@ import pytest
 from dominfer.errors import UnknownNameError
 from dominfer.inference.priors import OraclePrior, PriorQuery, UniformPrior, make_prior
 from dominfer.inference.scoring import action, predicate
-from dominfer.inference.search import Phase, run_search
+from dominfer.inference.search import Evaluator, Phase, run_search
 from dominfer.inference.validation import sample_validation
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.planning.tamp import TampValidator
@@ -105,3 +105,41 @@ def test_probes_make_ours_keep_what_luck_validated(tmp_path: Path) -> None:
     assert {"clear", "hand_empty", "on"} <= found[3].omega.predicates
     refuted = [c for c in found[3].trace if c.phase is Phase.PROBE and "refuted" in c.change]
     assert refuted and "unstack(" in refuted[0].change
+
+
+def test_a_refutation_seen_once_refutes_later_candidates_without_running_them(
+    tmp_path: Path,
+) -> None:
+    """A probe's refutation is a fact about the world: a later candidate whose domain still
+    allows the refused action in the state it was refused in is refuted without a check."""
+    demo = record_demo("unstacking", 3, 0, tmp_path / "demo.mcap")
+    problems = sample_validation("unstacking", 3, objects=(3,))
+    scores = UniformPrior().scores(VOCAB, PriorQuery("unstacking"))
+    with TampValidator(problems, VOCAB) as validator:
+        lucky = run_search("ours", VOCAB, demo.transitions, validator, scores, probes=0).omega
+        assert "clear" not in lucky.predicates
+        evaluator = Evaluator(VOCAB, demo.transitions, validator)
+        assert not evaluator.accepts(lucky, Phase.EXPAND, "lucky")
+        assert "refuted by unstack(" in evaluator.trace[-1].change
+        checked = len(evaluator.trace)
+
+        # near forbids no unstacking: the same refutation holds, and nothing is run for it
+        unhelped = lucky.with_(predicate("near"))
+        assert not evaluator.accepts(unhelped, Phase.EXPAND, "+near")
+        seen = evaluator.trace[checked:]
+        assert len(seen) == 1 and seen[0].phase is Phase.PROBE
+        assert "seen before" in seen[0].change and "unstack(" in seen[0].change
+        assert (seen[0].queries, seen[0].cached_queries) == (0, 0)
+        assert evaluator.outcome(unhelped) is None
+        # the expansion's losses still see what the task planner finds for it
+        assert seen[0].task_planner_calls == len(problems)
+        planned = validator.validate(evaluator.domain(unhelped)[0]).planned
+        assert evaluator.planned(unhelped) == planned == len(problems)
+
+        # clear forbids unstacking a covered cube: that candidate is checked in simulation
+        cured = lucky.with_(predicate("clear"))
+        before = len(evaluator.trace)
+        evaluator.accepts(cured, Phase.EXPAND, "+clear")
+        assert evaluator.outcome(cured) is not None
+        assert evaluator.trace[before].phase is Phase.EXPAND
+        assert "seen before" not in " ".join(c.change for c in evaluator.trace[before:])

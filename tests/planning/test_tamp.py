@@ -12,6 +12,7 @@ from dominfer.planning.execute import Reason, TampConfig
 from dominfer.planning.tamp import TampValidator
 from dominfer.sim.skills import SkillFailure
 from dominfer.sim.tasks import sample_problem, task
+from dominfer.sim.world import World
 
 VOCAB = Vocabulary.default()
 
@@ -123,10 +124,33 @@ def test_probes_refute_a_looser_domain_that_only_luck_validated() -> None:
         validated = validator.validate(reference)
         assert validated.success
         probe = validator.probe(looser, reference, validated)
-        assert validator.probe(reference, reference, validated).probes == 0  # nothing new
+        nothing_new = validator.probe(reference, reference, validated)
+    # nothing new to test costs nothing: the plans' states are the validation's, not a replay
+    assert (nothing_new.probes, nothing_new.queries, nothing_new.cached_queries) == (0, 0, 0)
     assert not probe.success
     assert probe.refuted is not None and probe.refuted.name == "unstack"
-    assert probe.probes >= 1 and probe.queries + probe.cached_queries >= probe.probes
+    assert probe.probes >= 1 and probe.queries + probe.cached_queries == probe.probes
+
+
+def test_an_outcome_keeps_the_world_before_each_step_and_after_the_last(
+    hanoi: TampValidator,
+) -> None:
+    outcome = hanoi.validate(task("hanoi").reference_domain())
+    assert outcome.success
+    for problem, played in zip(hanoi.problems, outcome.problems, strict=True):
+        assert len(played.states) == len(played.plan) + 1
+        world = World(problem, TampConfig().fidelity)
+        try:
+            seen = []
+            for snapshot in played.states:
+                world.restore(snapshot)
+                seen.append(world.state(VOCAB))
+        finally:
+            world.close()
+        assert seen[0] == problem.initial_state(VOCAB)
+        assert problem.goal <= seen[-1] and not problem.goal <= seen[-2]
+        # each step's observed effect: the state changes at every step of the plan
+        assert all(a != b for a, b in zip(seen, seen[1:], strict=False))
 
 
 def test_probes_pass_a_looser_domain_whose_new_claims_hold_physically() -> None:

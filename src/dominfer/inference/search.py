@@ -10,6 +10,9 @@ Every contraction, in every method, keeps a removal only when the smaller domain
 ground actions it newly allows along the validated plans are run in simulation, and one whose
 physical precondition is violated refutes the removal. Without them a few small validation
 problems cannot tell ``clear`` from luck: the planner happened to unstack from the top.
+A refutation is a fact about the world, not about the candidate probed: the evaluator keeps
+every one (the action and the logical state it failed in), and a later candidate whose domain
+allows a refuted action in that state is refuted by it without running anything again.
 
 - ``ours`` (Algorithm 1): start at ω_top; expansion adds the head of the priority list L until
   Q_v is solved, setting aside (until the rest of L is used up) an addition after which the
@@ -37,9 +40,10 @@ from dominfer.errors import UnknownNameError
 from dominfer.inference.evidence import evidence_ranks
 from dominfer.inference.operators import LearnConfig, OperatorEvidence, Transition, learn_domain
 from dominfer.inference.scoring import DomainSet, Element, priority_list, top_domain_set
+from dominfer.logic.action import GroundAction, State
 from dominfer.logic.domain import Domain
 from dominfer.logic.vocabulary import Vocabulary
-from dominfer.planning.tamp import TampValidator, ValidationOutcome
+from dominfer.planning.tamp import TampValidator, ValidationOutcome, allows
 
 
 class Phase(StrEnum):
@@ -119,6 +123,9 @@ class Evaluator:
     trace: list[Candidate] = field(default_factory=list)
     _memo: dict[DomainSet, ValidationOutcome] = field(default_factory=dict)
     _probed: dict[tuple[DomainSet, DomainSet], bool] = field(default_factory=dict)
+    # every refuted probe: the action the simulator refused and the logical state it was in
+    _refutations: list[tuple[GroundAction, State]] = field(default_factory=list)
+    _planned: dict[DomainSet, int] = field(default_factory=dict)  # of ω refuted unchecked
 
     def domain(self, omega: DomainSet) -> tuple[Domain, dict[str, OperatorEvidence]]:
         """D_ω: the domain of ω with preconditions and effects learned from the transitions."""
@@ -154,7 +161,32 @@ class Evaluator:
     ) -> bool:
         """Whether D_ω solves Q_v and survives the probes of what it allows beyond D_tighter:
         the candidate it was contracted from, or (``None``) the domain of ω's actions learned
-        over the whole predicate set, which keeps every literal the demonstrations showed."""
+        over the whole predicate set, which keeps every literal the demonstrations showed.
+
+        A domain that allows an action an earlier probe saw refused, in the state it was refused
+        in, is refuted by that without a check (traced as a probe that issued nothing)."""
+        if self.probes > 0 and self._refutations:
+            domain = self.domain(omega)[0]
+            seen = next((r for r in self._refutations if allows(domain, *r)), None)
+            if seen is not None:
+                # what the task planner alone finds (no skill runs), for the expansion's losses
+                planned, calls, took = self.validator.plannable(domain)
+                self._planned[omega] = planned
+                self._record(
+                    Candidate(
+                        len(self.trace),
+                        Phase.PROBE,
+                        f"{change} refuted by {seen[0]}, seen before",
+                        omega,
+                        0,
+                        1,
+                        0,
+                        0,
+                        calls,
+                        took,
+                    )
+                )
+                return False
         if not self.solves(omega, phase, change):
             return False
         if self.probes <= 0:
@@ -172,6 +204,8 @@ class Evaluator:
             )
             known = probe.success
             self._probed[(omega, reference)] = known
+            if probe.refuted is not None:
+                self._refutations.append((probe.refuted, probe.state))
             note = f" refuted by {probe.refuted}" if probe.refuted else f" {probe.probes} passed"
             self._record(
                 Candidate(
@@ -195,8 +229,10 @@ class Evaluator:
             self.on_candidate(candidate)
 
     def planned(self, omega: DomainSet) -> int:
-        """:attr:`ValidationOutcome.planned` of an ω already checked."""
-        return self._memo[omega].planned
+        """:attr:`ValidationOutcome.planned` of an ω already checked, or, for one refuted by an
+        earlier probe without a check, the task planner's count alone."""
+        known = self._memo.get(omega)
+        return known.planned if known is not None else self._planned[omega]
 
     def outcome(self, omega: DomainSet) -> ValidationOutcome | None:
         """plan(D_ω, Q_v) of an ω already checked, or None."""
@@ -227,7 +263,9 @@ def _expand(
     order, only after the rest of the queue: a distractor whose coincidental preconditions block
     the planner does not stay in ω while the elements the task needs are still to come. Failures
     in simulation do not count as a loss: a needed element often makes the plans of an
-    incomplete ω fail before the rest of the task's elements arrive.
+    incomplete ω fail before the rest of the task's elements arrive (an addition refuted by an
+    earlier probe without a check, :meth:`Evaluator.accepts`, is judged by the task planner's
+    plans alone).
     """
     if evaluator.accepts(omega, Phase.START, "start"):
         return omega

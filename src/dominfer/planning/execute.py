@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Protocol
 
@@ -108,6 +108,9 @@ class ProblemOutcome:
     planned: bool = False  # the task planner found a plan at least once
     detail: str = ""  # the facts behind the reason: the failed step, the planner's message
     failure: SkillFailure | None = None  # the last skill failure, if any
+    # The world before each step of ``plan`` and after its last one (len(plan) + 1 snapshots):
+    # what the execution observed, so that a probe of the plan need not run it again.
+    states: tuple[WorldState, ...] = field(default=(), repr=False, compare=False)
 
     def describe(self) -> str:
         """The reason with its detail, in one line."""
@@ -151,6 +154,8 @@ def plan_and_execute(
     calls = queries = cached = 0
     found_plan = False
     executed: list[GroundAction] = []
+    visited: list[WorldState] = []  # the world before each executed step
+    last = world.snapshot()  # and after the last one
     forbidden: dict[frozenset[object], set[GroundAction]] = {}
     last_failure: SkillFailure | None = None
     last_failed = ""  # the last failed step and why, in words
@@ -168,6 +173,7 @@ def plan_and_execute(
             found_plan,
             detail,
             last_failure,
+            (*visited, last),
         )
 
     missing = {a.predicate for a in problem.goal} - domain.predicate_names
@@ -200,7 +206,8 @@ def plan_and_execute(
                 return outcome(Reason.TIMEOUT)
             if observer is not None:
                 observer.before_step(len(executed), step)
-            skill, hit = query(runner, step, world.snapshot())
+            before = world.snapshot()
+            skill, hit = query(runner, step, before)
             cached += hit
             queries += not hit
             if not skill.success:
@@ -217,6 +224,8 @@ def plan_and_execute(
             if observer is not None:
                 observer.after_step(len(executed), step, skill)
             executed.append(step)
+            visited.append(before)
+            last = world.snapshot()
         if failed:
             continue
         if problem.goal <= world.state(vocabulary):

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from dominfer.errors import PlannerError
 from dominfer.logic.action import GroundAction, State
 from dominfer.logic.domain import Domain
 from dominfer.logic.task_problem import TaskProblem
@@ -26,9 +27,11 @@ from dominfer.logic.vocabulary import Vocabulary
 from dominfer.planning.execute import (
     ProblemOutcome,
     TampConfig,
+    pddl_problem,
     plan_and_execute,
     symbolic,
 )
+from dominfer.planning.fast_downward import PlannerConfig, PlanStatus, solve
 from dominfer.sim.skills import SkillFailure, SkillResult, SkillRunner
 from dominfer.sim.world import World, WorldState
 
@@ -84,16 +87,26 @@ class ProbeOutcome:
     """
 
     probes: int  # ground actions tried in simulation
-    queries: int  # motion-planner queries issued (probes and the replay of the plans)
+    queries: int  # motion-planner queries issued by the probes
     cached_queries: int
     time_s: float
     refuted: GroundAction | None = None
     where: str = ""  # the validation problem and plan step where the refutation happened
+    # the logical state (every vocabulary predicate) observed where the refuted action failed
+    state: State = frozenset()
 
     @property
     def success(self) -> bool:
         """True when no probe refuted the looser domain."""
         return self.refuted is None
+
+
+def allows(domain: Domain, step: GroundAction, state: State) -> bool:
+    """Whether ``domain`` finds ``step`` applicable in ``state`` (seeing only its own
+    predicates): a refuted probe's action and state say that a domain that allows it is wrong."""
+    if step.name not in domain.action_names:
+        return False
+    return domain.action(step.name).instantiate(step.objects).applicable(symbolic(state, domain))
 
 
 @dataclass
@@ -141,6 +154,27 @@ class TampValidator:
         """plan(D, Q_v): run the TAMP loop on every validation problem."""
         return ValidationOutcome(tuple(self._run(domain, e) for e in self._episodes))
 
+    def plannable(self, domain: Domain) -> tuple[int, int, float]:
+        """For how many validation problems the task planner finds a plan with ``domain`` from
+        the initial state, running no skill (what :attr:`ValidationOutcome.planned` counts):
+        the count, the task planner calls and the seconds they took."""
+        started = time.perf_counter()
+        count = calls = 0
+        for episode in self._episodes:
+            problem = episode.problem
+            if {a.predicate for a in problem.goal} - domain.predicate_names:
+                continue  # the goal cannot be stated: no plan, as in plan_and_execute
+            episode.world.restore(episode.initial)
+            here = symbolic(episode.world.state(self.vocabulary), domain)
+            calls += 1
+            result = solve(
+                domain,
+                pddl_problem(domain, problem, here),
+                PlannerConfig(timeout_s=self.config.planner_timeout_s),
+            )
+            count += result.status is PlanStatus.SOLVED
+        return count, calls, time.perf_counter() - started
+
     def probe(
         self, looser: Domain, tighter: Domain, validated: ValidationOutcome, limit: int = 3
     ) -> ProbeOutcome:
@@ -151,20 +185,28 @@ class TampValidator:
         not is a claim the plans never tested. Up to ``limit`` such claims per problem are run as
         skills from that state; a violated physical precondition refutes ``looser``. Motion
         failures are no evidence against a precondition and are ignored.
+
+        The states are the ones the validation observed (:attr:`ProblemOutcome.states`), so the
+        plans are not run again: only the claims cost motion-planner queries.
         """
         started = time.perf_counter()
         probes = queries = cached = 0
         for episode, outcome in zip(self._episodes, validated.problems, strict=True):
+            if len(outcome.states) != len(outcome.plan) + 1:
+                raise PlannerError(
+                    f"the outcome of {outcome.problem} keeps {len(outcome.states)} world states "
+                    f"for a plan of {len(outcome.plan)} steps; probing needs one before each "
+                    "step and one after the last (an outcome of TampValidator.validate)"
+                )
             world = episode.world
-            world.restore(episode.initial)
             runner = self._runner(world)
             objects = [(o.name, o.type) for o in episode.problem.objects]
             tried: set[GroundAction] = set()
-            for index in range(len(outcome.plan) + 1):
+            for index, here in enumerate(outcome.states):
                 if len(tried) >= limit:
                     break
+                world.restore(here)
                 state = world.state(self.vocabulary)
-                here = world.snapshot()
                 actions_here: set[str] = set()  # one claim per action and state: spread them
                 for claim in _new_claims(looser, tighter, state, objects):
                     if claim in tried or claim.name in actions_here or len(tried) >= limit:
@@ -184,13 +226,8 @@ class TampValidator:
                             time.perf_counter() - started,
                             claim,
                             f"{outcome.problem} before step {index}",
+                            state,
                         )
-                if index < len(outcome.plan):
-                    skill, hit = self._query(runner, outcome.plan[index], here)
-                    cached += hit
-                    queries += not hit
-                    if not skill.success:  # the plan no longer replays: nothing more to probe
-                        break
         return ProbeOutcome(probes, queries, cached, time.perf_counter() - started)
 
     def _runner(self, world: World) -> SkillRunner:
