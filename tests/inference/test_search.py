@@ -6,7 +6,7 @@ import pytest
 
 from dominfer.errors import UnknownNameError
 from dominfer.inference.priors import OraclePrior, PriorQuery, UniformPrior, make_prior
-from dominfer.inference.scoring import action, predicate
+from dominfer.inference.scoring import DomainSet, action, predicate
 from dominfer.inference.search import Evaluator, Phase, run_search
 from dominfer.inference.validation import sample_validation
 from dominfer.logic.vocabulary import Vocabulary
@@ -143,3 +143,31 @@ def test_a_refutation_seen_once_refutes_later_candidates_without_running_them(
         assert evaluator.outcome(cured) is not None
         assert evaluator.trace[before].phase is Phase.EXPAND
         assert "seen before" not in " ".join(c.change for c in evaluator.trace[before:])
+
+
+def test_removing_a_predicate_that_holds_throughout_q_v_is_accepted_without_running(
+    tmp_path: Path,
+) -> None:
+    """Grilled food is clean in every problem and nothing changes ``cleaned``: a domain without
+    it allows exactly what the domain with it allows on Q_v, so its parent's check answers."""
+    demo = record_demo("grilling", 3, 0, tmp_path / "demo.mcap")
+    problems = sample_validation("grilling", 3, objects=(3,))
+    names = ["cook", "pick", "put_on_stove"], ["cooked", "hand_empty", "holding", "on_table"]
+    needed = DomainSet([*map(action, names[0]), *map(predicate, names[1])])
+    with TampValidator(problems, VOCAB) as validator:
+        evaluator = Evaluator(VOCAB, demo.transitions, validator)
+        clean = needed.with_(predicate("cleaned"))
+        domain = evaluator.domain(clean)[0]
+        assert any(a.predicate == "cleaned" for x in domain.actions for a in x.preconditions)
+        assert validator.inert(domain, "cleaned")
+        assert not validator.inert(domain, "on_table")  # pick deletes it
+        assert not validator.inert(domain, "cooked")  # the goal states it
+        assert evaluator.accepts(clean, Phase.EXPAND, "+cleaned")
+        before = len(evaluator.trace)
+        assert evaluator.inert_removal(needed, clean)
+        assert evaluator.accepts(needed, Phase.CONTRACT, "-predicate:cleaned", tighter=clean)
+        (record,) = evaluator.trace[before:]
+        assert record.change.endswith("equivalent on Q_v") and record.success
+        assert (record.queries, record.cached_queries, record.task_planner_calls) == (0, 0, 0)
+        # a removal that changes what the domain allows is checked in simulation
+        assert not evaluator.inert_removal(clean.without(predicate("on_table")), clean)

@@ -17,8 +17,13 @@ allows a refuted action in that state is refuted by it without running anything 
 - ``ours`` (Algorithm 1): start at ω_top; expansion adds the head of the priority list L until
   Q_v is solved, setting aside (until the rest of L is used up) an addition after which the
   task planner finds fewer plans;
-  contraction then tries to remove each element, lowest score first, and keeps a removal when
-  Q_v is still solved.
+  contraction then tries to remove each element, lowest score first (a predicate that can make
+  no difference on Q_v before all), and keeps a removal when Q_v is still solved.
+
+A contraction that removes a predicate no goal states, no action changes, and whose every
+precondition literal holds throughout Q_v leaves a domain that allows exactly what its parent
+allows there: it is accepted on its parent's check, with nothing run
+(:meth:`Evaluator.inert_removal`).
 - ``rib`` (random initial and blind): a random ω, blind expansion in a random order, then
   contraction in a random order.
 - ``contraction``: from the full sets P and A, contraction in name order.
@@ -39,7 +44,7 @@ import numpy as np
 from dominfer.errors import UnknownNameError
 from dominfer.inference.evidence import evidence_ranks
 from dominfer.inference.operators import LearnConfig, OperatorEvidence, Transition, learn_domain
-from dominfer.inference.scoring import DomainSet, Element, priority_list, top_domain_set
+from dominfer.inference.scoring import DomainSet, Element, Kind, priority_list, top_domain_set
 from dominfer.logic.action import GroundAction, State
 from dominfer.logic.domain import Domain
 from dominfer.logic.vocabulary import Vocabulary
@@ -187,6 +192,25 @@ class Evaluator:
                     )
                 )
                 return False
+        if tighter is not None and self.inert_removal(omega, tighter):
+            self._memo[omega] = self._memo[tighter]
+            self._probed[(omega, tighter)] = True
+            known = self._memo[omega]
+            self._record(
+                Candidate(
+                    len(self.trace),
+                    phase,
+                    f"{change}, equivalent on Q_v",
+                    omega,
+                    known.solved,
+                    len(known.problems),
+                    0,
+                    0,
+                    0,
+                    0.0,
+                )
+            )
+            return True
         if not self.solves(omega, phase, change):
             return False
         if self.probes <= 0:
@@ -222,6 +246,25 @@ class Evaluator:
                 )
             )
         return known
+
+    def inert_removal(self, omega: DomainSet, tighter: DomainSet) -> bool:
+        """Whether ω is an accepted ``tighter`` less one predicate that can make no difference on
+        Q_v (:meth:`TampValidator.inert`) and D_ω is D_tighter without its literals: the two
+        allow the same actions in every state Q_v can reach, so plan(D_tighter, Q_v) and its
+        probes answer for D_ω, and nothing is run again."""
+        gone = tighter.elements - omega.elements
+        if len(gone) != 1 or omega.elements - tighter.elements:
+            return False
+        (element,) = gone
+        known = self._memo.get(tighter)
+        if element.kind is not Kind.PREDICATE or known is None or not known.success:
+            return False
+        tight, loose = self.domain(tighter)[0], self.domain(omega)[0]
+        kept = tight.predicate_names - {element.name}
+        same = loose.action_names == tight.action_names and all(
+            loose.action(a.name) == a.keep_predicates(kept) for a in tight.sorted_actions()
+        )
+        return same and self.validator.inert(tight, element.name)
 
     def _record(self, candidate: Candidate) -> None:
         self.trace.append(candidate)
@@ -298,10 +341,12 @@ def search_ours(
     found = _expand(evaluator, start, priority_list(scores, start, ranks), keep_losses=False)
     if found is None:
         return None
-    # weakest first: lowest score, then least evidence
+    # weakest first: lowest score, then least evidence; but first the removals that can make
+    # no difference on Q_v (Evaluator.inert_removal), which cost nothing to check
     order = sorted(found.elements, key=lambda e: e)
     order.sort(key=lambda e: ranks.get(e, (0, 0.0)), reverse=True)
     order.sort(key=lambda e: scores.get(e, 0.5))
+    order.sort(key=lambda e: not evaluator.inert_removal(found.without(e), found))
     return _contract(evaluator, found, order)
 
 

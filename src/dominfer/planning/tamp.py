@@ -21,6 +21,7 @@ import numpy as np
 
 from dominfer.errors import PlannerError
 from dominfer.logic.action import GroundAction, State
+from dominfer.logic.atoms import Atom
 from dominfer.logic.domain import Domain
 from dominfer.logic.task_problem import TaskProblem
 from dominfer.logic.vocabulary import Vocabulary
@@ -174,6 +175,37 @@ class TampValidator:
             )
             count += result.status is PlanStatus.SOLVED
         return count, calls, time.perf_counter() - started
+
+    def inert(self, domain: Domain, predicate: str) -> bool:
+        """Whether ``predicate`` can make no difference to ``domain`` on these validation
+        problems: no goal states it, no action of ``domain`` changes it, and every precondition
+        literal over it holds in each problem's initial state for every grounding of its
+        action's parameters. It then holds so in every state the task planner can reach, and
+        ``domain`` without it allows exactly what ``domain`` allows there."""
+        for action in domain.sorted_actions():
+            if any(a.predicate == predicate for a in action.add_effects | action.delete_effects):
+                return False
+        for episode in self._episodes:
+            if any(a.predicate == predicate for a in episode.problem.goal):
+                return False
+            episode.world.restore(episode.initial)
+            state = episode.world.state(self.vocabulary)
+            objects = [(o.name, o.type) for o in episode.problem.objects]
+            for action in domain.sorted_actions():
+                types = {p.name: p.type for p in action.parameters}
+                literals = [(a, True) for a in action.preconditions]
+                literals += [(a, False) for a in action.negative_preconditions]
+                for literal, positive in literals:
+                    if literal.predicate != predicate:
+                        continue
+                    choices = [
+                        [n for n, t in objects if domain.types.is_subtype(t, types[v])]
+                        for v in literal.variables
+                    ]
+                    for args in itertools.product(*choices):
+                        if (Atom(predicate, args) in state) != positive:
+                            return False
+        return True
 
     def probe(
         self, looser: Domain, tighter: Domain, validated: ValidationOutcome, limit: int = 3
