@@ -31,8 +31,8 @@ echo "== ingest: poses -> predicate time series -> logical trajectory =="
 
 echo
 echo "== infer: the smallest domain that solves 3 validation problems in simulation =="
-echo "   (uniform prior: every element scores 1/2; the learned estimator comes later)"
-if ! "$BIN/dominfer" infer "$OUT/stacking.mcap" --prior uniform --validation 3 \
+echo "   (the learned prior: the graph-attention estimators shipped in the package)"
+if ! "$BIN/dominfer" infer "$OUT/stacking.mcap" --prior gat --validation 3 \
     --out "$OUT/infer" 2> "$OUT/infer.log"; then
     cat "$OUT/infer.log" >&2
     exit 1

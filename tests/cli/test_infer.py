@@ -86,3 +86,14 @@ def test_the_learning_rule_is_an_option(demo: Path, tmp_path: Path) -> None:
     assert kept["effects"] > kept["needed"]
     bad = runner.invoke(app, [*base, "--negatives", "magic", "-o", str(tmp_path / "x")])
     assert bad.exit_code == 1 and "unknown negative-precondition rule" in bad.output
+
+
+def test_the_learned_prior_is_the_default(demo: Path, tmp_path: Path) -> None:
+    result = runner.invoke(
+        app, ["infer", str(demo), "-k", "1", "--probes", "0", "-o", str(tmp_path)]
+    )
+    assert result.exit_code == 0, result.output
+    report = InferenceReport.read(tmp_path / "report.json")
+    assert report.prior == "gat"
+    assert report.model is not None and report.model["folder"] == "default"
+    assert report.success

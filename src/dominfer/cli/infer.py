@@ -24,9 +24,9 @@ def infer(
         [], "--problem", help="A validation problem file (JSON; repeatable) instead of sampling."
     ),
     prior: str = typer.Option(
-        "uniform",
+        "gat",
         "--prior",
-        help="uniform, gat (the learned estimators) or oracle (the reference domain: tests only).",
+        help="gat (the learned estimators), uniform or oracle (the reference domain: tests only).",
     ),
     model: Path | None = typer.Option(
         None,

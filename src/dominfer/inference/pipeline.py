@@ -45,9 +45,11 @@ class InferConfig:
 
     # The domain search: "ours" (Algorithm 1), "rib", "contraction" or "hill-climbing".
     search: str = "ours"
-    # Where the scores u_p, u_a come from: "uniform", "oracle" or "gat" (see
-    # dominfer.inference.priors).
-    prior: str = "uniform"
+    # Where the scores u_p, u_a come from: "gat" (the learned estimators), "uniform" or
+    # "oracle" (see dominfer.inference.priors). gat is the default: measured leave-one-task-out
+    # (benchmarks/bench_estimator.py), its search requests fewer motion-planner queries than
+    # uniform's on all 12 tasks, with the same fresh-problem success.
+    prior: str = "gat"
     # The gat prior's model folder (model.safetensors, config.json); None: the model that ships
     # with dominfer. Only the gat prior reads a model.
     model: Path | None = None

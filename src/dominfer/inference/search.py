@@ -12,18 +12,17 @@ physical precondition is violated refutes the removal. Without them a few small 
 problems cannot tell ``clear`` from luck: the planner happened to unstack from the top.
 A refutation is a fact about the world, not about the candidate probed: the evaluator keeps
 every one (the action and the logical state it failed in), and a later candidate whose domain
-allows a refuted action in that state is refuted by it without running anything again.
+allows a refuted action in that state is refuted by it without running anything again. And a
+contraction that removes a predicate no goal states, no action changes, and whose every
+precondition literal holds throughout Q_v leaves a domain that allows exactly what its parent
+allows there: it is accepted on its parent's check, with nothing run
+(:meth:`Evaluator.inert_removal`).
 
 - ``ours`` (Algorithm 1): start at ω_top; expansion adds the head of the priority list L until
   Q_v is solved, setting aside (until the rest of L is used up) an addition after which the
   task planner finds fewer plans;
   contraction then tries to remove each element, lowest score first (a predicate that can make
   no difference on Q_v before all), and keeps a removal when Q_v is still solved.
-
-A contraction that removes a predicate no goal states, no action changes, and whose every
-precondition literal holds throughout Q_v leaves a domain that allows exactly what its parent
-allows there: it is accepted on its parent's check, with nothing run
-(:meth:`Evaluator.inert_removal`).
 - ``rib`` (random initial and blind): a random ω, blind expansion in a random order, then
   contraction in a random order.
 - ``contraction``: from the full sets P and A, contraction in name order.
