@@ -1,5 +1,6 @@
 from __future__ import annotations
 
+import itertools
 from collections.abc import Iterator
 
 import pytest
@@ -150,7 +151,7 @@ def test_an_outcome_keeps_the_world_before_each_step_and_after_the_last(
         assert seen[0] == problem.initial_state(VOCAB)
         assert problem.goal <= seen[-1] and not problem.goal <= seen[-2]
         # each step's observed effect: the state changes at every step of the plan
-        assert all(a != b for a, b in zip(seen, seen[1:], strict=False))
+        assert all(a != b for a, b in itertools.pairwise(seen))
 
 
 def test_probes_pass_a_looser_domain_whose_new_claims_hold_physically() -> None:
