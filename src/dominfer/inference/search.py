@@ -194,15 +194,15 @@ class Evaluator:
         if tighter is not None and self.inert_removal(omega, tighter):
             self._memo[omega] = self._memo[tighter]
             self._probed[(omega, tighter)] = True
-            known = self._memo[omega]
+            parent = self._memo[omega]
             self._record(
                 Candidate(
                     len(self.trace),
                     phase,
                     f"{change}, equivalent on Q_v",
                     omega,
-                    known.solved,
-                    len(known.problems),
+                    parent.solved,
+                    len(parent.problems),
                     0,
                     0,
                     0,
