@@ -13,7 +13,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from typer.core import TyperCommand
 
 from dominfer.cli.output import reports_errors
-from dominfer.cli.scene_option import SCENE_HELP, reader_with_scene
+from dominfer.cli.scene_option import FRAME_NAME, GRIPPER_FRAME, POSE_TOPIC, SCENE, log_reader
 
 if TYPE_CHECKING:
     from dominfer.datasets.build import BuildResult
@@ -169,7 +169,10 @@ def build_(
     ray_address: str | None = typer.Option(
         None, "--ray-address", help="Ray cluster to use (ray.init(address=...)); default local."
     ),
-    scene: Path | None = typer.Option(None, "--scene", help=SCENE_HELP),
+    scene: Path | None = SCENE,
+    pose_topic: list[str] = POSE_TOPIC,
+    frame_name: list[str] = FRAME_NAME,
+    gripper_frame: str | None = GRIPPER_FRAME,
 ) -> None:
     """Turn existing logs (simulated or human, labelled or not) into a dataset version.
 
@@ -179,7 +182,8 @@ def build_(
     from dominfer.datasets.build import BuildConfig, build
     from dominfer.ingest.pipeline import IngestConfig
 
-    config = BuildConfig(labels=labels, ingest=IngestConfig(reader=reader_with_scene(scene)))
+    reader = log_reader(scene, pose_topic, frame_name, gripper_frame)
+    config = BuildConfig(labels=labels, ingest=IngestConfig(reader=reader))
     ex = _executor(executor, workers, ray_address)
     result = _run_with_progress(
         "building",

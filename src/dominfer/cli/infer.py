@@ -8,7 +8,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from dominfer.cli.scene_option import SCENE_HELP, reader_with_scene
+from dominfer.cli.scene_option import FRAME_NAME, GRIPPER_FRAME, POSE_TOPIC, SCENE, log_reader
 
 
 def infer(
@@ -51,7 +51,10 @@ def infer(
     ),
     seed: int = typer.Option(0, "--seed", help="Seed of the validation sampler and the search."),
     out: Path = typer.Option(..., "--out", "-o", help="Output folder: domain.pddl, report.json."),
-    scene: Path | None = typer.Option(None, "--scene", help=SCENE_HELP),
+    scene: Path | None = SCENE,
+    pose_topic: list[str] = POSE_TOPIC,
+    frame_name: list[str] = FRAME_NAME,
+    gripper_frame: str | None = GRIPPER_FRAME,
 ) -> None:
     """Ingest the demos, search the smallest domain that solves the validation problems with
     Fast Downward and the motion planners, and write domain.pddl and report.json."""
@@ -85,7 +88,7 @@ def infer(
         probes=probes,
         learn=LearnConfig(negatives=negatives, support=support),
         tamp=TampConfig(fidelity=mode, motion_planner=motion_planner),
-        ingest=IngestConfig(reader=reader_with_scene(scene)),
+        ingest=IngestConfig(reader=log_reader(scene, pose_topic, frame_name, gripper_frame)),
     )
     console = Console(stderr=True)
 

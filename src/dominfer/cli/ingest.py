@@ -10,7 +10,7 @@ import typer
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-from dominfer.cli.scene_option import SCENE_HELP, reader_with_scene
+from dominfer.cli.scene_option import FRAME_NAME, GRIPPER_FRAME, POSE_TOPIC, SCENE, log_reader
 from dominfer.errors import DominferError
 
 if TYPE_CHECKING:
@@ -63,7 +63,10 @@ def ingest(
     ignore_labels: bool = typer.Option(
         False, "--ignore-labels", help="Segment from the data even where labels exist."
     ),
-    scene: Path | None = typer.Option(None, "--scene", help=SCENE_HELP),
+    scene: Path | None = SCENE,
+    pose_topic: list[str] = POSE_TOPIC,
+    frame_name: list[str] = FRAME_NAME,
+    gripper_frame: str | None = GRIPPER_FRAME,
 ) -> None:
     """Read logs, evaluate every predicate over time, extract the logical trajectories.
 
@@ -83,7 +86,7 @@ def ingest(
         raise typer.BadParameter("no .mcap files found", param_hint="LOGS")
     try:
         config = IngestConfig(
-            reader=reader_with_scene(scene),
+            reader=log_reader(scene, pose_topic, frame_name, gripper_frame),
             series=SeriesConfig(rate_hz=rate, min_duration_s=min_duration),
             ignore_labels=ignore_labels,
         )

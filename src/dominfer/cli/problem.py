@@ -7,7 +7,7 @@ from pathlib import Path
 import typer
 
 from dominfer.cli.output import reports_errors
-from dominfer.cli.scene_option import SCENE_HELP, reader_with_scene
+from dominfer.cli.scene_option import FRAME_NAME, GRIPPER_FRAME, POSE_TOPIC, SCENE, log_reader
 
 app = typer.Typer(
     help="Validation problems: made from recordings of an initial and a goal scene.",
@@ -23,7 +23,10 @@ def from_log(
     ),
     goal: Path = typer.Argument(..., help="Log of the goal scene (the goal atoms)."),
     out: Path = typer.Option(..., "--out", "-o", help="The problem file to write (JSON)."),
-    scene: Path | None = typer.Option(None, "--scene", help=SCENE_HELP),
+    scene: Path | None = SCENE,
+    pose_topic: list[str] = POSE_TOPIC,
+    frame_name: list[str] = FRAME_NAME,
+    gripper_frame: str | None = GRIPPER_FRAME,
     task: str | None = typer.Option(
         None, "--task", "-t", help="The problem's task (default: the one the logs' scene names)."
     ),
@@ -50,7 +53,7 @@ def from_log(
     for path, hint in ((init, "INIT"), (goal, "GOAL")):
         if not path.is_file():
             raise typer.BadParameter(f"{path}: no such log", param_hint=hint)
-    config = IngestConfig(reader=reader_with_scene(scene))
+    config = IngestConfig(reader=log_reader(scene, pose_topic, frame_name, gripper_frame))
     problem = problem_from_logs(
         init, goal, config, task=task, seed=seed, predicates=predicates or None
     )

@@ -7,7 +7,7 @@ from pathlib import Path
 import typer
 from rich.console import Console
 
-from dominfer.cli.scene_option import SCENE_HELP, reader_with_scene
+from dominfer.cli.scene_option import FRAME_NAME, GRIPPER_FRAME, POSE_TOPIC, SCENE, log_reader
 from dominfer.errors import DominferError
 
 
@@ -36,7 +36,10 @@ def viz(
     spawn: bool = typer.Option(
         False, "--spawn", help="Open the Rerun viewer on OUT when it is written."
     ),
-    scene: Path | None = typer.Option(None, "--scene", help=SCENE_HELP),
+    scene: Path | None = SCENE,
+    pose_topic: list[str] = POSE_TOPIC,
+    frame_name: list[str] = FRAME_NAME,
+    gripper_frame: str | None = GRIPPER_FRAME,
 ) -> None:
     """Write a Rerun recording (.rrd) of LOG, or with --inference an overlay of an inference run.
 
@@ -55,7 +58,7 @@ def viz(
     try:
         config = VizConfig(
             ingest=IngestConfig(
-                reader=reader_with_scene(scene),
+                reader=log_reader(scene, pose_topic, frame_name, gripper_frame),
                 series=SeriesConfig(rate_hz=rate, min_duration_s=min_duration),
             ),
             replay=replay,

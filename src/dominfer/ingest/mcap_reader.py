@@ -402,7 +402,8 @@ class _LogReader:
         if named and not names:
             raise here.error(
                 f"cannot name the object posed on topic {topic!r}",
-                hint="name it with ReaderConfig(frame_names={topic: NAME})",
+                hint=f"name it with --frame-name {topic}=NAME (in Python: "
+                f"ReaderConfig(frame_names={{{topic!r}: NAME}}))",
             )
         code = self.columns.topic_code(topic)
         encoding = channel.message_encoding
@@ -591,7 +592,8 @@ class _LogReader:
         raise place.error(
             f"no pose topic: none of {', '.join(self.cfg.pose_topics)} is in the file{nor}; "
             f"the file's topics: {found}",
-            hint="name the pose topic with ReaderConfig(pose_topics=(...))",
+            hint="name the pose topic with --pose-topic TOPIC (in Python: "
+            "ReaderConfig(pose_topics=(...)))",
         )
 
     def _scene(self) -> SceneInfo:
@@ -629,7 +631,8 @@ class _LogReader:
         if GRIPPER_FRAME in trajectories:
             raise self.place.error(
                 f"the log has both a frame {GRIPPER_FRAME!r} and the gripper frame {given!r}",
-                hint="set ReaderConfig(gripper_frame=...) to the one that is the gripper",
+                hint="name the one that is the gripper with --gripper-frame NAME (in Python: "
+                "ReaderConfig(gripper_frame=...))",
             )
         return {(GRIPPER_FRAME if f == given else f): tr for f, tr in trajectories.items()}
 
