@@ -144,12 +144,16 @@ def learn(
     except DominferError as exc:
         raise _fail(str(exc)) from exc
     err = out is None  # the summary must not mix with a domain printed on standard output
+    # everything is computed before anything is written: a failure writes neither file
+    summary = None
+    if report is not None:
+        value = learn_report(result, [str(p) for p in trajectories], score)
+        summary = json.dumps(value, indent=2) + "\n"
     try:
         if out is not None:
             atomic_write_text(out, text)
-        if report is not None:
-            value = learn_report(result, [str(p) for p in trajectories], score)
-            atomic_write_text(report, json.dumps(value, indent=2) + "\n")
+        if report is not None and summary is not None:
+            atomic_write_text(report, summary)
     except OSError as exc:
         raise _fail(f"cannot write {exc.filename}: {exc.strerror}") from exc
     if out is None:

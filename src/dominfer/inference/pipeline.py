@@ -12,7 +12,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
-from dominfer.atomic import atomic_write_text
+from dominfer.atomic import atomic_folder
 from dominfer.errors import InferenceError
 from dominfer.inference.evidence import evidence_ranks
 from dominfer.inference.operators import LearnConfig
@@ -37,6 +37,10 @@ from dominfer.planning.execute import TampConfig
 from dominfer.planning.tamp import TampValidator
 
 Demo = str | Path | IngestResult
+
+DOMAIN_FILE = "domain.pddl"
+REPORT_FILE = "report.json"
+"""What :meth:`InferenceResult.write` puts in its folder."""
 
 
 @dataclass(frozen=True)
@@ -120,13 +124,15 @@ class InferenceResult:
         return self.search.success
 
     def write(self, out: str | Path) -> tuple[Path, Path]:
-        """Write ``domain.pddl`` and ``report.json`` into folder ``out``; their paths."""
+        """Write ``domain.pddl`` and ``report.json`` into folder ``out``, together
+        (:func:`~dominfer.atomic.atomic_folder`: a failure leaves the previous pair as it was,
+        never a new domain beside an old report); their paths."""
         folder = Path(out)
-        folder.mkdir(parents=True, exist_ok=True)
-        domain, report = folder / "domain.pddl", folder / "report.json"
-        atomic_write_text(domain, domain_to_pddl(self.domain))
-        atomic_write_text(report, self.report.to_json())
-        return domain, report
+        texts = {DOMAIN_FILE: domain_to_pddl(self.domain), REPORT_FILE: self.report.to_json()}
+        with atomic_folder(folder, texts) as stage:
+            for name, text in texts.items():
+                (stage / name).write_text(text, encoding="utf-8")
+        return folder / DOMAIN_FILE, folder / REPORT_FILE
 
 
 def infer(
