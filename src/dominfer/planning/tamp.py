@@ -115,6 +115,7 @@ class _Episode:
     problem: TaskProblem
     world: World
     initial: WorldState
+    initial_state: State  # the logical state of ``initial`` (every vocabulary predicate)
 
 
 @dataclass
@@ -137,7 +138,9 @@ class TampValidator:
     def __post_init__(self) -> None:
         for problem in self.problems:
             world = World(problem, self.config.fidelity)
-            self._episodes.append(_Episode(problem, world, world.snapshot()))
+            self._episodes.append(
+                _Episode(problem, world, world.snapshot(), world.state(self.vocabulary))
+            )
 
     def close(self) -> None:
         """Release the simulated worlds."""
@@ -165,8 +168,7 @@ class TampValidator:
             problem = episode.problem
             if {a.predicate for a in problem.goal} - domain.predicate_names:
                 continue  # the goal cannot be stated: no plan, as in plan_and_execute
-            episode.world.restore(episode.initial)
-            here = symbolic(episode.world.state(self.vocabulary), domain)
+            here = symbolic(episode.initial_state, domain)
             calls += 1
             result = solve(
                 domain,
@@ -188,8 +190,7 @@ class TampValidator:
         for episode in self._episodes:
             if any(a.predicate == predicate for a in episode.problem.goal):
                 return False
-            episode.world.restore(episode.initial)
-            state = episode.world.state(self.vocabulary)
+            state = episode.initial_state
             objects = [(o.name, o.type) for o in episode.problem.objects]
             for action in domain.sorted_actions():
                 types = {p.name: p.type for p in action.parameters}
