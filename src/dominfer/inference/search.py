@@ -130,12 +130,24 @@ class Evaluator:
     # every refuted probe: the action the simulator refused and the logical state it was in
     _refutations: list[tuple[GroundAction, State]] = field(default_factory=list)
     _planned: dict[DomainSet, int] = field(default_factory=dict)  # of ω refuted unchecked
+    _domains: dict[DomainSet, tuple[Domain, dict[str, OperatorEvidence]]] = field(
+        default_factory=dict
+    )
 
     def domain(self, omega: DomainSet) -> tuple[Domain, dict[str, OperatorEvidence]]:
-        """D_ω: the domain of ω with preconditions and effects learned from the transitions."""
-        return learn_domain(
-            self.vocabulary, omega.predicates, omega.actions, self.transitions, config=self.learn
-        )
+        """D_ω: the domain of ω with preconditions and effects learned from the transitions
+        (learned once per ω: a candidate's checks, probes and removals all ask for it)."""
+        known = self._domains.get(omega)
+        if known is None:
+            known = learn_domain(
+                self.vocabulary,
+                omega.predicates,
+                omega.actions,
+                self.transitions,
+                config=self.learn,
+            )
+            self._domains[omega] = known
+        return known
 
     def solves(self, omega: DomainSet, phase: Phase, change: str) -> bool:
         """Whether D_ω solves Q_v; each ω is checked once, and every check is traced."""
