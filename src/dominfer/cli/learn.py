@@ -145,15 +145,13 @@ def learn(
         raise _fail(str(exc)) from exc
     err = out is None  # the summary must not mix with a domain printed on standard output
     # everything is computed before anything is written: a failure writes neither file
-    summary = None
+    writes: list[tuple[Path, str]] = [] if out is None else [(out, text)]
     if report is not None:
         value = learn_report(result, [str(p) for p in trajectories], score)
-        summary = json.dumps(value, indent=2) + "\n"
+        writes.append((report, json.dumps(value, indent=2) + "\n"))
     try:
-        if out is not None:
-            atomic_write_text(out, text)
-        if report is not None and summary is not None:
-            atomic_write_text(report, summary)
+        for path, content in writes:
+            atomic_write_text(path, content)
     except OSError as exc:
         raise _fail(f"cannot write {exc.filename}: {exc.strerror}") from exc
     if out is None:
