@@ -176,7 +176,7 @@ def plan_and_execute(
             (*visited, last),
         )
 
-    missing = {a.predicate for a in problem.goal} - domain.predicate_names
+    missing = unstated_goal(domain, problem)
     if missing:
         return outcome(Reason.GOAL_OUTSIDE_DOMAIN, str(sorted(missing)))
     for _attempt in range(config.max_replans + 1):
@@ -232,6 +232,11 @@ def plan_and_execute(
             return outcome(Reason.SOLVED)
         return outcome(Reason.GOAL_NOT_REACHED)
     return outcome(Reason.REPLANS_SPENT, f"after {config.max_replans} replans; last {last_failed}")
+
+
+def unstated_goal(domain: Domain, problem: TaskProblem) -> frozenset[str]:
+    """The predicates of ``problem``'s goal that ``domain`` lacks (none: the goal can be stated)."""
+    return frozenset(a.predicate for a in problem.goal) - domain.predicate_names
 
 
 def symbolic(state: State, domain: Domain) -> State:

@@ -31,6 +31,7 @@ from dominfer.planning.execute import (
     pddl_problem,
     plan_and_execute,
     symbolic,
+    unstated_goal,
 )
 from dominfer.planning.fast_downward import PlannerConfig, PlanStatus, solve
 from dominfer.sim.skills import SkillFailure, SkillResult, SkillRunner
@@ -166,7 +167,7 @@ class TampValidator:
         count = calls = 0
         for episode in self._episodes:
             problem = episode.problem
-            if {a.predicate for a in problem.goal} - domain.predicate_names:
+            if unstated_goal(domain, problem):
                 continue  # the goal cannot be stated: no plan, as in plan_and_execute
             here = symbolic(episode.initial_state, domain)
             calls += 1
