@@ -3,7 +3,7 @@
     .venv/bin/python benchmarks/bench_capture.py [--objects 3] [--seed 4] [--rate 10]
 
 Records a kinematic stacking demo (``--objects`` blocks, ``--seed``) at ``--rate`` Hz, renders it
-with :func:`dominfer.ingest.capture.render.render_demo` (ArUco markers on five faces of every
+with :func:`dominfer.rollout.render.render_demo` (ArUco markers on five faces of every
 block, four on the table, PNG frames), then prints the best of three times over all frames of:
 decoding the PNGs (baseline 1), decoding and ``ArucoDetector.detectMarkers`` (baseline 2), and
 the whole ``capture_aruco`` (decode, detect, sub-pixel edges, IPPE + LM fusion, filter, MCAP
@@ -21,8 +21,8 @@ from pathlib import Path
 import cv2
 
 from dominfer.ingest.capture import capture_aruco, load_camera, load_markers
-from dominfer.ingest.capture.render import render_demo
 from dominfer.rollout.demonstrator import DemoConfig, record_demo
+from dominfer.rollout.render import render_demo
 from timing import best
 
 

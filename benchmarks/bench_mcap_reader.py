@@ -22,7 +22,7 @@ from typing import Any
 from mcap.reader import make_reader
 from mcap.writer import CompressionType, Writer
 
-from dominfer.ingest.mcap_reader import read_log
+from dominfer.ingest.read.mcap_reader import read_log
 from dominfer.log_format import (
     ROS2_TF_DEFINITION,
     ROS2_TF_MESSAGE,

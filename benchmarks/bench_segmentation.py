@@ -72,7 +72,7 @@ def lcs(a: Sequence[object], b: Sequence[object]) -> int:
 def run_problem(task: str, n: int, seed: int, levels: Sequence[str]) -> list[Outcome]:
     """Place one problem, write it at every level, segment each log."""
     from dominfer.ingest import IngestConfig, ingest
-    from dominfer.ingest.scene_file import read_scene, reader_config
+    from dominfer.ingest.scene.scene_file import read_scene, reader_config
     from dominfer.rollout.human import HumanConfig, TrackerConfig, place_objects, record_human_demo
 
     placements = place_objects(task, n, seed)

@@ -31,6 +31,11 @@ ROWS: tuple[tuple[str, ...], ...] = (
 )
 BASE = frozenset({"", "errors", "atomic"})
 RANK = {package: row for row, packages in enumerate(ROWS) for package in packages}
+# Third-party modules a package may not import: real logs ingest on a machine without the
+# simulator or a model loaded.
+FORBIDDEN_THIRD_PARTY: dict[str, frozenset[str]] = {
+    "ingest": frozenset({"pybullet", "pybullet_data", "ompl", "torch", "torch_geometric"}),
+}
 
 
 def package_of(module: str) -> str:
@@ -39,21 +44,38 @@ def package_of(module: str) -> str:
     return parts[1] if len(parts) > 1 else ""
 
 
-def imports_of(path: Path, module: str) -> set[str]:
-    """The dominfer modules that file ``path`` (module ``module``) imports, anywhere in it."""
+def all_imports_of(path: Path, module: str) -> set[str]:
+    """Every module that file ``path`` (module ``module``) imports, anywhere in it."""
     found = set()
     for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
         if isinstance(node, ast.Import):
-            found |= {a.name for a in node.names if a.name.split(".")[0] == "dominfer"}
+            found |= {a.name for a in node.names}
         elif isinstance(node, ast.ImportFrom):
             if node.level:  # relative: resolve against the importing module's package
                 base = module.split(".")[: -node.level]
-                name = ".".join([*base, node.module] if node.module else base)
+                found.add(".".join([*base, node.module] if node.module else base))
             else:
-                name = node.module or ""
-            if name.split(".")[0] == "dominfer":
-                found.add(name)
+                found.add(node.module or "")
     return found
+
+
+def imports_of(path: Path, module: str) -> set[str]:
+    """The dominfer modules that file ``path`` (module ``module``) imports, anywhere in it."""
+    return {m for m in all_imports_of(path, module) if m.split(".")[0] == "dominfer"}
+
+
+def third_party_violations(graph: Mapping[str, Iterable[str]]) -> list[str]:
+    """Every import in ``graph`` (module → all imported modules) of a third-party module that
+    :data:`FORBIDDEN_THIRD_PARTY` keeps out of the importing module's package."""
+    bad = []
+    for module, imported in sorted(graph.items()):
+        forbidden = FORBIDDEN_THIRD_PARTY.get(package_of(module), frozenset())
+        bad += [
+            f"{module} imports {target}"
+            for target in sorted(set(imported))
+            if target.split(".")[0] in forbidden
+        ]
+    return bad
 
 
 def violations(graph: Mapping[str, Iterable[str]]) -> list[str]:
@@ -90,6 +112,19 @@ def test_every_package_imports_only_packages_below_it() -> None:
     graph = source_graph()
     assert len(graph) > 50 and "dominfer.planning.tamp" in graph
     assert violations(graph) == []
+
+
+def test_ingest_imports_neither_the_simulator_nor_torch() -> None:
+    graph = {}
+    for path in sorted(SRC.rglob("*.py")):
+        parts = path.relative_to(SRC.parent).with_suffix("").parts
+        graph[".".join(parts)] = all_imports_of(path, ".".join(parts))
+    assert any(m.startswith("dominfer.ingest.read.") for m in graph)
+    assert third_party_violations(graph) == []
+    # the checker sees a lazy import of PyBullet inside ingest, and allows it elsewhere
+    assert third_party_violations(
+        {"dominfer.ingest.scene.x": {"pybullet", "numpy"}, "dominfer.sim.world": {"pybullet"}}
+    ) == ["dominfer.ingest.scene.x imports pybullet"]
 
 
 def test_the_checker_finds_the_old_cycle_and_lazy_imports(tmp_path: Path) -> None:

@@ -615,7 +615,7 @@ def _expect_keys(
 
 
 ROS2_TF_MESSAGE = "tf2_msgs/msg/TFMessage"
-"""The ROS 2 message of transforms, as a bag carries it (readers also take it, see ingest.ros2)."""
+"""The ROS 2 message of transforms, as a bag carries it (see ingest.read.ros)."""
 _ROS2_SEPARATOR = "=" * 80
 ROS2_TF_DEFINITION = "\n".join(
     [

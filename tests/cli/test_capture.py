@@ -103,7 +103,7 @@ def test_capture_poses_from_one_foundationpose_run_per_object(tmp_path: Path) ->
     """<object>/ob_in_cam/ per object, the mug's size from the quad-face mesh beside its run."""
     import numpy as np
 
-    from tests.ingest.capture.test_tracker_import import QUAD_BOX
+    from tests.ingest.capture.test_tracker import QUAD_BOX
 
     (tmp_path / "scene.yaml").write_text(
         "objects:\n  - {name: mug, type: block}\n"

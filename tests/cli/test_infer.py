@@ -10,7 +10,7 @@ from dominfer.cli.main import app
 from dominfer.inference.report import REPORT_FORMAT, InferenceReport
 from dominfer.inference.search import Phase
 from dominfer.logic.pddl_io import read_domain
-from dominfer.logic.task_problem import TaskProblem, write_problem
+from dominfer.logic.task_problem import TaskProblem, write_task_problem
 from dominfer.rollout.demonstrator import record_demo
 from dominfer.sim.tasks import sample_problem
 
@@ -49,7 +49,7 @@ def test_infer_writes_a_domain_and_a_report(demo: Path, tmp_path: Path) -> None:
 
 def test_infer_takes_problem_files(demo: Path, tmp_path: Path) -> None:
     problem = tmp_path / "p.json"
-    write_problem(problem, sample_problem("stacking", 2, 77))
+    write_task_problem(problem, sample_problem("stacking", 2, 77))
     out = tmp_path / "out"
     args = ["infer", str(demo), "--prior", "oracle", "--problem", str(problem), "-o", str(out)]
     result = runner.invoke(app, args)

@@ -7,7 +7,7 @@ from pathlib import Path
 from typer.testing import CliRunner
 
 from dominfer.cli.main import app
-from dominfer.logic.task_problem import read_problems
+from dominfer.logic.task_problem import read_task_problems
 
 runner = CliRunner()
 
@@ -25,7 +25,7 @@ def test_problem_from_log_writes_a_problem_infer_reads(tmp_path: Path) -> None:
     result = runner.invoke(app, [*args, "--scene", str(tmp_path / "initial.scene.yaml")])
     assert result.exit_code == 0, result.output
     assert "stacking, 3 movable objects of 4; goal: on(" in result.output
-    (read,) = read_problems([problem])
+    (read,) = read_task_problems([problem])
     assert len(read.goal) == 2 and read.task == "stacking"
     missing = runner.invoke(app, args)  # a bag says nothing of its objects
     assert missing.exit_code == 1 and "--scene" in missing.output

@@ -9,7 +9,7 @@ from typer.testing import CliRunner
 
 from dominfer.cli.main import app
 from dominfer.datasets.build import GenerateConfig, generate
-from dominfer.logic.task_problem import write_problem
+from dominfer.logic.task_problem import write_task_problem
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.models.bc import BCPolicy, Variant, save_policy
 from dominfer.models.bc.features import GraphLayout
@@ -50,7 +50,7 @@ def test_train_then_run_solves_a_fresh_problem(trained: Path) -> None:
 @pytest.mark.slow
 def test_a_problem_of_another_task_fails_with_a_clear_error(trained: Path, tmp_path: Path) -> None:
     problem = tmp_path / "washing.json"
-    write_problem(problem, sample_problem("washing", 2, 0))
+    write_task_problem(problem, sample_problem("washing", 2, 0))
     result = runner.invoke(app, ["run", "bc", str(trained), "--problem", str(problem)])
     assert result.exit_code == 1
     assert "trained for task 'stacking'" in result.output

@@ -10,7 +10,7 @@ from typer.testing import CliRunner
 
 from dominfer.cli.main import app
 from dominfer.cli.scene_option import log_reader
-from dominfer.ingest.mcap_reader import ReaderConfig
+from dominfer.ingest.read.mcap_reader import ReaderConfig
 
 runner = CliRunner()
 

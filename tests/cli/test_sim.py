@@ -71,7 +71,7 @@ def test_sim_demo_bad_input_exit_codes(tmp_path: Path) -> None:
 
 def test_sim_human_writes_a_bag_and_its_scene_file(tmp_path: Path) -> None:
     from dominfer.ingest import read_log
-    from dominfer.ingest.scene_file import read_scene, reader_config
+    from dominfer.ingest.scene.scene_file import read_scene, reader_config
 
     out = tmp_path / "human.mcap"
     args = ["sim", "human", "-t", "stacking", "-n", "2", "--format", "ros2", "--out", str(out)]

@@ -15,8 +15,8 @@ import pytest
 
 from dominfer.inference.pipeline import InferConfig, infer
 from dominfer.ingest import IngestConfig, ingest
-from dominfer.ingest.problem_from_logs import problem_from_logs
-from dominfer.ingest.scene_file import read_scene, reader_config
+from dominfer.ingest.scene.problem_from_logs import problem_from_logs
+from dominfer.ingest.scene.scene_file import read_scene, reader_config
 from dominfer.logic.task_problem import TaskProblem
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.planning.execute import TampConfig

@@ -2,7 +2,7 @@
 
 ``make_log`` builds an :class:`IngestedLog` from per-frame pose samples; ``two_cubes_log`` is the
 small scene most tests use. ``ingest_file`` reads a recorded sim demo into an ``IngestedLog`` with
-the real MCAP reader, :func:`dominfer.ingest.mcap_reader.read_log`.
+the real MCAP reader, :func:`dominfer.ingest.read.mcap_reader.read_log`.
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ from pathlib import Path
 
 import polars as pl
 
-from dominfer.ingest.mcap_reader import read_log as read_mcap
+from dominfer.ingest.read.mcap_reader import read_log as read_mcap
 from dominfer.ingest.tables import POSE_SCHEMA, PROPERTY_SCHEMA, IngestedLog
 from dominfer.log_format import GRIPPER_FRAME, ActionLabel, SceneInfo, SceneObject
 

@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 
 from dominfer.errors import DominferError
 from dominfer.ingest import IngestConfig, ingest, write_outputs
-from dominfer.ingest.series import SeriesConfig
+from dominfer.ingest.atoms.series import SeriesConfig
 from dominfer.log_format import ActionLabel, PropertySample, SceneInfo, SceneObject
 from dominfer.sim.recorder import McapRecorder
 from tests.ingest.conftest import SECOND, LogWriter

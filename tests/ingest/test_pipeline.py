@@ -11,9 +11,9 @@ import polars as pl
 import pytest
 
 from dominfer.ingest import IngestConfig, ingest, read_log, write_outputs
+from dominfer.ingest.atoms.series import SeriesConfig
+from dominfer.ingest.atoms.trajectory import LogicalTrajectory
 from dominfer.ingest.pipeline import OUTPUT_FILES
-from dominfer.ingest.series import SeriesConfig
-from dominfer.ingest.trajectory import LogicalTrajectory
 from dominfer.log_format import PropertySample
 from dominfer.rollout.demonstrator import DemoConfig, DemoResult, record_demo
 from dominfer.sim.tasks import task

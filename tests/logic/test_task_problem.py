@@ -5,7 +5,7 @@ from pathlib import Path
 import pytest
 
 from dominfer.errors import LogicError
-from dominfer.logic.task_problem import TaskProblem, read_problems, write_problem
+from dominfer.logic.task_problem import TaskProblem, read_task_problems, write_task_problem
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.sim.tasks import sample_problem
 
@@ -15,8 +15,8 @@ VOCAB = Vocabulary.default()
 def test_validation_problems_round_trip_through_json(tmp_path: Path) -> None:
     sample = sample_problem("cooking", 3, 9)
     path = tmp_path / "p.json"
-    write_problem(path, sample)
-    (back,) = read_problems([path])
+    write_task_problem(path, sample)
+    (back,) = read_task_problems([path])
     assert back.objects == sample.objects
     assert back.goal == sample.goal
     assert back.initial_state(VOCAB) == sample.initial_state(VOCAB)
@@ -46,4 +46,4 @@ def test_problem_files_keep_the_seed_and_refuse_an_unknown_format() -> None:
     with pytest.raises(LogicError, match="unknown problem format"):
         TaskProblem.from_json(text, "q.json")
     with pytest.raises(LogicError, match="cannot read the problem file"):
-        read_problems(["/nonexistent/q.json"])
+        read_task_problems(["/nonexistent/q.json"])

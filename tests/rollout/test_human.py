@@ -10,9 +10,9 @@ import pytest
 
 from dominfer.errors import SimError
 from dominfer.ingest import IngestConfig, ingest, read_log
-from dominfer.ingest.capture.tracker_import import import_poses
-from dominfer.ingest.mcap_reader import ReaderConfig
-from dominfer.ingest.scene_file import read_scene, reader_config
+from dominfer.ingest.capture.tracker import import_poses
+from dominfer.ingest.read.mcap_reader import ReaderConfig
+from dominfer.ingest.scene.scene_file import read_scene, reader_config
 from dominfer.log_format import GRIPPER_FRAME
 from dominfer.logic.atoms import Atom
 from dominfer.logic.geometry import rotation_matrices

@@ -122,8 +122,8 @@ def _poses(
     source: Path, out: Path, scene: Path | None, fps: float | None, object_name: str | None
 ) -> None:
     from dominfer.errors import IngestError
-    from dominfer.ingest.capture.tracker_import import import_poses, run_meshes
-    from dominfer.ingest.scene_file import read_scene
+    from dominfer.ingest.capture.tracker import import_poses, run_meshes
+    from dominfer.ingest.scene.scene_file import read_scene
 
     scene_file = scene
     if scene_file is None:

@@ -64,7 +64,7 @@ def infer(
     from dominfer.inference.priors import PRIORS
     from dominfer.inference.search import SEARCHES, Candidate
     from dominfer.ingest import IngestConfig, IngestResult
-    from dominfer.logic.task_problem import read_problems
+    from dominfer.logic.task_problem import read_task_problems
     from dominfer.planning.execute import TampConfig
     from dominfer.sim.world import Fidelity
 
@@ -81,7 +81,7 @@ def infer(
         prior=prior,
         model=model,
         task=task,
-        problems=read_problems(problems),
+        problems=read_task_problems(problems),
         validation=validation,
         objects=tuple(objects),
         seed=seed,

@@ -74,8 +74,8 @@ def ingest(
     prints a summary. A bad log is reported and skipped, and so is a log that makes dominfer fail
     unexpectedly (a bug: the message says so); the exit code is then 1.
     """
+    from dominfer.ingest.atoms.series import SeriesConfig
     from dominfer.ingest.pipeline import IngestConfig
-    from dominfer.ingest.series import SeriesConfig
 
     if out is None and not print_only:
         raise typer.BadParameter("give --out DIR, or --print to write nothing", param_hint="--out")

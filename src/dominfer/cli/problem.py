@@ -47,8 +47,8 @@ def from_log(
     the validation-problem JSON that `dominfer infer --problem` reads.
     """
     from dominfer.ingest.pipeline import IngestConfig
-    from dominfer.ingest.problem_from_logs import problem_from_logs
-    from dominfer.logic.task_problem import write_problem
+    from dominfer.ingest.scene.problem_from_logs import problem_from_logs
+    from dominfer.logic.task_problem import write_task_problem
 
     for path, hint in ((init, "INIT"), (goal, "GOAL")):
         if not path.is_file():
@@ -57,7 +57,7 @@ def from_log(
     problem = problem_from_logs(
         init, goal, config, task=task, seed=seed, predicates=predicates or None
     )
-    write_problem(out, problem)
+    write_task_problem(out, problem)
     goal_atoms = ", ".join(sorted(str(a) for a in problem.goal))
     typer.echo(
         f"{out}: {problem.task}, {problem.n_objects} movable objects of {len(problem.objects)}; "

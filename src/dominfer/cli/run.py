@@ -44,7 +44,7 @@ def bc(
     Problems are sampled from the policy's own task unless --problem files are given (they must
     be of that task). Exit code 0 when every problem is solved, 1 otherwise.
     """
-    from dominfer.logic.task_problem import read_problems
+    from dominfer.logic.task_problem import read_task_problems
     from dominfer.models.bc.checkpoint import load_policy
     from dominfer.models.bc.closed_loop import RunConfig, run_policy
     from dominfer.sim.tasks import sample_problem
@@ -59,7 +59,7 @@ def bc(
     policy = load_policy(model)
     config = RunConfig(mode, max_steps or None, timeout, skill_seed)
     problems = (
-        list(read_problems(problem))
+        list(read_task_problems(problem))
         if problem
         else [sample_problem(policy.task, objects, s) for s in range(seed, seed + count)]
     )

@@ -13,7 +13,7 @@ import typer
 from dominfer.errors import DominferError
 
 if TYPE_CHECKING:
-    from dominfer.ingest.mcap_reader import ReaderConfig
+    from dominfer.ingest.read.mcap_reader import ReaderConfig
 
 SCENE_HELP = (
     "Scene file (YAML or JSON: each object's name, type, size or mesh, optional colour and "
@@ -40,8 +40,8 @@ GRIPPER_FRAME = typer.Option(None, "--gripper-frame", help=GRIPPER_FRAME_HELP)
 def reader_with_scene(path: Path | None, base: ReaderConfig | None = None) -> ReaderConfig:
     """``base`` (default ReaderConfig) reading logs with the scene file at ``path`` (unchanged
     when None); a file that does not read is a usage error naming ``--scene``."""
-    from dominfer.ingest.mcap_reader import ReaderConfig
-    from dominfer.ingest.scene_file import read_scene, reader_config
+    from dominfer.ingest.read.mcap_reader import ReaderConfig
+    from dominfer.ingest.scene.scene_file import read_scene, reader_config
 
     config = base or ReaderConfig()
     if path is None:
@@ -73,7 +73,7 @@ def log_reader(
 ) -> ReaderConfig:
     """The ReaderConfig of the log-reading options; a value it refuses is a usage error that
     names the option."""
-    from dominfer.ingest.mcap_reader import ReaderConfig
+    from dominfer.ingest.read.mcap_reader import ReaderConfig
 
     base = ReaderConfig()
     changes: dict[str, object] = {}

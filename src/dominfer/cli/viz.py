@@ -50,8 +50,8 @@ def viz(
     log's application id and recording id, so opening them together, or `rerun rrd merge`, shows
     one recording. Nothing is sent over the network; no viewer is started unless --spawn.
     """
+    from dominfer.ingest.atoms.series import SeriesConfig
     from dominfer.ingest.pipeline import IngestConfig
-    from dominfer.ingest.series import SeriesConfig
     from dominfer.viz.recording import VizConfig, write_log_recording, write_overlay
     from dominfer.viz.rerun_tool import open_viewer
 

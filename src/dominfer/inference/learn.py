@@ -130,7 +130,8 @@ def learn_from_transitions(
     config: LearnConfig | None = None,
 ) -> LearnResult:
     """Learn every action of ``domain`` from ``transitions`` (e.g. the steps of an ingested
-    :class:`~dominfer.ingest.trajectory.LogicalTrajectory`); ``trajectories`` is only reported.
+    :class:`~dominfer.ingest.atoms.trajectory.LogicalTrajectory`); ``trajectories`` is only
+    reported.
     Objects are typed by the predicate and action slots they fill.
 
     Atoms over predicates the domain does not declare are ignored; an action the domain does not

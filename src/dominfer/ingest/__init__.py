@@ -1,26 +1,29 @@
-"""MCAP logs of 6D poses into pose tables, predicate time series and logical trajectories.
+"""Robot logs of 6D poses into pose tables, predicate time series and logical trajectories.
 
-- :func:`~dominfer.ingest.mcap_reader.read_log`: a log (Foxglove protobuf or JSON, ROS 2) into an
-  :class:`~dominfer.ingest.tables.IngestedLog` in the world frame;
-- :func:`~dominfer.ingest.series.evaluate`: every classifier of the vocabulary on one clock, with
-  flicker removed, as an :class:`~dominfer.ingest.series.AtomSeries`;
-- :func:`~dominfer.ingest.trajectory.from_labels` and :func:`~dominfer.ingest.segmentation.segment`:
-  the logical trajectory, from action labels or found in the data;
-- :func:`~dominfer.ingest.pipeline.ingest`: all three for one file;
-- :func:`~dominfer.ingest.scene_file.read_scene`: the scene file of logs that do not say which
-  objects they show (``--scene``);
-- :func:`~dominfer.ingest.problem_from_logs.problem_from_logs`: a validation problem from a
-  recorded initial scene and a recorded goal scene.
+Ingest's rooms follow the stages a recording goes through:
+
+- :mod:`~dominfer.ingest.read`: containers and messages — :func:`read_log` turns a log
+  (Foxglove protobuf or JSON, ROS) into an :class:`~dominfer.ingest.tables.IngestedLog` in the
+  world frame;
+- :mod:`~dominfer.ingest.atoms`: series and atoms — :func:`evaluate` runs every classifier of
+  the vocabulary on one clock (an :class:`AtomSeries`), :func:`from_labels` reads the logical
+  trajectory off action labels;
+- :mod:`~dominfer.ingest.segment`: segmentation — :func:`segment` finds the actions of an
+  unlabelled demonstration;
+- :mod:`~dominfer.ingest.scene`: scene files (``--scene``) and problems from recorded scenes;
+- :mod:`~dominfer.ingest.capture`: human demonstrations captured from video or a pose tracker;
+- :func:`~dominfer.ingest.pipeline.ingest`: read, evaluate and extract for one file;
+  :mod:`~dominfer.ingest.tables`: the tables the stages pass on.
 
 Nothing here imports the simulator or a model: real logs ingest on a machine without them.
 """
 
-from dominfer.ingest.mcap_reader import ReaderConfig, read_log
+from dominfer.ingest.atoms.series import AtomSeries, SeriesConfig, evaluate
+from dominfer.ingest.atoms.trajectory import LogicalTrajectory, TrajectoryStep, from_labels
 from dominfer.ingest.pipeline import IngestConfig, IngestResult, ingest, write_outputs
-from dominfer.ingest.segmentation import SegmentationConfig, segment
-from dominfer.ingest.series import AtomSeries, SeriesConfig, evaluate
+from dominfer.ingest.read.mcap_reader import ReaderConfig, read_log
+from dominfer.ingest.segment.segmentation import SegmentationConfig, segment
 from dominfer.ingest.tables import IngestedLog, IngestWarning
-from dominfer.ingest.trajectory import LogicalTrajectory, TrajectoryStep, from_labels
 
 __all__ = [
     "AtomSeries",

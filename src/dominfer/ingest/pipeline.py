@@ -13,11 +13,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from dominfer.atomic import atomic_folder
-from dominfer.ingest.mcap_reader import ReaderConfig, read_log
-from dominfer.ingest.segmentation import SegmentationConfig, segment
-from dominfer.ingest.series import AtomSeries, SeriesConfig, evaluate
+from dominfer.ingest.atoms.series import AtomSeries, SeriesConfig, evaluate
+from dominfer.ingest.atoms.trajectory import LogicalTrajectory, from_labels
+from dominfer.ingest.read.mcap_reader import ReaderConfig, read_log
+from dominfer.ingest.segment.segmentation import SegmentationConfig, segment
 from dominfer.ingest.tables import IngestedLog
-from dominfer.ingest.trajectory import LogicalTrajectory, from_labels
 from dominfer.logic.vocabulary import Vocabulary
 
 OUTPUT_FILES = ("poses.parquet", "atoms.parquet", "trajectory.json")

@@ -6,9 +6,9 @@
   object ``gripper``, property ``width``), sorted the same way;
 - an :class:`IngestedLog` holds both with the scene, the action labels and what was repaired.
 
-Readers (:mod:`dominfer.ingest.mcap_reader`) fill an :class:`IngestedLog`; the predicate series
-(:mod:`dominfer.ingest.series`) and the logical trajectory (:mod:`dominfer.ingest.trajectory`)
-read it. Nothing here needs a simulator or a model.
+Readers (:mod:`dominfer.ingest.read.mcap_reader`) fill an :class:`IngestedLog`; the predicate
+series (:mod:`dominfer.ingest.atoms.series`) and the logical trajectory
+(:mod:`dominfer.ingest.atoms.trajectory`) read it. Nothing here needs a simulator or a model.
 """
 
 from __future__ import annotations

@@ -235,7 +235,7 @@ def _object(raw: Any, where: str) -> ObjectSpec:
     )
 
 
-def read_problems(paths: Iterable[str | Path]) -> tuple[TaskProblem, ...]:
+def read_task_problems(paths: Iterable[str | Path]) -> tuple[TaskProblem, ...]:
     """Problems from JSON files."""
     out = []
     for path in paths:
@@ -247,6 +247,6 @@ def read_problems(paths: Iterable[str | Path]) -> tuple[TaskProblem, ...]:
     return tuple(out)
 
 
-def write_problem(path: str | Path, problem: TaskProblem) -> None:
+def write_task_problem(path: str | Path, problem: TaskProblem) -> None:
     """Write a problem file, atomically."""
     atomic_write_text(path, problem.to_json() + "\n")

@@ -2,7 +2,7 @@
 
 :func:`write_recording` writes what a tracker saw of a
 :class:`~dominfer.rollout.human_motion.HumanMotion`
-in one of three formats, each with the scene file (:mod:`dominfer.ingest.scene_file`) that a
+in one of three formats, each with the scene file (:mod:`dominfer.ingest.scene.scene_file`) that a
 person would write beside it, listing the objects and placing the fixtures nothing tracks:
 
 - ``mcap``: a dominfer log, as ``dominfer capture poses`` writes one: the ``dominfer.scene``
@@ -26,7 +26,7 @@ import numpy as np
 
 from dominfer.atomic import atomic_folder, atomic_path
 from dominfer.errors import SimError
-from dominfer.ingest.scene_file import SceneFile, write_scene
+from dominfer.ingest.scene.scene_file import SceneFile, write_scene
 from dominfer.log_format import (
     ROS2_TF_DEFINITION,
     ROS2_TF_MESSAGE,

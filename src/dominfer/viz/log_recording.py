@@ -30,9 +30,9 @@ import numpy as np
 import polars as pl
 from numpy.typing import NDArray
 
+from dominfer.ingest.atoms.series import AtomSeries
+from dominfer.ingest.atoms.trajectory import LogicalTrajectory
 from dominfer.ingest.pipeline import IngestResult
-from dominfer.ingest.series import AtomSeries
-from dominfer.ingest.trajectory import LogicalTrajectory
 from dominfer.log_format import GRIPPER_FRAME, GRIPPER_WIDTH, SceneInfo
 from dominfer.logic.atoms import Atom
 

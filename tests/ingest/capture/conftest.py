@@ -2,7 +2,7 @@
 
 Stacking with 3 blocks, seed 4, recorded kinematically at 10 Hz (the blocks stand within 10 cm
 of one another, so a 640×480 camera sees their 3.2 cm markers at about 30 pixels), rendered at
-every second sample (5 Hz) by :func:`dominfer.ingest.capture.render.render_demo`.
+every second sample (5 Hz) by :func:`dominfer.rollout.render.render_demo`.
 """
 
 from __future__ import annotations
@@ -14,10 +14,10 @@ import numpy as np
 import polars as pl
 import pytest
 
-from dominfer.ingest.capture.render import RenderedDemo, render_demo
 from dominfer.ingest.capture.rigid import pose_to_matrix, rotation_angle_deg
 from dominfer.ingest.tables import IngestedLog
 from dominfer.rollout.demonstrator import DemoConfig, DemoResult, record_demo
+from dominfer.rollout.render import RenderedDemo, render_demo
 
 TASK, OBJECTS, SEED, RATE_HZ, EVERY = "stacking", 3, 4, 10.0, 2
 

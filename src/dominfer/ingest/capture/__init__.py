@@ -4,7 +4,7 @@
   camera (:func:`~dominfer.ingest.capture.camera.load_camera`) and the marker layout
   (:func:`~dominfer.ingest.capture.markers.load_markers`, a scene file with the markers) into
   a dominfer MCAP log;
-- :func:`~dominfer.ingest.capture.tracker_import.import_poses`: FoundationPose matrices or a
+- :func:`~dominfer.ingest.capture.tracker.import_poses`: FoundationPose matrices or a
   CSV/JSON pose table into the same format;
 - :func:`~dominfer.ingest.capture.geometry.mesh_geometry` and
   :func:`~dominfer.ingest.capture.geometry.refine_pose`: object sizes from meshes, ICP
@@ -19,8 +19,8 @@ from dominfer.ingest.capture.camera import Camera, load_camera
 from dominfer.ingest.capture.frames import FrameSource
 from dominfer.ingest.capture.geometry import MeshGeometry, mesh_geometry, refine_pose
 from dominfer.ingest.capture.markers import load_markers
-from dominfer.ingest.capture.tracker_import import ImportSummary, import_poses
-from dominfer.ingest.scene_file import Marker, SceneEntry, SceneFile, read_scene
+from dominfer.ingest.capture.tracker import ImportSummary, import_poses
+from dominfer.ingest.scene.scene_file import Marker, SceneEntry, SceneFile, read_scene
 
 __all__ = [
     "ArucoConfig",

@@ -41,7 +41,7 @@ from dominfer.ingest.capture.rigid import (
     rotation_angle_deg,
 )
 from dominfer.ingest.capture.writer import CAMERA_FRAME, CaptureWriter
-from dominfer.ingest.scene_file import Marker, SceneEntry, SceneFile
+from dominfer.ingest.scene.scene_file import Marker, SceneEntry, SceneFile
 from dominfer.log_format import WORLD_FRAME
 from dominfer.logic.geometry import Pose
 

@@ -25,7 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dominfer.errors import IngestError
-from dominfer.ingest.config_files import check_keys, expect_numbers, read_config, read_pose
+from dominfer.ingest.scene.config_files import check_keys, expect_numbers, read_config, read_pose
 from dominfer.log_format import as_pose
 from dominfer.logic.geometry import Pose
 

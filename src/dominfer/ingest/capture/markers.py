@@ -1,6 +1,6 @@
 """Which ArUco markers sit where: the markers file of a marker capture.
 
-The markers file is a scene file (:mod:`dominfer.ingest.scene_file`) whose objects carry their
+The markers file is a scene file (:mod:`dominfer.ingest.scene.scene_file`) whose objects carry their
 markers, with the ArUco dictionary and the markers that fix the world frame::
 
     dictionary: DICT_4X4_50          # an OpenCV predefined ArUco dictionary
@@ -33,7 +33,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from dominfer.errors import IngestError
-from dominfer.ingest.scene_file import SceneFile, read_scene
+from dominfer.ingest.scene.scene_file import SceneFile, read_scene
 
 
 def load_markers(path: str | Path, *, require_markers: bool = True) -> SceneFile:

@@ -21,7 +21,7 @@ import polars as pl
 
 from dominfer.datasets.dataset import Dataset
 from dominfer.errors import ModelError
-from dominfer.ingest.mcap_reader import read_log
+from dominfer.ingest.read.mcap_reader import read_log
 from dominfer.logic.action import GroundAction
 from dominfer.logic.action_names import skill_name
 from dominfer.logic.atoms import Atom

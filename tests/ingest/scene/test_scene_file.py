@@ -1,0 +1,193 @@
+"""The scene file: YAML and JSON, round trips, the table's pose, and errors that say what to do."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+
+from dominfer.errors import IngestError
+from dominfer.ingest import ingest
+from dominfer.ingest.pipeline import IngestConfig
+from dominfer.ingest.read.mcap_reader import read_log
+from dominfer.ingest.scene.scene_file import (
+    SceneEntry,
+    SceneFile,
+    read_scene,
+    reader_config,
+    write_scene,
+)
+from dominfer.log_format import SceneInfo, SceneObject
+from dominfer.logic.atoms import Atom
+from tests.ingest.conftest import SECOND, LogWriter
+
+SCENE_YAML = """\
+# a human demonstration of stacking: two cubes seen by a tracker, the table known
+task: stacking
+objects:
+  - name: cube_a
+    type: block
+    size: [0.04, 0.04, 0.04]
+    color: [0.85, 0.15, 0.15, 1.0]
+  - {name: cube_b, type: block, size: [0.05, 0.05, 0.05]}
+  - name: table
+    type: table
+    size: [0.9, 1.2, 0.05]
+    fixture: true
+    pose: {position: [0.6, 0.0, -0.025]}
+"""
+
+ID = (0.0, 0.0, 0.0, 1.0)
+
+
+def _write(folder: Path, text: str, name: str = "scene.yaml") -> Path:
+    path = folder / name
+    path.write_text(text)
+    return path
+
+
+def _cubes_log(path: Path, *, stacked_at: int = 20) -> Path:
+    """cube_a set onto cube_b at sample ``stacked_at`` of 40 (0.1 s apart), no table frame and
+    no scene record: what a tracker's log holds."""
+    with LogWriter(path, "protobuf", scene=None) as w:
+        for k in range(40):
+            a = (0.5, 0.0, 0.07) if k >= stacked_at else (0.5, 0.2, 0.02)
+            items = [("world", "cube_a", a, ID), ("world", "cube_b", (0.5, 0.0, 0.025), ID)]
+            w.transforms("/tf", k * SECOND // 10, items)
+    return path
+
+
+def test_yaml_and_json_spellings_read_the_same(tmp_path: Path) -> None:
+    yaml = read_scene(_write(tmp_path, SCENE_YAML))
+    assert yaml.scene_info().names == ("cube_a", "cube_b", "table")
+    assert yaml.task == "stacking" and yaml.seed is None
+    assert yaml.entry("cube_b").object.color is None  # colour is optional
+    assert yaml.entry("table").object.fixture and not yaml.entry("cube_a").object.fixture
+    assert yaml.fixed_poses() == {"table": ((0.6, 0.0, -0.025), ID)}
+    as_json = read_scene(_write(tmp_path, yaml.to_json(), "scene.json"))
+    assert as_json.scene_info() == yaml.scene_info()
+    assert as_json.fixed_poses() == yaml.fixed_poses()
+
+
+def test_round_trips_through_both_writers(tmp_path: Path) -> None:
+    scene = read_scene(_write(tmp_path, SCENE_YAML))
+    for name in ("again.yaml", "again.json"):
+        again = read_scene(write_scene(scene, tmp_path / name))
+        assert again.scene_info() == scene.scene_info()
+        assert again.fixed_poses() == scene.fixed_poses()
+        assert [o.markers for o in again.objects] == [o.markers for o in scene.objects]
+    info = SceneInfo(
+        (SceneObject("a", "block", (0.04, 0.04, 0.04)), SceneObject("t", "table", (1, 1, 0.1))),
+        task="sorting",
+        seed=7,
+    )
+    made = SceneFile.from_info(info, {"t": ((0.5, 0.0, -0.05), ID)})
+    again = read_scene(write_scene(made, tmp_path / "made.yaml"))
+    assert again.scene_info() == info and again.fixed_poses() == made.fixed_poses()
+
+
+def test_the_json_of_older_ingest_scene_files_still_reads(tmp_path: Path) -> None:
+    old = {
+        "objects": [
+            {"name": "cube_a", "type": "block", "size": [0.04] * 3, "color": None, "fixture": False}
+        ],
+        "task": "stacking",
+        "seed": 2,
+    }
+    scene = read_scene(_write(tmp_path, json.dumps(old), "old.json"))
+    assert scene.scene_info() == SceneInfo(
+        (SceneObject("cube_a", "block", (0.04, 0.04, 0.04)),), "stacking", 2
+    )
+
+
+def test_the_table_pose_comes_from_the_scene_file(tmp_path: Path) -> None:
+    log = _cubes_log(tmp_path / "tracker.mcap")
+    config = reader_config(read_scene(_write(tmp_path, SCENE_YAML)))
+    read = read_log(log, config)
+    assert "table" in read.frames and read.scene.task == "stacking"
+    table = read.poses.filter(read.poses["frame"] == "table")
+    assert table.height == 1 and table.row(0, named=True)["z"] == -0.025
+    result = ingest(log, IngestConfig(reader=config))
+    first, last = result.series.state_at(0), result.series.state_at(-1)
+    assert {Atom.parse("on_table(cube_a)"), Atom.parse("on_table(cube_b)")} <= first
+    assert Atom.parse("on(cube_a,cube_b)") in last and Atom.parse("on_table(cube_b)") in last
+    # without the table's pose the table is nowhere: said when read, an error when evaluated
+    bare = IngestConfig(reader=replace(config, fixed_poses={}))
+    assert any("without a pose" in str(w) for w in read_log(log, bare.reader).warnings)
+    with pytest.raises(IngestError, match=r"no pose at all for object\(s\) table"):
+        ingest(log, bare)
+
+
+def test_a_frame_the_log_poses_wins_over_the_fixed_pose(tmp_path: Path) -> None:
+    log = _cubes_log(tmp_path / "tracker.mcap")
+    scene = read_scene(_write(tmp_path, SCENE_YAML))
+    moved = SceneFile(
+        tuple(
+            SceneEntry(o.object, pose=((0.5, 0.2, 0.3), ID)) if o.name == "cube_a" else o
+            for o in scene.objects
+        ),
+        scene.task,
+    )
+    read = read_log(log, reader_config(moved))
+    cube = read.poses.filter(read.poses["frame"] == "cube_a")
+    assert cube.height == 40 and cube["z"].max() == pytest.approx(0.07)
+
+
+def test_a_log_without_a_scene_names_the_option_and_the_field(tmp_path: Path) -> None:
+    log = _cubes_log(tmp_path / "tracker.mcap")
+    with pytest.raises(IngestError, match=r"no 'dominfer\.scene' metadata") as caught:
+        read_log(log)
+    assert "--scene" in str(caught.value) and "ReaderConfig(scene=" in str(caught.value)
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("objects: []\n", "no objects"),
+        ("objects:\n  - {name: a, type: block}\n", r"needs a size \[x, y, z\]"),
+        ("objects:\n  - {name: a, size: [1, 1, 1]}\n", "needs a 'type'"),
+        ("objects:\n  - {name: a, type: block, size: [1, 1]}\n", "size must be 3 numbers"),
+        ("objects:\n  - {name: a, type: block, size: [1, 1, 1], colour: [1, 0, 0, 1]}\n", "colour"),
+        ("objects:\n  - {name: a, type: block, size: [1, 1, 1], fixture: maybe}\n", "fixture"),
+        ("format_version: 9\nobjects:\n  - {name: a, type: block, size: [1, 1, 1]}\n", "upgrade"),
+        ("seed: x\nobjects:\n  - {name: a, type: block, size: [1, 1, 1]}\n", "seed must be"),
+        (
+            "objects:\n  - {name: t, type: table, size: [1, 1, 1], pose: {position: [0, 0]}}\n",
+            "position must be 3 numbers",
+        ),
+        (
+            "objects:\n  - {name: a, type: block, size: [1, 1, 1]}\n"
+            "  - {name: a, type: block, size: [1, 1, 1]}\n",
+            "listed twice",
+        ),
+    ],
+)
+def test_bad_scene_files_say_where(tmp_path: Path, text: str, message: str) -> None:
+    path = _write(tmp_path, text)
+    with pytest.raises(IngestError, match=message) as caught:
+        read_scene(path)
+    assert str(path) in str(caught.value)
+
+
+def test_a_missing_or_misnamed_file(tmp_path: Path) -> None:
+    with pytest.raises(IngestError, match="not found"):
+        read_scene(tmp_path / "none.yaml")
+    with pytest.raises(IngestError, match=r"\.yaml, \.yml or \.json"):
+        write_scene(read_scene(_write(tmp_path, SCENE_YAML)), tmp_path / "scene.txt")
+
+
+def test_the_readme_example_reads(tmp_path: Path) -> None:
+    import re
+
+    readme = (Path(__file__).resolve().parents[3] / "README.md").read_text()
+    (example,) = re.findall(r"^```yaml\n(.*?)^```", readme, re.S | re.M)
+    (tmp_path / "meshes").mkdir()
+    box = ["v 0 0 0", "v .08 0 0", "v .08 .08 0", "v 0 .08 0"]
+    box += ["v 0 0 .1", "v .08 0 .1", "v .08 .08 .1", "v 0 .08 .1"]
+    box += ["f 1 4 3 2", "f 5 6 7 8", "f 1 2 6 5", "f 2 3 7 6", "f 3 4 8 7", "f 4 1 5 8"]
+    (tmp_path / "meshes" / "mug.obj").write_text("\n".join(box) + "\n")
+    scene = read_scene(_write(tmp_path, example))
+    assert scene.entry("mug").object.size == pytest.approx((0.08, 0.08, 0.1))
+    assert scene.fixed_poses()["table"] == ((0.6, 0.0, -0.025), ID)
