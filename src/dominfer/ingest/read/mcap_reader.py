@@ -57,8 +57,8 @@ from dominfer.ingest.read.transforms import (
     ALWAYS,
     BatchDecoder,
     MessageError,
-    RawTransforms,
     PoseTrack,
+    RawTransforms,
     TransformColumns,
     resolve_world,
 )

@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dominfer.ingest.read.places import Place
-from dominfer.ingest.read.transforms import ALWAYS, FrameSamples, RawTransforms, PoseTrack
+from dominfer.ingest.read.transforms import ALWAYS, FrameSamples, PoseTrack, RawTransforms
 from dominfer.ingest.tables import IngestWarning
 
 _SHOWN_GAPS = 3  # gaps spelled out in one warning
