@@ -8,7 +8,7 @@ import typer
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-from dominfer.errors import DominferError
+from dominfer.cli.output import print_warning, reports_errors
 
 app = typer.Typer(
     help="Capture human demonstrations: 6D poses from ArUco video, or a pose tracker's output.",
@@ -17,6 +17,7 @@ app = typer.Typer(
 
 
 @app.command("aruco")
+@reports_errors
 def aruco(
     source: Path = typer.Argument(..., help="A video file, or a folder of frames (PNG/JPEG)."),
     camera: Path = typer.Option(..., "--camera", "-c", help="camera.yaml: intrinsics K, D."),
@@ -39,22 +40,6 @@ def aruco(
     The camera's pose in the world comes from the world markers of markers.yaml (or from
     camera_in_world in camera.yaml). Frames where an object is not seen carry no pose of it.
     """
-    try:
-        _aruco(source, camera, markers, out, images, fps, depth)
-    except DominferError as exc:
-        typer.secho(f"error: {exc}", fg=typer.colors.RED, err=True)
-        raise typer.Exit(1) from None
-
-
-def _aruco(
-    source: Path,
-    camera: Path,
-    markers: Path,
-    out: Path,
-    images: bool,
-    fps: float | None,
-    depth: Path | None,
-) -> None:
     from dominfer.ingest.capture.aruco import capture_aruco
     from dominfer.ingest.capture.camera import load_camera
     from dominfer.ingest.capture.frames import FrameSource
@@ -88,10 +73,11 @@ def _aruco(
         f"{summary.camera_source}" + (f"; {summary.images} images" if summary.images else "")
     )
     for warning in summary.warnings:
-        typer.secho(f"warning: {warning}", fg=typer.colors.YELLOW, err=True)
+        print_warning(warning)
 
 
 @app.command("poses")
+@reports_errors
 def poses(
     source: Path = typer.Argument(
         ...,
@@ -111,16 +97,6 @@ def poses(
     ),
 ) -> None:
     """Bring in the poses a tracker already produced, as a dominfer log."""
-    try:
-        _poses(source, out, scene, fps, object_name)
-    except DominferError as exc:
-        typer.secho(f"error: {exc}", fg=typer.colors.RED, err=True)
-        raise typer.Exit(1) from None
-
-
-def _poses(
-    source: Path, out: Path, scene: Path | None, fps: float | None, object_name: str | None
-) -> None:
     from dominfer.errors import IngestError
     from dominfer.ingest.capture.tracker import import_poses, run_meshes
     from dominfer.ingest.scene.scene_file import read_scene

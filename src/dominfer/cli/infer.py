@@ -8,6 +8,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
+from dominfer.cli.output import failure
 from dominfer.cli.scene_option import FRAME_NAME, GRIPPER_FRAME, POSE_TOPIC, SCENE, log_reader
 
 
@@ -126,5 +127,4 @@ def infer(
     typer.echo(f"ω = {found.search.omega}")
     typer.echo(f"wrote {', '.join(map(str, written))}")
     if not found.success:
-        typer.secho("no domain set solved the validation problems", fg=typer.colors.RED, err=True)
-        raise typer.Exit(1)
+        raise failure("no domain set solved the validation problems")

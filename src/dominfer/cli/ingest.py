@@ -10,6 +10,7 @@ import typer
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
+from dominfer.cli.output import failure, print_error
 from dominfer.cli.scene_option import FRAME_NAME, GRIPPER_FRAME, POSE_TOPIC, SCENE, log_reader
 from dominfer.errors import DominferError
 
@@ -33,17 +34,12 @@ def _one(
     typer.echo(f"  wrote {', '.join(str(p) for p in written)}")
 
 
-def _error(console: Console, text: str) -> None:
-    """``text`` in red on standard error, unwrapped and taken literally (no rich markup)."""
-    console.print(text, style="red", markup=False, highlight=False, soft_wrap=True)
-
-
 def _unexpected(path: Path, exc: Exception) -> str:
     """The report of an exception dominfer did not raise on purpose."""
     frames = traceback.extract_tb(exc.__traceback__)
     at = f" (in {Path(frames[-1].filename).name}:{frames[-1].lineno})" if frames else ""
     return (
-        f"error: {path}: unexpected {type(exc).__name__}: {exc}{at}; this is a bug in dominfer: "
+        f"{path}: unexpected {type(exc).__name__}: {exc}{at}; this is a bug in dominfer: "
         "please report it, with this log and this message"
     )
 
@@ -109,14 +105,13 @@ def ingest(
                 _one(path, config, out, several, print_only)
             except DominferError as exc:
                 failed += 1
-                _error(console, f"error: {exc}")
+                print_error(exc, console=console)
             except OSError as exc:  # the output could not be written
                 failed += 1
-                _error(console, f"error: {path}: {exc}")
+                print_error(f"{path}: {exc}", console=console)
             except Exception as exc:  # a bug: report it and go on with the other logs
                 failed += 1
-                _error(console, _unexpected(path, exc))
+                print_error(_unexpected(path, exc), console=console)
             progress.advance(bar)
     if failed:
-        typer.secho(f"{failed} of {len(files)} logs failed", fg=typer.colors.RED, err=True)
-        raise typer.Exit(1)
+        raise failure(f"{failed} of {len(files)} logs failed")

@@ -7,6 +7,7 @@ from typing import Annotated
 
 import typer
 
+from dominfer.cli.output import failure
 from dominfer.errors import DominferError, LogicError
 from dominfer.logic.pddl_io import read_domain, read_problem
 from dominfer.planning import PlannerConfig, PlanStatus, solve
@@ -16,11 +17,6 @@ _FAILURE = {
     PlanStatus.TIMEOUT: "no plan: the planner ran out of time",
     PlanStatus.ERROR: "no plan: the planner failed",
 }
-
-
-def _fail(message: str) -> typer.Exit:
-    typer.secho(f"error: {message}", fg=typer.colors.RED, err=True)
-    return typer.Exit(1)
 
 
 def plan(
@@ -64,26 +60,20 @@ def plan(
         config = PlannerConfig(optimal=optimal, timeout_s=timeout)
     except DominferError as exc:
         raise typer.BadParameter(str(exc), param_hint="'--timeout'") from exc
-    try:
-        parsed_domain = read_domain(domain)
-        parsed_problem = read_problem(problem)
-    except DominferError as exc:
-        raise _fail(str(exc)) from exc
+    parsed_domain = read_domain(domain)
+    parsed_problem = read_problem(problem)
     try:
         parsed_problem.check_against(parsed_domain)
     except LogicError as exc:
-        raise _fail(f"{problem} does not fit the domain in {domain}: {exc}") from exc
-    try:
-        result = solve(domain, problem, config)  # the planner reads the files as they are
-    except DominferError as exc:
-        raise _fail(str(exc)) from exc
+        raise failure(exc, prefix=f"{problem} does not fit the domain in {domain}: ") from exc
+    result = solve(domain, problem, config)  # the planner reads the files as they are
     if result.plan is None:
         typer.echo(f"; {result.summary()}")
-        raise _fail(f"{_FAILURE[result.status]}: {result.message}")
+        raise failure(f"{_FAILURE[result.status]}: {result.message}")
     try:
         result.plan.replay(parsed_domain, parsed_problem)
     except LogicError as exc:  # Fast Downward and dominfer disagree about the domain
-        raise _fail(f"the plan Fast Downward found does not check out: {exc}") from exc
+        raise failure(exc, prefix="the plan Fast Downward found does not check out: ") from exc
     for step in result.plan:
         typer.echo(step.to_pddl())
     typer.echo(f"; {result.summary()}")

@@ -9,7 +9,7 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from dominfer.cli.output import reports_errors
+from dominfer.cli.output import failure, print_error, reports_errors
 from dominfer.errors import DominferError
 
 app = typer.Typer(
@@ -105,7 +105,7 @@ def demo(
                 if count == 1:
                     raise
                 failed += 1
-                console.print(f"[red]seed {s}: {exc}")
+                print_error(exc, prefix=f"seed {s}: ", console=console)
             progress.advance(bar)
     for r in results:
         typer.echo(
@@ -114,8 +114,7 @@ def demo(
             f"{r.queries} motion-planner queries"
         )
     if failed:
-        typer.secho(f"{failed} of {len(targets)} demos failed", fg=typer.colors.RED, err=True)
-        raise typer.Exit(1)
+        raise failure(f"{failed} of {len(targets)} demos failed")
 
 
 @app.command("human")
