@@ -142,7 +142,7 @@ def test_an_action_never_seen_is_warned_about(
     write_domain(truth, blocksworld_domain())
     code, out, err = run(domain, only, "--truth", truth)
     assert code == 0, err
-    assert "warning: stack was never demonstrated" in err
+    assert "; warning: stack was never demonstrated" in err  # a PDDL comment too
     assert "; not scored (never demonstrated): put-down, stack, unstack" in err
     assert "; average over 1 action(s)" in err
     assert domain_from_pddl(out).action("stack").preconditions == frozenset()

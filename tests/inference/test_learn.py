@@ -13,6 +13,8 @@ from dominfer.inference.learn import (
     learn_from_trajectories,
     learn_from_transitions,
     learn_report,
+    learn_summary,
+    score_text,
 )
 from dominfer.inference.operators import LearnConfig
 from dominfer.logic import (
@@ -382,6 +384,33 @@ def test_the_report_lists_instances_and_literals_per_action() -> None:
     assert value["sources"] == ["t1.traj"] and value["transitions"] == result.transitions
     assert "score" not in learn_report(result)["actions"]["stack"]
     assert "score" not in learn_report(result)
+
+
+def test_the_summary_has_a_comment_line_per_action_and_the_scores() -> None:
+    _, result = learned("blocksworld")
+    plain = learn_summary(result)
+    assert all(line.startswith("; ") for line in plain)
+    assert plain[0] == (
+        f"; learned 4 action(s) from {result.trajectories} trajectory file(s), "
+        f"{result.transitions} step(s)"
+    )
+    stack = result.action_evidence("stack")
+    assert [x.split()[1].rstrip(":") for x in plain[1:]] == [e.action for e in result.evidence]
+    (line,) = [x for x in plain if x.startswith(";   stack: ")]
+    assert line.startswith(f";   stack: {stack.instances} instance(s); pre 2, not-pre 0, add 3")
+    assert "redundant literal(s) dropped" in line and " P " not in line
+    truth = BY_NAME["blocksworld"].domain()
+    scores = compare(result.domain, truth, ("put-down",))  # as if never demonstrated
+    scored = learn_summary(result, scores)
+    assert [x for x in scored if x.startswith(";   stack: ")] == [
+        f"{line}; {score_text(scores.action('stack'))}"
+    ]
+    assert score_text(scores.action("stack")).startswith("pre P 1.00 R 1.00 (2/2/2), not-pre")
+    assert score_text(scores.action("stack")).endswith("; all P 1.00 R 1.00")
+    assert scored[-2] == f"; average over 3 action(s): {score_text(scores)}"
+    assert scored[-1] == "; not scored (never demonstrated): put-down"
+    (put_down,) = [x for x in scored if x.startswith(";   put-down: ")]
+    assert " P " not in put_down  # an unscored action gets no score text
 
 
 def test_observed_negatives_learn_what_was_seen_but_never_before_the_action() -> None:

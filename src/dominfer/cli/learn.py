@@ -4,43 +4,11 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated
+from typing import Annotated
 
 import typer
 
-from dominfer.errors import DominferError
-
-if TYPE_CHECKING:
-    from dominfer.inference.learn import ActionScore, DomainScore
-
-
-_SHORT = {
-    "preconditions": "pre",
-    "negative_preconditions": "not-pre",
-    "add_effects": "add",
-    "delete_effects": "del",
-}
-
-
-def _scores(score: ActionScore | DomainScore) -> str:
-    """``pre P 1.00 R 1.00 (2/2/2), …, all P 1.00 R 1.00``: per part precision, recall and the
-    raw counts (learned/true/correct; summed over the actions for a domain)."""
-    from dominfer.inference.learn import PARTS, PartScore
-
-    parts = []
-    for part in PARTS:
-        s = score.part(part)
-        c = s if isinstance(s, PartScore) else s.counts
-        parts.append(
-            f"{_SHORT[part]} P {s.precision:.2f} R {s.recall:.2f} "
-            f"({c.learned}/{c.true}/{c.correct})"
-        )
-    return ", ".join(parts) + f"; all P {score.precision:.2f} R {score.recall:.2f}"
-
-
-def _fail(message: str) -> typer.Exit:
-    typer.secho(f"error: {message}", fg=typer.colors.RED, err=True)
-    return typer.Exit(1)
+from dominfer.cli.output import failure, print_warning
 
 
 def learn(
@@ -123,27 +91,27 @@ def learn(
     error; 2 for a usage error.
     """
     from dominfer.atomic import atomic_write_text
-    from dominfer.inference.learn import compare, learn_from_trajectories, learn_report
+    from dominfer.inference.learn import (
+        compare,
+        learn_from_trajectories,
+        learn_report,
+        learn_summary,
+    )
     from dominfer.inference.operators import NEGATIVE_RULES, LearnConfig
+    from dominfer.logic.pddl_io import domain_to_pddl, read_domain
+    from dominfer.logic.trajectory_file import read_trajectory
 
     if negatives not in NEGATIVE_RULES:
         raise typer.BadParameter(f"choose {', '.join(NEGATIVE_RULES)}", param_hint="--negatives")
     if not 0.5 < support <= 1.0:
         raise typer.BadParameter("choose a share in (0.5, 1]", param_hint="--support")
     config = LearnConfig(negatives=negatives, support=support, drop_implied=not keep_implied)
-    from dominfer.logic.pddl_io import domain_to_pddl, read_domain
-    from dominfer.logic.trajectory_file import read_trajectory
-
-    try:
-        signatures = read_domain(domain)
-        traces = [read_trajectory(path, signatures) for path in trajectories]
-        reference = read_domain(truth) if truth is not None else None
-        result = learn_from_trajectories(signatures, traces, config=config)
-        score = None if reference is None else compare(result.domain, reference, result.unseen)
-        text = domain_to_pddl(result.domain)
-    except DominferError as exc:
-        raise _fail(str(exc)) from exc
-    err = out is None  # the summary must not mix with a domain printed on standard output
+    signatures = read_domain(domain)
+    traces = [read_trajectory(path, signatures) for path in trajectories]
+    reference = read_domain(truth) if truth is not None else None
+    result = learn_from_trajectories(signatures, traces, config=config)
+    score = None if reference is None else compare(result.domain, reference, result.unseen)
+    text = domain_to_pddl(result.domain)
     # everything is computed before anything is written: a failure writes neither file
     writes: list[tuple[Path, str]] = [] if out is None else [(out, text)]
     if report is not None:
@@ -153,37 +121,12 @@ def learn(
         for path, content in writes:
             atomic_write_text(path, content)
     except OSError as exc:
-        raise _fail(f"cannot write {exc.filename}: {exc.strerror}") from exc
+        raise failure(f"cannot write {exc.filename}: {exc.strerror}") from exc
     if out is None:
         typer.echo(text, nl=False)
-    typer.echo(
-        f"; learned {len(result.evidence)} action(s) from {result.trajectories} "
-        f"trajectory file(s), {result.transitions} step(s)",
-        err=err,
-    )
-    for e in result.evidence:
-        learned = e.learned
-        line = (
-            f";   {e.action}: {e.instances} instance(s)"
-            + (f", {e.skipped} skipped (repeated arguments)" if e.skipped else "")
-            + f"; pre {len(learned.preconditions)}, not-pre {len(learned.negative_preconditions)}"
-            + f", add {len(learned.add_effects)}, del {len(learned.delete_effects)}"
-        )
-        redundant = len(e.redundant) + len(e.redundant_negative)
-        if redundant:
-            line += f" ({redundant} redundant literal(s) dropped)"
-        if score is not None and e.action not in score.unobserved:
-            line += "; " + _scores(score.action(e.action))
-        typer.echo(line, err=err)
-    if score is not None:
-        typer.echo(f"; average over {len(score.actions)} action(s): {_scores(score)}", err=err)
-        if score.unobserved:
-            typer.echo(f"; not scored (never demonstrated): {', '.join(score.unobserved)}", err=err)
+    for line in learn_summary(result, score):  # beside a domain on standard output: standard error
+        typer.echo(line, err=out is None)
     for name in result.unseen:
-        typer.secho(
-            f"; warning: {name} was never demonstrated; it keeps its bare signature",
-            fg=typer.colors.YELLOW,
-            err=True,
-        )
+        print_warning(f"{name} was never demonstrated; it keeps its bare signature", lead="; ")
     if out is not None:
         typer.echo(f"; wrote {out}" + (f" and {report}" if report is not None else ""))

@@ -65,6 +65,8 @@ __all__ = [
     "learn_from_trajectories",
     "learn_from_transitions",
     "learn_report",
+    "learn_summary",
+    "score_text",
 ]
 
 LEARN_REPORT_SCHEMA = "dominfer.learn-report/2"
@@ -428,3 +430,57 @@ def learn_report(
             "unobserved": list(score.unobserved),
         }
     return value
+
+
+# --- the summary -------------------------------------------------------------------------------
+
+_SHORT = {
+    "preconditions": "pre",
+    "negative_preconditions": "not-pre",
+    "add_effects": "add",
+    "delete_effects": "del",
+}
+
+
+def score_text(score: ActionScore | DomainScore) -> str:
+    """``pre P 1.00 R 1.00 (2/2/2), …; all P 1.00 R 1.00``: per part precision, recall and the
+    raw counts (learned/true/correct; summed over the actions for a domain), then the averages."""
+    parts = []
+    for part in PARTS:
+        s = score.part(part)
+        c = s if isinstance(s, PartScore) else s.counts
+        parts.append(
+            f"{_SHORT[part]} P {s.precision:.2f} R {s.recall:.2f} "
+            f"({c.learned}/{c.true}/{c.correct})"
+        )
+    return ", ".join(parts) + f"; all P {score.precision:.2f} R {score.recall:.2f}"
+
+
+def learn_summary(result: LearnResult, score: DomainScore | None = None) -> tuple[str, ...]:
+    """The learning summary as PDDL comment lines (``; …``): what was learned from how many
+    trajectories and steps; per action its instances, skipped ones, the literals kept per part
+    and the redundant ones dropped; with ``score`` (from :func:`compare`), each scored action's
+    :func:`score_text`, their average, and the actions left unscored."""
+    lines = [
+        f"; learned {len(result.evidence)} action(s) from {result.trajectories} "
+        f"trajectory file(s), {result.transitions} step(s)"
+    ]
+    for e in result.evidence:
+        learned = e.learned
+        line = (
+            f";   {e.action}: {e.instances} instance(s)"
+            + (f", {e.skipped} skipped (repeated arguments)" if e.skipped else "")
+            + f"; pre {len(learned.preconditions)}, not-pre {len(learned.negative_preconditions)}"
+            + f", add {len(learned.add_effects)}, del {len(learned.delete_effects)}"
+        )
+        redundant = len(e.redundant) + len(e.redundant_negative)
+        if redundant:
+            line += f" ({redundant} redundant literal(s) dropped)"
+        if score is not None and e.action not in score.unobserved:
+            line += "; " + score_text(score.action(e.action))
+        lines.append(line)
+    if score is not None:
+        lines.append(f"; average over {len(score.actions)} action(s): {score_text(score)}")
+        if score.unobserved:
+            lines.append(f"; not scored (never demonstrated): {', '.join(score.unobserved)}")
+    return tuple(lines)
