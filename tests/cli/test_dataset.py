@@ -19,6 +19,11 @@ def run(*args: str | Path) -> tuple[int, str]:
     return result.exit_code, result.output
 
 
+def run_split(*args: str | Path) -> tuple[int, str, str]:
+    result = runner.invoke(app, ["dataset", *map(str, args)], terminal_width=200)
+    return result.exit_code, result.stdout, result.stderr
+
+
 @pytest.fixture(scope="module")
 def root(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A root with ``cli@1.0.0``: two stacking problems of 2 and 3 objects."""
@@ -69,9 +74,10 @@ def test_verify_names_a_tampered_file(root: Path, tmp_path: Path) -> None:
     data = bytearray(labels.read_bytes())
     data[len(data) // 2] ^= 0xFF
     labels.write_bytes(bytes(data))
-    code, out = run("verify", "cli", "--root", tmp_path)
-    assert code == 1
-    assert "labels.parquet: sha256 differs" in out
+    code, out, err = run_split("verify", "cli", "--root", tmp_path)
+    assert code == 1 and out == ""
+    assert f"error: {copy / '1.0.0' / 'labels.parquet'}: sha256 differs" in err
+    assert err.endswith("error: cli@1.0.0: 1 files differ from the manifest\n")
     code, out = run("show", "cli", "--root", tmp_path)  # loading fails the same way
     assert code == 1 and "labels.parquet" in out
 

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from collections import Counter
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -12,12 +11,11 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 from typer.core import TyperCommand
 
-from dominfer.cli.output import reports_errors
+from dominfer.cli.output import failure, print_error, reports_errors
 from dominfer.cli.scene_option import FRAME_NAME, GRIPPER_FRAME, POSE_TOPIC, SCENE, log_reader
 
 if TYPE_CHECKING:
     from dominfer.datasets.build import BuildResult
-    from dominfer.datasets.dataset import Dataset
     from dominfer.datasets.executors import ExecutorConfig
 
 app = typer.Typer(
@@ -210,13 +208,8 @@ def verify(
         typer.echo(f"ok: {m.name}@{m.version}: {len(m.files)} files match, {m.fingerprint}")
         return
     for problem in report.problems:
-        typer.secho(f"error: {report.folder / problem.path}: {problem.what}", fg="red", err=True)
-    typer.secho(
-        f"{m.name}@{m.version}: {len(report.problems)} files differ from the manifest",
-        fg=typer.colors.RED,
-        err=True,
-    )
-    raise typer.Exit(1)
+        print_error(f"{report.folder / problem.path}: {problem.what}")
+    raise failure(f"{m.name}@{m.version}: {len(report.problems)} files differ from the manifest")
 
 
 @app.command("list")
@@ -239,18 +232,6 @@ def list_(root: Path = typer.Option(Path("datasets"), "--root", help=ROOT_HELP))
         typer.echo(f"no datasets under {root}")
 
 
-def label_sets(dataset: Dataset) -> dict[str, Counter[tuple[tuple[str, ...], tuple[str, ...]]]]:
-    """Per task, how many problems have each (predicates, actions) label set."""
-    import polars as pl
-
-    labels = dataset.table("labels").filter(pl.col("status") == "labelled")
-    out: dict[str, Counter[tuple[tuple[str, ...], tuple[str, ...]]]] = {}
-    for row in labels.iter_rows(named=True):
-        key = (tuple(row["predicates"]), tuple(row["actions"]))
-        out.setdefault(str(row["task"]), Counter())[key] += 1
-    return out
-
-
 @app.command("show")
 @reports_errors
 def show(
@@ -259,6 +240,7 @@ def show(
 ) -> None:
     """Summary of a version: counts, label statuses and, per task, the label sets found."""
     from dominfer.datasets.dataset import Dataset
+    from dominfer.datasets.summary import task_summaries
 
     ds = Dataset.open(root, ref)
     m = ds.manifest
@@ -282,20 +264,15 @@ def show(
         )
     for skipped in m.skipped:
         typer.echo(f"  skipped {skipped['source']}: {skipped['error']}")
-    episodes = ds.table("episodes")
-    sets = label_sets(ds)
-    for task, count in sorted(info.get("tasks", {}).items()):
-        rows = episodes.filter(episodes["task"] == task) if task != "None" else episodes
-        by_status = Counter(rows.get_column("label_status").to_list())
-        status = ", ".join(f"{k} {v}" for k, v in sorted(by_status.items()))
-        typer.echo(f"{task}: {count} problems ({status})")
-        for (predicates, actions), n in sorted(sets.get(task, Counter()).items(), key=_by_count):
-            typer.echo(f"  {n:3d} × predicates {{{', '.join(predicates)}}}")
-            typer.echo(f"        actions    {{{', '.join(actions)}}}")
+    for summary in task_summaries(ds):
+        status = ", ".join(f"{k} {v}" for k, v in summary.statuses)
+        typer.echo(f"{summary.task}: {summary.problems} problems ({status})")
+        for labels, n in summary.label_sets:
+            typer.echo(f"  {n:3d} × predicates {{{', '.join(labels.predicates)}}}")
+            typer.echo(f"        actions    {{{', '.join(labels.actions)}}}")
 
 
-def _by_count(item: tuple[tuple[tuple[str, ...], tuple[str, ...]], int]) -> tuple[int, str]:
-    return -item[1], str(item[0])
+_MARK = {"removed": "-", "added": "+", "changed": "~"}
 
 
 @app.command("diff")
@@ -310,35 +287,27 @@ def diff(
     Exit code 0 when their contents are the same, 1 when they differ (as diff(1)).
     """
     from dominfer.datasets.dataset import Dataset
+    from dominfer.datasets.summary import diff_versions
 
-    left, right = Dataset.open(root, a), Dataset.open(root, b)
-    ml, mr = left.manifest, right.manifest
-    if ml.fingerprint == mr.fingerprint:
-        typer.echo(f"{left.ref} and {right.ref} hold the same content ({ml.fingerprint[:12]})")
+    found = diff_versions(Dataset.open(root, a), Dataset.open(root, b))
+    if found.same:
+        typer.echo(
+            f"{found.left} and {found.right} hold the same content ({found.left_fingerprint[:12]})"
+        )
         return
-    typer.echo(f"{left.ref} {ml.fingerprint[:12]}  vs  {right.ref} {mr.fingerprint[:12]}")
-    files_l = {f.path: f.sha256 for f in ml.files}
-    files_r = {f.path: f.sha256 for f in mr.files}
-    for path in sorted(files_l.keys() | files_r.keys()):
-        if path not in files_r:
-            typer.echo(f"  - {path}")
-        elif path not in files_l:
-            typer.echo(f"  + {path}")
-        elif files_l[path] != files_r[path]:
-            typer.echo(f"  ~ {path}")
-    if ml.config_hash != mr.config_hash:
+    typer.echo(
+        f"{found.left} {found.left_fingerprint[:12]}  vs  "
+        f"{found.right} {found.right_fingerprint[:12]}"
+    )
+    for file in found.files:
+        typer.echo(f"  {_MARK[file.change]} {file.path}")
+    if found.build_config_differs:
         typer.echo("  build configs differ")
-    tasks_l, tasks_r = ml.info.get("tasks", {}), mr.info.get("tasks", {})
-    for task in sorted(tasks_l.keys() | tasks_r.keys()):
-        if tasks_l.get(task, 0) != tasks_r.get(task, 0):
-            typer.echo(f"  {task}: {tasks_l.get(task, 0)} → {tasks_r.get(task, 0)} problems")
-    sets_l, sets_r = label_sets(left), label_sets(right)
-    for task in sorted(sets_l.keys() | sets_r.keys()):
-        if sets_l.get(task) != sets_r.get(task):
-            only_l = set(sets_l.get(task, {})) - set(sets_r.get(task, {}))
-            only_r = set(sets_r.get(task, {})) - set(sets_l.get(task, {}))
-            typer.echo(
-                f"  {task}: label sets differ ({len(only_l)} only in {left.ref}, "
-                f"{len(only_r)} only in {right.ref})"
-            )
+    for count in found.tasks:
+        typer.echo(f"  {count.task}: {count.left} → {count.right} problems")
+    for sets in found.label_sets:
+        typer.echo(
+            f"  {sets.task}: label sets differ ({len(sets.only_left)} only in {found.left}, "
+            f"{len(sets.only_right)} only in {found.right})"
+        )
     raise typer.Exit(1)
