@@ -1,4 +1,4 @@
-"""``dominfer dataset``: generate, show, list, verify, diff, build, and the greedy list options."""
+"""``dominfer dataset``: generate, show, list, verify, diff, build; the earlier list spelling."""
 
 from __future__ import annotations
 
@@ -8,7 +8,6 @@ from pathlib import Path
 import pytest
 from typer.testing import CliRunner
 
-from dominfer.cli.dataset import _expand
 from dominfer.cli.main import app
 
 runner = CliRunner()
@@ -28,22 +27,32 @@ def run_split(*args: str | Path) -> tuple[int, str, str]:
 def root(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A root with ``cli@1.0.0``: two stacking problems of 2 and 3 objects."""
     base = tmp_path_factory.mktemp("datasets")
-    code, out = run(
-        "generate", "cli", "--tasks", "stacking", "--per-task", "2", "--objects", "2", "3",
+    code, out, err = run_split(
+        "generate", "cli", "--task", "stacking", "--per-task", "2", "-n", "2", "--objects", "3",
         "--root", base,
     )  # fmt: skip
-    assert code == 0, out
+    assert code == 0, out + err
     assert "cli@1.0.0: 2 episodes" in out and "labelled 2" in out
+    assert "earlier releases" not in err
     return base
 
 
-def test_greedy_options_take_several_values() -> None:
-    args = ["n", "--tasks", "a", "b", "--per-task", "3", "--objects", "2", "3", "4", "--seed", "1"]
-    assert _expand(args, ("--tasks", "--objects")) == [
-        "n", "--tasks", "a", "--tasks", "b", "--per-task", "3",
-        "--objects", "2", "--objects", "3", "--objects", "4", "--seed", "1",
-    ]  # fmt: skip
-    assert _expand(["--tasks", "--seed", "1"], ("--tasks",)) == ["--tasks", "--seed", "1"]
+def test_the_earlier_list_spelling_gives_the_same_dataset_with_a_note(root: Path) -> None:
+    code, out, err = run_split(
+        "generate", "cli", "--tasks", "stacking", "--per-task", "2", "--objects", "2", "3",
+        "--root", root,
+    )  # fmt: skip
+    assert code == 0, out + err
+    assert "built from this config before" in out  # the same config as -t stacking -n 2 -n 3
+    assert "'--tasks stacking' is the spelling of earlier releases" in err
+    assert "write --objects 2 --objects 3" in err
+
+
+def test_help_shows_the_repeated_options_only() -> None:
+    code, out = run("generate", "--help")
+    assert code == 0
+    assert "--task" in out and "-t" in out and "-n" in out and "repeatable" in out
+    assert "--tasks" not in out
 
 
 def test_show_prints_counts_and_label_sets(root: Path) -> None:
@@ -58,7 +67,7 @@ def test_list_names_the_version_and_generate_again_reuses_it(root: Path) -> None
     code, out = run("list", "--root", root)
     assert code == 0 and out.startswith("cli@1.0.0  2 episodes")
     code, out = run(
-        "generate", "cli", "--tasks", "stacking", "--per-task", "2", "--objects", "2", "3",
+        "generate", "cli", "-t", "stacking", "--per-task", "2", "-n", "2", "-n", "3",
         "--root", root,
     )  # fmt: skip
     assert code == 0 and "built from this config before" in out
@@ -86,7 +95,7 @@ def test_diff_reports_same_content_and_differences(root: Path, tmp_path: Path) -
     code, out = run("diff", "cli@1.0.0", "cli@1.0.0", "--root", root)
     assert code == 0 and "same content" in out
     code, out = run(
-        "generate", "cli", "--tasks", "stacking", "--per-task", "1", "--objects", "2",
+        "generate", "cli", "--task", "stacking", "--per-task", "1", "--objects", "2",
         "--root", root, "--version", "2.0.0",
     )  # fmt: skip
     assert code == 0, out
@@ -113,7 +122,9 @@ def test_build_from_logs_keeps_unknown_ones_unlabelled_and_skips_bad_ones(
 def test_errors_exit_1_with_a_message(tmp_path: Path) -> None:
     code, out = run("show", "nothing", "--root", tmp_path)
     assert code == 1 and "no dataset 'nothing'" in out
-    code, out = run("generate", "x", "--tasks", "juggling", "--root", tmp_path)
+    code, out = run("generate", "x", "--task", "juggling", "--root", tmp_path)
     assert code == 1 and "unknown task 'juggling'" in out
-    code, out = run("generate", "x", "--tasks", "stacking", "--executor", "spark")
+    code, out = run("generate", "x", "-t", "stacking", "--executor", "spark")
     assert code == 2
+    code, out = run("generate", "x", "--objects", "2")
+    assert code == 2 and "--task" in out  # required

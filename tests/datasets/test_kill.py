@@ -28,7 +28,7 @@ from dominfer.datasets.store import read_manifest, verify, versions
 pytestmark = pytest.mark.slow
 
 KILL_POINTS = int(os.environ.get("DOMINFER_KILL_POINTS", "12"))
-ARGS = ["--tasks", "stacking", "sorting", "--per-task", "2", "--objects", "2"]
+ARGS = ["--task", "stacking", "--task", "sorting", "--per-task", "2", "--objects", "2"]
 
 
 def start(root: Path) -> subprocess.Popen[bytes]:

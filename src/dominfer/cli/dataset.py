@@ -2,15 +2,14 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import typer
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
-from typer.core import TyperCommand
 
+from dominfer.cli.list_options import ListAlias, accepting, whole_number
 from dominfer.cli.output import failure, print_error, reports_errors
 from dominfer.cli.scene_option import FRAME_NAME, GRIPPER_FRAME, POSE_TOPIC, SCENE, log_reader
 
@@ -28,36 +27,11 @@ app = typer.Typer(
 
 ROOT_HELP = "Folder of the datasets."
 
-
-class _ListOptions(TyperCommand):
-    """A command whose ``--tasks`` and ``--objects`` take several values after one flag
-    (``--objects 2 3 4``), as well as the flag repeated."""
-
-    greedy = ("--tasks", "--objects")
-
-    def parse_args(self, ctx: Any, args: list[str]) -> list[str]:  # typer's own click Context
-        return super().parse_args(ctx, _expand(args, self.greedy))
-
-
-def _expand(args: Sequence[str], greedy: Sequence[str]) -> list[str]:
-    """``--objects 2 3 4`` → ``--objects 2 --objects 3 --objects 4``: the values after a greedy
-    flag run up to the next argument starting with ``-`` (so NAME goes before them)."""
-    out: list[str] = []
-    flag: str | None = None
-    taken = False
-    for arg in args:
-        if flag is not None and arg not in greedy and not arg.startswith("-"):
-            out += [flag, arg]
-            taken = True
-            continue
-        if flag is not None and not taken:
-            out.append(flag)  # a flag without values: click reports it
-        flag, taken = (arg, False) if arg in greedy else (None, False)
-        if flag is None:
-            out.append(arg)
-    if flag is not None and not taken:
-        out.append(flag)
-    return out
+# The spelling of earlier releases, several values after one flag (--tasks a b, --objects 2 3 4):
+# accepted until the next release, hidden from --help, with a note on standard error.
+_EARLIER_LISTS = accepting(
+    ListAlias("--tasks", "--task"), ListAlias("--objects", "--objects", whole_number)
+)
 
 
 def _progress(console: Console, label: str) -> Progress:
@@ -108,16 +82,22 @@ def _report(result: BuildResult) -> None:
     typer.echo(f"  fingerprint: {m.fingerprint}")
 
 
-@app.command("generate", cls=_ListOptions)
+@app.command("generate", cls=_EARLIER_LISTS)
 @reports_errors
 def generate(
     name: str = typer.Argument(..., help="Dataset name."),
     tasks: list[str] = typer.Option(
-        ..., "--tasks", help="Tasks to sample (several after one --tasks)."
+        ...,
+        "--task",
+        "-t",
+        help="A task to sample (repeatable: -t stacking -t hanoi; see `dominfer sim tasks`).",
     ),
     per_task: int = typer.Option(30, "--per-task", min=1, help="Problems per task."),
     objects: list[int] = typer.Option(
-        [2, 3, 4], "--objects", help="Object counts, cycled through per task (e.g. 2 3 4)."
+        [2, 3, 4],
+        "--objects",
+        "-n",
+        help="An object count (repeatable: -n 2 -n 3 -n 4); a task's problems cycle through them.",
     ),
     seed: int = typer.Option(0, "--seed", help="Seed of each task's first problem."),
     version: str | None = typer.Option(
@@ -135,6 +115,10 @@ def generate(
     A problem's label marks the predicates and actions it needs: the task's reference-domain
     elements are removed one at a time while the problem still solves in simulation. A killed
     run resumes from its work folder when started again with the same options.
+
+    Example (two problems each of stacking and Hanoi, with 2 and then 3 objects):
+
+      dominfer dataset generate small -t stacking -t hanoi -n 2 -n 3 --per-task 2
     """
     from dominfer.datasets.build import GenerateConfig
     from dominfer.datasets.build import generate as run

@@ -373,7 +373,7 @@ def train_on_dataset(
         raise ModelError(
             f"{dataset.ref} has no labelled problems of a basic task left to train on",
             file=dataset.path,
-            hint="generate one with `dominfer dataset generate NAME --tasks ...`",
+            hint="generate one with `dominfer dataset generate NAME --task TASK ...`",
         )
     manifest = dataset.manifest
     return train_estimator(
