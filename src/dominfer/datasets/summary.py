@@ -46,20 +46,25 @@ class TaskSummary:
     label_sets: tuple[tuple[LabelSet, int], ...]  # (label set, problems), most frequent first
 
 
-def task_summaries(dataset: Dataset) -> tuple[TaskSummary, ...]:
-    """Every task of ``dataset`` (as its manifest counts them), sorted by name."""
+def _statuses(dataset: Dataset) -> dict[str, Counter[str]]:
+    """Per task (``"None"`` for none, as the manifest names it), its episodes' label statuses."""
     statuses: dict[str, Counter[str]] = {}
     for row in dataset.table("episodes").select("task", "label_status").iter_rows(named=True):
         statuses.setdefault(str(row["task"]), Counter())[str(row["label_status"])] += 1
+    return statuses
+
+
+def task_summaries(dataset: Dataset) -> tuple[TaskSummary, ...]:
+    """Every task of ``dataset``, sorted by name."""
     sets = label_sets(dataset)
     return tuple(
         TaskSummary(
             task,
-            count,
-            tuple(sorted(statuses.get(task, Counter()).items())),
+            statuses.total(),
+            tuple(sorted(statuses.items())),
             tuple(sorted(sets.get(task, Counter()).items(), key=lambda item: (-item[1], item[0]))),
         )
-        for task, count in sorted(dataset.manifest.info.get("tasks", {}).items())
+        for task, statuses in sorted(_statuses(dataset).items())
     )
 
 
@@ -124,7 +129,8 @@ def diff_versions(left: Dataset, right: Dataset) -> VersionDiff:
             files.append(FileChange(path, "added"))
         elif files_l[path] != files_r[path]:
             files.append(FileChange(path, "changed"))
-    tasks_l, tasks_r = ml.info.get("tasks", {}), mr.info.get("tasks", {})
+    tasks_l = {task: n.total() for task, n in _statuses(left).items()}
+    tasks_r = {task: n.total() for task, n in _statuses(right).items()}
     counts = tuple(
         CountChange(task, tasks_l.get(task, 0), tasks_r.get(task, 0))
         for task in sorted(tasks_l.keys() | tasks_r.keys())
