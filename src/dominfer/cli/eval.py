@@ -26,9 +26,11 @@ app = typer.Typer(
 
 _PRESET = typer.Option("quick", "--preset", help="quick (minutes on 2 cores) or paper (full).")
 _OUT = typer.Option(Path("out/eval"), "--out", "-o", help="Results folder (resumable).")
-_TASKS = typer.Option(None, "--task", "-t", help="Tasks (repeatable; default: the preset's).")
-_METHODS = typer.Option(None, "--method", "-m", help="Methods (repeatable; default: preset's).")
-_OBJECTS = typer.Option(None, "--objects", "-n", help="Object counts (repeatable, up to 15).")
+_TASKS = typer.Option(None, "--task", "-t", help="A task (repeatable; default: the preset's).")
+_METHODS = typer.Option(None, "--method", "-m", help="A method (repeatable; default: preset's).")
+_OBJECTS = typer.Option(
+    None, "--objects", "-n", help="An object count (repeatable, up to 15; default: the preset's)."
+)
 _PROBLEMS = typer.Option(None, "--problems", min=1, help="Fresh problems per object count.")
 _EXECUTOR = typer.Option("process", "--executor", help="process (a local pool) or ray.")
 _WORKERS = typer.Option(2, "--workers", "-j", min=1, help="Parallel workers.")
@@ -116,7 +118,9 @@ def search_cost(
     out: Path = _OUT,
     tasks: list[str] | None = _TASKS,
     methods: list[str] | None = _METHODS,
-    rib_seeds: list[int] | None = typer.Option(None, "--rib-seed", help="Seeds of RIB's runs."),
+    rib_seeds: list[int] | None = typer.Option(
+        None, "--rib-seed", help="A seed of RIB's runs (repeatable)."
+    ),
     prior: str = typer.Option("uniform", "--prior", help="The prior of every search."),
     executor: str = _EXECUTOR,
     workers: int = _WORKERS,
@@ -143,7 +147,7 @@ def validation_size(
     out: Path = _OUT,
     tasks: list[str] | None = _TASKS,
     methods: list[str] | None = _METHODS,
-    sizes: list[int] | None = typer.Option(None, "--size", help="|Q_v| values (repeatable)."),
+    sizes: list[int] | None = typer.Option(None, "--size", help="A |Q_v| value (repeatable)."),
     objects: list[int] | None = _OBJECTS,
     problems: int | None = _PROBLEMS,
     limit_s: float = _LIMIT,
@@ -188,9 +192,9 @@ def forget(
     experiment: str | None = typer.Option(
         None, "--experiment", "-e", help="success, search-cost or validation-size."
     ),
-    method: list[str] = typer.Option([], "--method", "-m", help="Methods (repeatable)."),
-    task: list[str] = typer.Option([], "--task", "-t", help="Tasks (repeatable)."),
-    objects: list[int] = typer.Option([], "--objects", "-n", help="Object counts (repeatable)."),
+    method: list[str] = typer.Option([], "--method", "-m", help="A method (repeatable)."),
+    task: list[str] = typer.Option([], "--task", "-t", help="A task (repeatable)."),
+    objects: list[int] = typer.Option([], "--objects", "-n", help="An object count (repeatable)."),
 ) -> None:
     """Drop finished cases (all filters must match), so the next run measures them again."""
     from dominfer.eval.results import ResultStore
@@ -208,7 +212,9 @@ def domain(
         ..., help="A domain (PDDL), e.g. an inference's.", exists=True
     ),
     task: str = typer.Option(..., "--task", "-t", help="The task whose fresh problems to solve."),
-    objects: list[int] = typer.Option([2, 4, 6], "--objects", "-n", help="Object counts."),
+    objects: list[int] = typer.Option(
+        [2, 4, 6], "--objects", "-n", help="An object count (repeatable: -n 2 -n 4 -n 6)."
+    ),
     problems: int = typer.Option(2, "--problems", min=1, help="Fresh problems per count."),
     limit_s: float = _LIMIT,
     out: Path = _OUT,

@@ -30,7 +30,9 @@ from dominfer.errors import DominferError
 
 app = typer.Typer(
     name="dominfer",
-    help="Infer PDDL planning domains for task and motion planning from recorded demonstrations.",
+    help="Infer PDDL planning domains for task and motion planning from recorded demonstrations."
+    "\n\nAn option that takes several values is repeated (-t stacking -t hanoi). "
+    "Exit codes: 0 ok, 1 failure (an error: … line on standard error), 2 usage error.",
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
