@@ -8,6 +8,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
+from dominfer.cli.options import parse_fidelity
 from dominfer.cli.scene_option import FRAME_NAME, GRIPPER_FRAME, POSE_TOPIC, SCENE, log_reader
 
 
@@ -66,16 +67,12 @@ def infer(
     from dominfer.ingest import IngestConfig, IngestResult
     from dominfer.logic.task_problem import read_problems
     from dominfer.planning.execute import TampConfig
-    from dominfer.sim.world import Fidelity
 
     if search not in SEARCHES:
         raise typer.BadParameter(f"choose one of {', '.join(SEARCHES)}", param_hint="--search")
     if prior not in PRIORS:
         raise typer.BadParameter(f"choose one of {', '.join(sorted(PRIORS))}", param_hint="--prior")
-    try:
-        mode = Fidelity(fidelity)
-    except ValueError:
-        raise typer.BadParameter("choose kinematic or full", param_hint="--fidelity") from None
+    mode = parse_fidelity(fidelity)
     config = InferConfig(
         search=search,
         prior=prior,

@@ -8,6 +8,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
+from dominfer.cli.options import parse_fidelity
 from dominfer.cli.output import reports_errors
 
 app = typer.Typer(
@@ -48,12 +49,8 @@ def bc(
     from dominfer.models.bc.checkpoint import load_policy
     from dominfer.models.bc.closed_loop import RunConfig, run_policy
     from dominfer.sim.tasks import sample_problem
-    from dominfer.sim.world import Fidelity
 
-    try:
-        mode = Fidelity(fidelity)
-    except ValueError:
-        raise typer.BadParameter("choose kinematic or full", param_hint="--fidelity") from None
+    mode = parse_fidelity(fidelity)
     if not timeout > 0:
         raise typer.BadParameter("must be positive", param_hint="--timeout")
     policy = load_policy(model)

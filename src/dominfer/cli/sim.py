@@ -9,6 +9,7 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
+from dominfer.cli.options import parse_fidelity
 from dominfer.cli.output import reports_errors
 from dominfer.errors import DominferError
 
@@ -68,12 +69,8 @@ def demo(
 ) -> None:
     """Plan with the task's reference domain, execute with the skills, record an MCAP log."""
     from dominfer.rollout.demonstrator import DemoConfig, DemoResult, record_demo
-    from dominfer.sim.world import Fidelity
 
-    try:
-        mode = Fidelity(fidelity)
-    except ValueError:
-        raise typer.BadParameter("choose kinematic or full", param_hint="--fidelity") from None
+    mode = parse_fidelity(fidelity)
     config = DemoConfig(
         fidelity=mode,
         rate_hz=rate,

@@ -10,7 +10,6 @@ from __future__ import annotations
 from collections.abc import Iterable, Iterator, Mapping
 from contextlib import contextmanager
 from dataclasses import dataclass
-from enum import Enum
 
 import numpy as np
 import pybullet as p
@@ -30,16 +29,10 @@ from dominfer.logic.scene import ObjectState, SceneArrays
 from dominfer.logic.task_problem import GRIPPER_OPEN, ObjectSpec, TaskProblem
 from dominfer.logic.vocabulary import Vocabulary, true_atoms
 from dominfer.sim.collision import Attachment, CollisionChecker
+from dominfer.sim.fidelity import Fidelity as Fidelity  # where the skills' users import it from
 from dominfer.sim.ik import PandaArm
 
 PHYSICS_HZ = 240
-
-
-class Fidelity(Enum):
-    """How skills execute."""
-
-    FULL = "full"  # collision-free joint paths planned with RRT-Connect and executed
-    KINEMATIC = "kinematic"  # IK and collision checks at the key poses; objects moved directly
 
 
 @dataclass(frozen=True)
