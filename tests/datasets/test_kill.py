@@ -52,7 +52,7 @@ def check_visible(root: Path) -> list[str]:
     assert listed in ([], ["1.0.0"]), listed
     for v in listed:
         report = verify(root / "k" / v)
-        assert report.ok, report.problems
+        assert report.ok, report.mismatches
     hidden = [p.name for p in (root / "k").iterdir()] if (root / "k").exists() else []
     assert all(n.startswith(".") or n in listed for n in hidden), hidden
     return listed

@@ -32,7 +32,7 @@ def copy(tiny_root: Path, tmp_path: Path) -> Path:
 
 def test_a_fresh_version_verifies(tiny_root: Path) -> None:
     report = verify(tiny_root / "tiny" / "1.0.0")
-    assert report.ok, report.problems
+    assert report.ok, report.mismatches
     m = report.manifest
     assert {f.path for f in m.files} >= {f"{t}.parquet" for t in ("episodes", "labels", "poses")}
     assert len(m.sources) == m.info["total_episodes"] == 4
@@ -59,8 +59,8 @@ def test_verify_names_the_changed_file(copy: Path, change: str, what: str) -> No
     else:
         target.unlink()
     report = verify(folder)
-    assert [p.path for p in report.problems] == ["logs/episode_000002.mcap"]
-    assert what in report.problems[0].what
+    assert [p.path for p in report.mismatches] == ["logs/episode_000002.mcap"]
+    assert what in report.mismatches[0].what
     with pytest.raises(DatasetError, match=r"episode_000002\.mcap"):
         Dataset.open(copy, "tiny")
 
@@ -71,7 +71,7 @@ def test_an_unlisted_file_and_an_edited_manifest_are_found(copy: Path) -> None:
     data = json.loads((folder / MANIFEST).read_text())
     data["files"][0]["sha256"] = "0" * 64  # a manifest edited to hide a change
     (folder / MANIFEST).write_text(json.dumps(data))
-    found = {p.path: p.what for p in verify(folder).problems}
+    found = {p.path: p.what for p in verify(folder).mismatches}
     assert found["notes.txt"] == "not listed in the manifest"
     assert "fingerprint" in found[MANIFEST]
     assert data["files"][0]["path"] in found

@@ -209,10 +209,10 @@ def verify(
     if report.ok:
         typer.echo(f"ok: {m.name}@{m.version}: {len(m.files)} files match, {m.fingerprint}")
         return
-    for problem in report.problems:
-        typer.secho(f"error: {report.folder / problem.path}: {problem.what}", fg="red", err=True)
+    for mismatch in report.mismatches:
+        typer.secho(f"error: {report.folder / mismatch.path}: {mismatch.what}", fg="red", err=True)
     typer.secho(
-        f"{m.name}@{m.version}: {len(report.problems)} files differ from the manifest",
+        f"{m.name}@{m.version}: {len(report.mismatches)} files differ from the manifest",
         fg=typer.colors.RED,
         err=True,
     )

@@ -12,7 +12,7 @@ The API, the contract that training code relies on:
     opens and verifies a version; ``.table(name)``, ``.scan(name)``, ``.manifest``,
     ``.log_path(i)``, ``.verify()``.
 ``verify(folder)`` → :class:`~dominfer.datasets.store.VerifyReport`
-    every sha256, size and row count rechecked; ``.problems`` names each file that differs.
+    every sha256, size and row count rechecked; ``.mismatches`` names each file that differs.
 ``generate(root, name, GenerateConfig(tasks=...), executor=ExecutorConfig(...))``
     samples, demonstrates, ingests and labels problems in the simulator; resumable
     (:mod:`~dominfer.datasets.build`); labels by the paper's procedure

@@ -41,7 +41,7 @@ class Dataset:
         folder = resolve(root, ref)
         report = verify(folder)
         if check:
-            report.raise_for_problems()
+            report.raise_for_mismatches()
         return cls(folder, report.manifest)
 
     @property

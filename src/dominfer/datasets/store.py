@@ -198,8 +198,9 @@ def _files(folder: Path) -> Iterator[Path]:
 
 
 @dataclass(frozen=True)
-class Problem:
-    """One thing ``verify`` found wrong, and the file it is about."""
+class FileMismatch:
+    """One file of a version that does not match its manifest (missing, changed, unlisted),
+    and how."""
 
     path: str
     what: str
@@ -210,22 +211,22 @@ class Problem:
 
 @dataclass(frozen=True)
 class VerifyReport:
-    """What ``verify`` found: the version, its manifest and every problem."""
+    """What ``verify`` found: the version, its manifest and every file that does not match."""
 
     folder: Path
     manifest: Manifest
-    problems: tuple[Problem, ...]
+    mismatches: tuple[FileMismatch, ...]
 
     @property
     def ok(self) -> bool:
         """True when every file matches the manifest."""
-        return not self.problems
+        return not self.mismatches
 
-    def raise_for_problems(self) -> None:
+    def raise_for_mismatches(self) -> None:
         """DatasetError naming every file that differs, if any does."""
-        if self.problems:
-            first = self.problems[0]
-            more = f" (and {len(self.problems) - 1} more)" if len(self.problems) > 1 else ""
+        if self.mismatches:
+            first = self.mismatches[0]
+            more = f" (and {len(self.mismatches) - 1} more)" if len(self.mismatches) > 1 else ""
             raise DatasetError(
                 f"{first.what}{more}",
                 file=self.folder / first.path,
@@ -243,35 +244,37 @@ def verify(folder: str | Path) -> VerifyReport:
     same sha256, same row count; no file the manifest does not list; fingerprint consistent."""
     base = Path(folder)
     manifest = read_manifest(base)
-    problems: list[Problem] = []
+    found: list[FileMismatch] = []
     listed = {MANIFEST}
     for entry in manifest.files:
         path = base / safe_relative(entry.path)
         listed.add(entry.path)
         if not path.is_file():
-            problems.append(Problem(entry.path, "missing"))
+            found.append(FileMismatch(entry.path, "missing"))
             continue
         size = path.stat().st_size
         if size != entry.size:
-            problems.append(
-                Problem(entry.path, f"size {size} bytes, the manifest says {entry.size}")
+            found.append(
+                FileMismatch(entry.path, f"size {size} bytes, the manifest says {entry.size}")
             )
             continue
         if sha256_file(path) != entry.sha256:
-            problems.append(Problem(entry.path, "sha256 differs from the manifest's"))
+            found.append(FileMismatch(entry.path, "sha256 differs from the manifest's"))
             continue
         if entry.rows is not None:
             try:
                 rows = parquet_rows(path)
             except Exception as exc:
-                problems.append(Problem(entry.path, f"not a readable Parquet file: {exc}"))
+                found.append(FileMismatch(entry.path, f"not a readable Parquet file: {exc}"))
                 continue
             if rows != entry.rows:
-                problems.append(Problem(entry.path, f"{rows} rows, the manifest says {entry.rows}"))
+                found.append(
+                    FileMismatch(entry.path, f"{rows} rows, the manifest says {entry.rows}")
+                )
     for path in _files(base):
         rel = path.relative_to(base).as_posix()
         if rel not in listed:
-            problems.append(Problem(rel, "not listed in the manifest"))
+            found.append(FileMismatch(rel, "not listed in the manifest"))
     if manifest.content_fingerprint() != manifest.fingerprint:
-        problems.append(Problem(MANIFEST, "the fingerprint does not match the files it lists"))
-    return VerifyReport(base, manifest, tuple(problems))
+        found.append(FileMismatch(MANIFEST, "the fingerprint does not match the files it lists"))
+    return VerifyReport(base, manifest, tuple(found))
