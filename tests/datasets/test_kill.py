@@ -83,6 +83,6 @@ def test_sigkill_at_random_points_then_resume(tmp_path: Path) -> None:
     assert check_visible(root) == ["1.0.0"]
     manifest = read_manifest(root / "k" / "1.0.0")
     assert manifest.fingerprint == expected
-    assert manifest.info["total_episodes"] == 4
+    assert manifest.info.total_episodes == 4
     assert not (root / "k" / ".work").exists()
     assert resumed > 0  # some kills left finished episodes to resume from

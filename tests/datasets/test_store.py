@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from dominfer.datasets import Dataset, verify
-from dominfer.datasets.manifest import MANIFEST, Manifest, safe_relative
+from dominfer.datasets.manifest import MANIFEST, DatasetInfo, Manifest, safe_relative
 from dominfer.datasets.store import (
     names,
     next_version,
@@ -35,7 +35,7 @@ def test_a_fresh_version_verifies(tiny_root: Path) -> None:
     assert report.ok, report.mismatches
     m = report.manifest
     assert {f.path for f in m.files} >= {f"{t}.parquet" for t in ("episodes", "labels", "poses")}
-    assert len(m.sources) == m.info["total_episodes"] == 4
+    assert len(m.sources) == m.info.total_episodes == 4
     assert m.fingerprint == m.content_fingerprint()
 
 
@@ -108,7 +108,8 @@ def test_names_versions_and_refs(copy: Path) -> None:
 
 def _manifest(stage: Path) -> Manifest:
     (stage / "episodes.parquet").write_bytes(b"x")
-    return Manifest("tiny", "2.0.0", "now", "0", "v", {}, (), (), {})
+    info = DatasetInfo(0, 0, 0, 0, {}, {}, (), (), {}, "logs/episode_{episode_index:06d}.mcap")
+    return Manifest("tiny", "2.0.0", "now", "0", "v", {}, (), (), info)
 
 
 def test_an_existing_version_is_never_overwritten(copy: Path) -> None:

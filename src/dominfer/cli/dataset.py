@@ -99,10 +99,10 @@ def _report(result: BuildResult) -> None:
         typer.echo(f"{result.ref} was built from this config before; left as it is")
     else:
         typer.echo(
-            f"{result.ref}: {m.info.get('total_episodes', 0)} episodes in {result.time_s:.1f} s "
+            f"{result.ref}: {m.info.total_episodes} episodes in {result.time_s:.1f} s "
             f"({result.ran} run, {result.resumed} resumed from the work folder)"
         )
-    statuses = ", ".join(f"{k} {v}" for k, v in sorted(m.info.get("label_status", {}).items()))
+    statuses = ", ".join(f"{k} {v}" for k, v in sorted(m.info.label_status.items()))
     typer.echo(f"  path: {result.path}")
     typer.echo(f"  labels: {statuses or 'none'}")
     for skipped in m.skipped:
@@ -229,9 +229,9 @@ def list_(root: Path = typer.Option(Path("datasets"), "--root", help=ROOT_HELP))
     for name in names(root):
         for v in versions(root, name):
             m = read_manifest(root / name / v)
-            tasks = ", ".join(sorted(m.info.get("tasks", {})))
+            tasks = ", ".join(sorted(m.info.tasks))
             typer.echo(
-                f"{name}@{v}  {m.info.get('total_episodes', 0)} episodes  {m.fingerprint[:12]}  "
+                f"{name}@{v}  {m.info.total_episodes} episodes  {m.fingerprint[:12]}  "
                 f"{m.created}  {tasks}"
             )
             found = True
@@ -269,10 +269,10 @@ def show(
     typer.echo(f"  fingerprint: {m.fingerprint}")
     typer.echo(f"  vocabulary:  {m.vocabulary_fingerprint}")
     typer.echo(
-        f"  {info.get('total_episodes', 0)} episodes, {info.get('total_transitions', 0)} "
-        f"transitions, {info.get('total_frames', 0)} frames, {len(m.sources)} logs"
+        f"  {info.total_episodes} episodes, {info.total_transitions} "
+        f"transitions, {info.total_frames} frames, {len(m.sources)} logs"
     )
-    statuses = ", ".join(f"{k} {v}" for k, v in sorted(info.get("label_status", {}).items()))
+    statuses = ", ".join(f"{k} {v}" for k, v in sorted(info.label_status.items()))
     typer.echo(f"  label status: {statuses}")
     stats = m.stats
     if stats:
@@ -284,7 +284,7 @@ def show(
         typer.echo(f"  skipped {skipped['source']}: {skipped['error']}")
     episodes = ds.table("episodes")
     sets = label_sets(ds)
-    for task, count in sorted(info.get("tasks", {}).items()):
+    for task, count in sorted(info.tasks.items()):
         rows = episodes.filter(episodes["task"] == task) if task != "None" else episodes
         by_status = Counter(rows.get_column("label_status").to_list())
         status = ", ".join(f"{k} {v}" for k, v in sorted(by_status.items()))
@@ -328,7 +328,7 @@ def diff(
             typer.echo(f"  ~ {path}")
     if ml.config_hash != mr.config_hash:
         typer.echo("  build configs differ")
-    tasks_l, tasks_r = ml.info.get("tasks", {}), mr.info.get("tasks", {})
+    tasks_l, tasks_r = ml.info.tasks, mr.info.tasks
     for task in sorted(tasks_l.keys() | tasks_r.keys()):
         if tasks_l.get(task, 0) != tasks_r.get(task, 0):
             typer.echo(f"  {task}: {tasks_l.get(task, 0)} → {tasks_r.get(task, 0)} problems")

@@ -47,9 +47,11 @@ from dominfer.datasets.executors import ExecutorConfig, run_jobs
 from dominfer.datasets.labels import LabelConfig
 from dominfer.datasets.manifest import (
     DATASET_FORMAT,
+    DatasetInfo,
     FileEntry,
     Manifest,
     SourceLog,
+    TableInfo,
     config_hash,
     sha256_file,
 )
@@ -395,21 +397,18 @@ def _assemble(
     for e in episodes:
         per_task[str(e["task"])] = per_task.get(str(e["task"]), 0) + 1
         statuses[str(e["label_status"])] = statuses.get(str(e["label_status"]), 0) + 1
-    info = {
-        "format_version": DATASET_FORMAT,
-        "total_episodes": len(episodes),
-        "total_transitions": counts["transitions"],
-        "total_pose_rows": counts["poses"],
-        "total_frames": sum(int(e["num_frames"]) for e in episodes),
-        "tasks": per_task,
-        "label_status": statuses,
-        "label_columns": {
-            "predicates": list(vocab.predicate_names),
-            "actions": list(vocab.action_names),
-        },
-        "tables": {t: {"path": table_file(t), "columns": schema_text(t)} for t in TABLES},
-        "logs_path": "logs/episode_{episode_index:06d}.mcap",
-    }
+    info = DatasetInfo(
+        total_episodes=len(episodes),
+        total_transitions=counts["transitions"],
+        total_pose_rows=counts["poses"],
+        total_frames=sum(int(e["num_frames"]) for e in episodes),
+        tasks=per_task,
+        label_status=statuses,
+        predicates=tuple(vocab.predicate_names),
+        actions=tuple(vocab.action_names),
+        tables={t: TableInfo(table_file(t), schema_text(t)) for t in TABLES},
+        logs_path="logs/episode_{episode_index:06d}.mcap",
+    )
     stats = {**stats, **label_stats}
     stats["label_time_s"] = round(float(stats["label_time_s"]), 3)
     return Manifest(

@@ -30,7 +30,7 @@ DATASET_FORMAT = "dominfer.dataset/1"
 MANIFEST = "manifest.json"
 
 
-def safe_relative(path: str, manifest: str | Path = MANIFEST) -> str:
+def safe_relative(path: str, manifest: str | Path = MANIFEST, field: str = "files") -> str:
     """``path`` if it is a plain relative path inside the version's folder, else DatasetError."""
     pure = PurePosixPath(path)
     if (
@@ -44,7 +44,7 @@ def safe_relative(path: str, manifest: str | Path = MANIFEST) -> str:
         raise DatasetError(
             f"path {path!r} leaves the version's folder",
             file=manifest,
-            field="files",
+            field=field,
             hint="manifest paths are relative paths inside the version, without '..'",
         )
     return path
@@ -84,6 +84,97 @@ class SourceLog:
 
 
 @dataclass(frozen=True)
+class TableInfo:
+    """One table of a version: its file and each column's type (as polars names it)."""
+
+    path: str  # relative to the version's folder
+    columns: Mapping[str, str]
+
+    def to_dict(self) -> dict[str, Any]:
+        """The table as a JSON value."""
+        return {"path": self.path, "columns": dict(self.columns)}
+
+
+@dataclass(frozen=True)
+class DatasetInfo:
+    """The manifest's ``info``: the counts a reader wants first and the schema of every table
+    (LeRobot v3's ``meta/info.json``).
+
+    It is a value inside ``manifest.json``, so it converts to and from a JSON value
+    (``to_dict``/``from_dict``, as the manifest's other parts do) rather than text. Manifests
+    written before this type existed hold the same keys and read unchanged.
+    """
+
+    total_episodes: int
+    total_transitions: int
+    total_pose_rows: int
+    total_frames: int  # predicate time-series steps over all episodes
+    tasks: Mapping[str, int]  # episodes per task ("None" for logs of no known task)
+    label_status: Mapping[str, int]  # episodes per label status
+    predicates: tuple[str, ...]  # the columns of ``y_p``, in order
+    actions: tuple[str, ...]  # the columns of ``y_a``, in order
+    tables: Mapping[str, TableInfo]  # by table name
+    logs_path: str  # where episode i's log is, a format string of ``episode_index``
+    format_version: str = DATASET_FORMAT
+
+    def to_dict(self) -> dict[str, Any]:
+        """``info`` as a JSON value, keys in a fixed order."""
+        return {
+            "format_version": self.format_version,
+            "total_episodes": self.total_episodes,
+            "total_transitions": self.total_transitions,
+            "total_pose_rows": self.total_pose_rows,
+            "total_frames": self.total_frames,
+            "tasks": dict(self.tasks),
+            "label_status": dict(self.label_status),
+            "label_columns": {"predicates": list(self.predicates), "actions": list(self.actions)},
+            "tables": {name: table.to_dict() for name, table in self.tables.items()},
+            "logs_path": self.logs_path,
+        }
+
+    @classmethod
+    def from_dict(cls, data: Any, source: str | Path = MANIFEST) -> DatasetInfo:
+        """``info`` from its JSON value; DatasetError naming ``source`` and the field otherwise."""
+        if not isinstance(data, dict):
+            raise DatasetError("expected a JSON object", file=source, field="info")
+        version = data.get("format_version")
+        if version != DATASET_FORMAT:
+            raise DatasetError(
+                f"unknown format {version!r}",
+                file=source,
+                field="info.format_version",
+                hint=f"this dominfer reads {DATASET_FORMAT}",
+            )
+        try:
+            columns = data["label_columns"]
+            return cls(
+                total_episodes=int(data["total_episodes"]),
+                total_transitions=int(data["total_transitions"]),
+                total_pose_rows=int(data["total_pose_rows"]),
+                total_frames=int(data["total_frames"]),
+                tasks={str(k): int(v) for k, v in data["tasks"].items()},
+                label_status={str(k): int(v) for k, v in data["label_status"].items()},
+                predicates=tuple(str(p) for p in columns["predicates"]),
+                actions=tuple(str(a) for a in columns["actions"]),
+                tables={
+                    str(name): TableInfo(
+                        safe_relative(t["path"], source, "info.tables"),
+                        {str(c): str(d) for c, d in t["columns"].items()},
+                    )
+                    for name, t in data["tables"].items()
+                },
+                logs_path=str(data["logs_path"]),
+                format_version=version,
+            )
+        except KeyError as exc:
+            raise DatasetError(f"missing key {exc}", file=source, field="info") from None
+        except (TypeError, ValueError, AttributeError) as exc:
+            if isinstance(exc, DatasetError):
+                raise
+            raise DatasetError(f"malformed: {exc}", file=source, field="info") from None
+
+
+@dataclass(frozen=True)
 class Manifest:
     """A version's ``manifest.json``: see the module docstring."""
 
@@ -95,7 +186,7 @@ class Manifest:
     build: Mapping[str, Any]  # kind ("generate" or "build"), config, seeds, config_hash
     files: tuple[FileEntry, ...]
     sources: tuple[SourceLog, ...]
-    info: Mapping[str, Any]  # counts and table schemas (LeRobot's info.json)
+    info: DatasetInfo  # counts and table schemas (LeRobot's info.json)
     skipped: tuple[Mapping[str, str], ...] = ()  # logs that failed to ingest: source, error
     stats: Mapping[str, Any] = field(default_factory=dict)  # timings, never fingerprinted
     fingerprint: str = ""
@@ -134,7 +225,7 @@ class Manifest:
                 "dominfer_version": self.dominfer_version,
                 "vocabulary_fingerprint": self.vocabulary_fingerprint,
                 "fingerprint": self.fingerprint,
-                "info": dict(self.info),
+                "info": self.info.to_dict(),
                 "build": dict(self.build),
                 "files": [f.to_dict() for f in self.files],
                 "sources": [s.to_dict() for s in self.sources],
@@ -190,7 +281,7 @@ class Manifest:
                 build=dict(data["build"]),
                 files=files,
                 sources=sources,
-                info=dict(data["info"]),
+                info=DatasetInfo.from_dict(data["info"], source),
                 skipped=tuple(dict(s) for s in data.get("skipped", [])),
                 stats=dict(data.get("stats", {})),
                 fingerprint=str(data["fingerprint"]),

@@ -43,10 +43,8 @@ def load_training_view(
             field="vocabulary_fingerprint",
             hint="load it with the vocabulary it was built with, or rebuild it",
         )
-    columns = dataset.manifest.info.get("label_columns", {})
-    if list(columns.get("predicates", [])) != list(vocab.predicate_names) or list(
-        columns.get("actions", [])
-    ) != list(vocab.action_names):
+    info = dataset.manifest.info
+    if info.predicates != tuple(vocab.predicate_names) or info.actions != tuple(vocab.action_names):
         raise DatasetError(
             "the label columns differ from the vocabulary's",
             file=dataset.path / "manifest.json",
