@@ -34,11 +34,11 @@ from typing import Any
 import polars as pl
 
 from dominfer import __version__
+from dominfer.datasets.episode_record import RECORD, EpisodeRecord
 from dominfer.datasets.episodes import (
     ATOMS,
     LOG,
     POSES,
-    RECORD,
     EpisodeConfig,
     EpisodeJob,
     jsonable,
@@ -336,20 +336,17 @@ def _assemble(
     index = 0  # episode indices of the version: skipped logs leave no gap
     for job in jobs:
         folder = work / job.folder
-        record = json.loads((folder / RECORD).read_text(encoding="utf-8"))
-        if record["status"] == "failed":
+        record = EpisodeRecord.read(folder)
+        made = record.rows
+        if made is None:  # its log failed to ingest ("None": it could not even be read)
             skipped.append(
-                {
-                    "source": str(record["origin"]),
-                    "sha256": str(record["sha256"]),
-                    "error": str(record["error"]),
-                }
+                {"source": record.origin, "sha256": str(record.sha256), "error": record.error}
             )
             continue
-        episode = dict(record["episode"])
+        episode = dict(made.episode)
         episode["episode_index"] = index
         episode["source_log"] = None
-        if record["has_log"]:
+        if record.has_log:
             rel = f"logs/episode_{index:06d}.mcap"
             _link(folder / LOG, stage / rel)
             episode["source_log"] = rel
@@ -362,9 +359,9 @@ def _assemble(
                     part.select(pl.lit(index, pl.Int64).alias("episode_index"), pl.all())
                 )
         rows["episodes"].append(episode)
-        rows["transitions"].extend({**t, "episode_index": index} for t in record["transitions"])
-        rows["problems"].append({**record["problem"], "episode_index": index})
-        label = {**record["label"], "episode_index": index}
+        rows["transitions"].extend({**t, "episode_index": index} for t in made.transitions)
+        rows["problems"].append({**made.problem, "episode_index": index})
+        label = {**made.label, "episode_index": index}
         label_stats["tamp_checks"] += int(label["tamp_checks"])
         label_stats["queries"] += int(label["queries"])
         label_stats["label_time_s"] += float(label.pop("time_s") or 0.0)

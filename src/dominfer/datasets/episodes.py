@@ -2,8 +2,9 @@
 
 A job (:class:`EpisodeJob`) is either a problem to generate (task, objects, seed) or a log to
 build from. :func:`run_job` does it and leaves its result in the work folder as
-``ep-<index>/``: ``record.json`` (the episode's rows of ``episodes``, ``transitions``,
-``problems`` and ``labels``, or the error of a log that failed to ingest) and, when there is a
+``ep-<index>/``: ``record.json`` (:class:`~dominfer.datasets.episode_record.EpisodeRecord`:
+the episode's rows of ``episodes``, ``transitions``, ``problems`` and ``labels``, or the error
+of a log that failed to ingest) and, when there is a
 log, ``log.mcap``, ``poses.parquet`` and ``atoms.parquet``. The folder is written under a
 temporary name and renamed into place, so a finished episode is either there whole or not at
 all: a killed run resumes by running the jobs that have no folder.
@@ -28,6 +29,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from dominfer.datasets.episode_record import RECORD, EpisodeRecord, EpisodeRows
 from dominfer.datasets.labels import Label, LabelConfig, label_problem
 from dominfer.datasets.manifest import sha256_file
 from dominfer.errors import DatasetError, DominferError
@@ -38,7 +40,6 @@ from dominfer.logic.vocabulary import Vocabulary
 from dominfer.rollout.demonstrator import DemoConfig, record_demo
 from dominfer.sim.tasks import TASKS, sample_problem
 
-RECORD = "record.json"
 LOG = "log.mcap"
 POSES = "poses.parquet"
 ATOMS = "atoms.parquet"
@@ -111,7 +112,7 @@ def run_job(job: EpisodeJob, config: EpisodeConfig, work: str) -> str:
     """Make episode ``job`` into ``work/<job.folder>`` unless it is there; returns its status."""
     target = Path(work) / job.folder
     if (target / RECORD).exists():
-        return str(json.loads((target / RECORD).read_text(encoding="utf-8"))["status"])
+        return EpisodeRecord.read(target).status
     vocab = Vocabulary.default()
     if config.vocabulary_fingerprint and vocab.fingerprint() != config.vocabulary_fingerprint:
         raise DatasetError(
@@ -124,11 +125,11 @@ def run_job(job: EpisodeJob, config: EpisodeConfig, work: str) -> str:
             record = _generate(job, config, vocab, stage)
         else:
             record = _build(job, config, vocab, stage)
-        (stage / RECORD).write_text(json.dumps(record, indent=1), encoding="utf-8")
+        record.write(stage)
         _place(stage, target)
     finally:
         shutil.rmtree(stage, ignore_errors=True)
-    return str(record["status"])
+    return record.status
 
 
 def _place(stage: Path, target: Path) -> None:
@@ -143,7 +144,7 @@ def _place(stage: Path, target: Path) -> None:
 
 def _generate(
     job: EpisodeJob, config: EpisodeConfig, vocab: Vocabulary, stage: Path
-) -> dict[str, Any]:
+) -> EpisodeRecord:
     if job.task is None or job.n_objects is None or job.seed is None:
         raise DatasetError(f"generate job {job.index} needs a task, an object count and a seed")
     problem = sample_problem(job.task, job.n_objects, job.seed)
@@ -159,9 +160,7 @@ def _generate(
     return _record(job, problem, result, label, status, "generated", "", vocab, stage)
 
 
-def _build(
-    job: EpisodeJob, config: EpisodeConfig, vocab: Vocabulary, stage: Path
-) -> dict[str, Any]:
+def _build(job: EpisodeJob, config: EpisodeConfig, vocab: Vocabulary, stage: Path) -> EpisodeRecord:
     source = Path(str(job.log))
     try:
         shutil.copyfile(source, stage / LOG)
@@ -169,13 +168,7 @@ def _build(
     except (DominferError, OSError) as exc:
         (stage / LOG).unlink(missing_ok=True)
         sha = sha256_file(source) if source.is_file() else None
-        return {
-            "status": "failed",
-            "index": job.index,
-            "origin": source.name,
-            "sha256": sha,
-            "error": str(exc),
-        }
+        return EpisodeRecord.failure(job.index, source.name, sha, str(exc))
     problem = _known_problem(result)
     label = None
     if problem is not None and config.labels:
@@ -231,8 +224,8 @@ def _record(
     detail: str,
     vocab: Vocabulary,
     stage: Path | None = None,
-) -> dict[str, Any]:
-    """The episode's rows as JSON (``episode_index`` and ``source_log`` are set on assembly)."""
+) -> EpisodeRecord:
+    """The episode's rows (``episode_index`` and ``source_log`` are set on assembly)."""
     scene = result.log.scene if result is not None else None
     if problem is not None:
         episode_id = problem.name
@@ -278,15 +271,13 @@ def _record(
         }
         for i, s in enumerate(steps)
     ]
-    return {
-        "status": status,
-        "index": job.index,
-        "has_log": stage is not None,
-        "episode": episode,
-        "transitions": transitions,
-        "problem": _problem_row(episode_id, problem, result, vocab),
-        "label": _label_row(episode_id, task_name, status, label, vocab),
-    }
+    rows = EpisodeRows(
+        episode,
+        tuple(transitions),
+        _problem_row(episode_id, problem, result, vocab),
+        _label_row(episode_id, task_name, status, label, vocab),
+    )
+    return EpisodeRecord(status, job.index, rows, has_log=stage is not None)
 
 
 def _problem_row(
