@@ -20,7 +20,7 @@ import time
 from pathlib import Path
 
 from dominfer.datasets.build import GenerateConfig, generate
-from dominfer.datasets.executors import ExecutorConfig, import_ray
+from dominfer.executor import ExecutorConfig, executor_kind, import_ray
 
 
 def run(config: GenerateConfig, executor: ExecutorConfig) -> tuple[float, float, str]:
@@ -67,7 +67,7 @@ def main() -> None:
     fingerprints = set()
     for kind in args.executors:
         for workers in args.workers:
-            wall, startup, fingerprint = run(config, ExecutorConfig(kind, workers))  # type: ignore[arg-type]
+            wall, startup, fingerprint = run(config, ExecutorConfig(executor_kind(kind), workers))
             rate = episodes / wall
             rates[kind, workers] = rate
             fingerprints.add(fingerprint)

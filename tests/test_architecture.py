@@ -14,7 +14,7 @@ from pathlib import Path
 SRC = Path(__file__).resolve().parents[1] / "src" / "dominfer"
 
 # DESIGN.md's table, lowest layer first; the shared base (the version, the exception tree, the
-# atomic file helpers) sits under every row.
+# atomic file helpers, the executor of parallel sweeps) sits under every row.
 ROWS: tuple[tuple[str, ...], ...] = (
     ("logic",),
     ("log_format", "log_writer"),
@@ -29,7 +29,7 @@ ROWS: tuple[tuple[str, ...], ...] = (
     ("eval",),
     ("cli",),
 )
-BASE = frozenset({"", "errors", "atomic"})
+BASE = frozenset({"", "errors", "atomic", "executor"})
 RANK = {package: row for row, packages in enumerate(ROWS) for package in packages}
 
 

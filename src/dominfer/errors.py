@@ -165,6 +165,10 @@ class InferenceError(StageError, RuntimeError):
     """Domain inference could not run on the given inputs."""
 
 
+class ExecutorError(StageError, ValueError):
+    """Jobs cannot run as asked: an unknown executor, no workers, a Ray address without Ray."""
+
+
 class VizError(StageError, RuntimeError):
     """A Rerun recording could not be written from the given log or inference report."""
 

@@ -11,9 +11,9 @@ import pytest
 
 from dominfer.datasets import Dataset
 from dominfer.datasets.build import BuildConfig, GenerateConfig, build, generate
-from dominfer.datasets.executors import ExecutorConfig
 from dominfer.datasets.tables import TABLES
-from dominfer.errors import DatasetError, MissingExtraError
+from dominfer.errors import DatasetError
+from dominfer.executor import ExecutorConfig
 from dominfer.logic.task_problem import TaskProblem
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.sim.tasks import sample_problem, task
@@ -106,17 +106,3 @@ def test_bad_configs_are_refused() -> None:
         GenerateConfig(("stacking",), 1, (1,))
     with pytest.raises(DatasetError, match="listed twice"):
         GenerateConfig(("stacking", "stacking"))
-    with pytest.raises(DatasetError, match="workers"):
-        ExecutorConfig("local", 0)
-    with pytest.raises(DatasetError, match="needs --executor ray"):
-        ExecutorConfig("local", 1, "auto")
-
-
-def test_ray_missing_names_the_extra(monkeypatch: pytest.MonkeyPatch) -> None:
-    import sys
-
-    from dominfer.datasets.executors import import_ray
-
-    monkeypatch.setitem(sys.modules, "ray", None)
-    with pytest.raises(MissingExtraError, match=r"dominfer\[ray\]"):
-        import_ray()

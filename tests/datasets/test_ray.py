@@ -8,7 +8,7 @@ import pytest
 
 from dominfer.datasets import Dataset
 from dominfer.datasets.build import generate
-from dominfer.datasets.executors import ExecutorConfig
+from dominfer.executor import ExecutorConfig
 from tests.datasets.conftest import TINY
 
 pytestmark = pytest.mark.slow

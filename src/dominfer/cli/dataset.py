@@ -12,13 +12,13 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 from typer.core import TyperCommand
 
+from dominfer.cli.options import EXECUTOR, RAY_ADDRESS, executor_config
 from dominfer.cli.output import reports_errors
 from dominfer.cli.scene_option import FRAME_NAME, GRIPPER_FRAME, POSE_TOPIC, SCENE, log_reader
 
 if TYPE_CHECKING:
     from dominfer.datasets.build import BuildResult
     from dominfer.datasets.dataset import Dataset
-    from dominfer.datasets.executors import ExecutorConfig
 
 app = typer.Typer(
     help=(
@@ -73,14 +73,6 @@ def _progress(console: Console, label: str) -> Progress:
     )
 
 
-def _executor(kind: str, workers: int, address: str | None) -> ExecutorConfig:
-    from dominfer.datasets.executors import ExecutorConfig
-
-    if kind not in ("local", "ray"):
-        raise typer.BadParameter(f"{kind!r}: use local or ray", param_hint="--executor")
-    return ExecutorConfig(kind, workers, address)  # type: ignore[arg-type]
-
-
 def _run_with_progress(label: str, run: Any) -> BuildResult:
     console = Console(stderr=True)
     with _progress(console, label) as progress:
@@ -126,11 +118,9 @@ def generate(
         None, "--version", help="Version to write (default: 1.0.0, or the next minor)."
     ),
     root: Path = typer.Option(Path("datasets"), "--root", help=ROOT_HELP),
-    executor: str = typer.Option("local", "--executor", help="local (process pool) or ray."),
+    executor: str = EXECUTOR,
     workers: int = typer.Option(1, "--workers", min=1, help="Jobs run at once."),
-    ray_address: str | None = typer.Option(
-        None, "--ray-address", help="Ray cluster to use (ray.init(address=...)); default local."
-    ),
+    ray_address: str | None = RAY_ADDRESS,
 ) -> None:
     """Sample problems in the simulator, record a demonstration of each, ingest and label it.
 
@@ -142,7 +132,7 @@ def generate(
     from dominfer.datasets.build import generate as run
 
     config = GenerateConfig(tuple(tasks), per_task, tuple(objects), seed)
-    ex = _executor(executor, workers, ray_address)
+    ex = executor_config(executor, workers, ray_address)
     result = _run_with_progress(
         "generating",
         lambda advance: run(root, name, config, version=version, executor=ex, progress=advance),
@@ -164,11 +154,9 @@ def build_(
     labels: bool = typer.Option(
         True, "--labels/--no-labels", help="Label logs of a known task and seed (TAMP checks)."
     ),
-    executor: str = typer.Option("local", "--executor", help="local (process pool) or ray."),
+    executor: str = EXECUTOR,
     workers: int = typer.Option(1, "--workers", min=1, help="Jobs run at once."),
-    ray_address: str | None = typer.Option(
-        None, "--ray-address", help="Ray cluster to use (ray.init(address=...)); default local."
-    ),
+    ray_address: str | None = RAY_ADDRESS,
     scene: Path | None = SCENE,
     pose_topic: list[str] = POSE_TOPIC,
     frame_name: list[str] = FRAME_NAME,
@@ -184,7 +172,7 @@ def build_(
 
     reader = log_reader(scene, pose_topic, frame_name, gripper_frame)
     config = BuildConfig(labels=labels, ingest=IngestConfig(reader=reader))
-    ex = _executor(executor, workers, ray_address)
+    ex = executor_config(executor, workers, ray_address)
     result = _run_with_progress(
         "building",
         lambda advance: build(

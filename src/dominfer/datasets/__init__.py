@@ -16,7 +16,7 @@ The API, the contract that training code relies on:
 ``generate(root, name, GenerateConfig(tasks=...), executor=ExecutorConfig(...))``
     samples, demonstrates, ingests and labels problems in the simulator; resumable
     (:mod:`~dominfer.datasets.build`); labels by the paper's procedure
-    (:mod:`~dominfer.datasets.labels`).
+    (:mod:`~dominfer.datasets.labels`); the jobs run on :mod:`dominfer.executor`.
 ``build(root, name, logs, BuildConfig())``
     the same from existing MCAP logs.
 ``load_training_view(root, "name@1.0.0", split="task:stacking:train")``
@@ -40,8 +40,8 @@ from dominfer.datasets.store import VerifyReport, verify
 
 if TYPE_CHECKING:
     from dominfer.datasets.build import BuildConfig, BuildResult, GenerateConfig, build, generate
-    from dominfer.datasets.executors import ExecutorConfig
     from dominfer.datasets.training import load_training_view
+    from dominfer.executor import ExecutorConfig
 
 __all__ = [
     "BuildConfig",
@@ -65,7 +65,7 @@ _LAZY = {
     "GenerateConfig": "dominfer.datasets.build",
     "build": "dominfer.datasets.build",
     "generate": "dominfer.datasets.build",
-    "ExecutorConfig": "dominfer.datasets.executors",
+    "ExecutorConfig": "dominfer.executor",
     "load_training_view": "dominfer.datasets.training",
 }
 

@@ -8,7 +8,7 @@ with or without action labels); a log whose scene names a known task and seed is
 without is kept as ``unlabelled``, one that fails to ingest is skipped and recorded in the
 manifest's ``skipped``.
 
-Both run their episode jobs on an executor (:mod:`dominfer.datasets.executors`) into a work
+Both run their episode jobs on an executor (:mod:`dominfer.executor`) into a work
 folder ``<root>/<name>/.work/<config hash>/``, one finished episode per folder, then assemble the
 tables and write the version in one step (:func:`~dominfer.datasets.store.write_version`) and
 remove the work folder. A killed run, started again with the same config, finds the finished
@@ -28,6 +28,7 @@ import time
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager, suppress
 from dataclasses import dataclass, field
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -42,8 +43,8 @@ from dominfer.datasets.episodes import (
     EpisodeConfig,
     EpisodeJob,
     jsonable,
+    run_job,
 )
-from dominfer.datasets.executors import ExecutorConfig, run_jobs
 from dominfer.datasets.labels import LabelConfig
 from dominfer.datasets.manifest import (
     DATASET_FORMAT,
@@ -65,6 +66,7 @@ from dominfer.datasets.store import (
 )
 from dominfer.datasets.tables import TABLES, frame, schema_text, table_file
 from dominfer.errors import DatasetError
+from dominfer.executor import ExecutorConfig, parallel_map
 from dominfer.ingest.pipeline import IngestConfig
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.rollout.demonstrator import DemoConfig
@@ -282,14 +284,11 @@ def _make(
         count = len(finished)
         if progress is not None:
             progress(count, len(jobs))
-
-        def on_done(job: EpisodeJob, status: str) -> None:
-            nonlocal count
+        run = partial(run_job, config=episode, work=str(work))
+        for _status in parallel_map(run, todo, executor or ExecutorConfig()):
             count += 1
             if progress is not None:
                 progress(count, len(jobs))
-
-        run_jobs(todo, episode, str(work), executor or ExecutorConfig(), on_done)
         target_version = version or next_version(root, name)
         elapsed = time.perf_counter() - started
         stats = {
