@@ -165,6 +165,10 @@ class InferenceError(StageError, RuntimeError):
     """Domain inference could not run on the given inputs."""
 
 
+class EvalError(StageError, RuntimeError):
+    """An evaluation could not run, or its results folder is not what it should be."""
+
+
 class ExecutorError(StageError, ValueError):
     """Jobs cannot run as asked: an unknown executor, no workers, a Ray address without Ray."""
 

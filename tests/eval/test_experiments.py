@@ -5,10 +5,10 @@ from pathlib import Path
 
 import pytest
 
-from dominfer.errors import UnknownNameError
+from dominfer.errors import EvalError, UnknownNameError
 from dominfer.eval.experiments import EvalConfig, plan_eval, preset, run_eval
 from dominfer.eval.figures import PAPER_LABEL, method_styles, summary_markdown, write_figures
-from dominfer.eval.results import EvalError, ResultRow, ResultStore
+from dominfer.eval.results import ResultRow, ResultStore
 from dominfer.inference.report import InferenceReport
 
 

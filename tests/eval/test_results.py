@@ -7,7 +7,8 @@ import duckdb
 import polars as pl
 import pytest
 
-from dominfer.eval.results import RESULTS_FILE, EvalError, ResultRow, ResultStore, read_results
+from dominfer.errors import EvalError
+from dominfer.eval.results import RESULTS_FILE, ResultRow, ResultStore, read_results
 
 
 def row(method: str = "ours-uniform", seed: int = 1, success: bool = True) -> ResultRow:

@@ -17,8 +17,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from dominfer.atomic import atomic_write_text
-from dominfer.errors import DominferError
-from dominfer.eval.results import EvalError, ResultRow, case_key
+from dominfer.errors import DominferError, EvalError
+from dominfer.eval.results import ResultRow, case_key
 
 if TYPE_CHECKING:
     from dominfer.sim.world import Fidelity

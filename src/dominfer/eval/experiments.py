@@ -17,6 +17,7 @@ from typing import TypeVar
 import polars as pl
 
 from dominfer.atomic import atomic_write_text
+from dominfer.errors import EvalError
 from dominfer.eval.cases import (
     DONE,
     METHODS,
@@ -29,7 +30,7 @@ from dominfer.eval.cases import (
     run_case,
 )
 from dominfer.eval.executor import EXECUTORS, parallel_map
-from dominfer.eval.results import EvalError, ResultRow, ResultStore
+from dominfer.eval.results import ResultRow, ResultStore
 from dominfer.sim.tasks import MAX_OBJECTS
 
 T = TypeVar("T")

@@ -21,15 +21,11 @@ from typing import Any
 import polars as pl
 
 from dominfer.atomic import atomic_path, atomic_write_text
-from dominfer.errors import StageError
+from dominfer.errors import EvalError
 
 RESULTS_FORMAT = "dominfer.eval-results/1"
 RESULTS_FILE = "results.parquet"
 _SAFE = re.compile(r"[^A-Za-z0-9_.-]+")
-
-
-class EvalError(StageError, RuntimeError):
-    """An evaluation could not run, or its results folder is not what it should be."""
 
 
 @dataclass(frozen=True)
