@@ -6,32 +6,33 @@ from pathlib import Path
 import pytest
 
 from dominfer.errors import EvalError, UnknownNameError
-from dominfer.eval.experiments import EvalConfig, plan_eval, preset, run_eval
+from dominfer.eval.experiments import EvalConfig, experiment_jobs, preset, run_eval
 from dominfer.eval.figures import PAPER_LABEL, method_styles, summary_markdown, write_figures
 from dominfer.eval.results import ResultRow, ResultStore
+from dominfer.executor import ExecutorConfig
 from dominfer.inference.report import InferenceReport
 
 
-def test_the_success_plan_covers_every_task_method_and_count(tmp_path: Path) -> None:
+def test_the_success_jobs_cover_every_task_method_and_count(tmp_path: Path) -> None:
     config = EvalConfig(
         "success", ("stacking", "labeling"), ("ours-uniform", "bc-hybrid"), objects=(2, 3, 4),
         problems=2,
     )  # fmt: skip
-    plan = plan_eval(config, tmp_path)
-    by = {(c.method, c.task): [] for c in plan.cases}  # type: dict[tuple[str, str], list[int]]
-    for c in plan.cases:
+    jobs = experiment_jobs(config, tmp_path)
+    by = {(c.method, c.task): [] for c in jobs.cases}  # type: dict[tuple[str, str], list[int]]
+    for c in jobs.cases:
         by[(c.method, c.task)].append(c.objects)
     assert by[("ours-uniform", "stacking")] == [2, 2, 3, 3, 4, 4]
     assert by[("ours-uniform", "labeling")] == [3, 3, 4, 4]  # composed tasks from 3 objects
     assert by[("bc-hybrid", "stacking")] == [2, 2, 3, 3, 4, 4]
     assert ("bc-hybrid", "labeling") not in by  # policies are trained per basic task
-    assert any("bc-hybrid on labeling" in s for s in plan.skipped)
-    assert len(plan.preparations) == 3  # one per (method, task) the cases need
-    assert len({c.key for c in plan.cases}) == len(plan.cases)
+    assert any("bc-hybrid on labeling" in s for s in jobs.skipped)
+    assert len(jobs.preparations) == 3  # one per (method, task) the cases need
+    assert len({c.key for c in jobs.cases}) == len(jobs.cases)
     # fresh problems are neither the demonstration (seed 0) nor Q_v (seeds 1000…)
-    assert all(c.seed >= 7000 for c in plan.cases)
+    assert all(c.seed >= 7000 for c in jobs.cases)
     # beyond nine objects, each task goes as far as its fixtures allow
-    big = plan_eval(replace(config, objects=(9, 12, 15), problems=1), tmp_path)
+    big = experiment_jobs(replace(config, objects=(9, 12, 15), problems=1), tmp_path)
     assert sorted(c.objects for c in big.cases if c.task == "labeling" and "ours" in c.method) == [
         9, 12, 15,
     ]  # fmt: skip
@@ -44,16 +45,16 @@ def test_the_success_plan_covers_every_task_method_and_count(tmp_path: Path) -> 
 def test_search_cost_runs_rib_with_several_seeds_and_sizes_share_preparations(
     tmp_path: Path,
 ) -> None:
-    plan = plan_eval(preset("quick", "search-cost"), tmp_path)
-    rib = [c.seed for c in plan.cases if c.method == "rib" and c.task == "stacking"]
-    assert rib == [0, 1] and not plan.preparations
+    jobs = experiment_jobs(preset("quick", "search-cost"), tmp_path)
+    rib = [c.seed for c in jobs.cases if c.method == "rib" and c.task == "stacking"]
+    assert rib == [0, 1] and not jobs.preparations
     sizes = replace(preset("quick", "validation-size"), tasks=("stacking",), sizes=(1, 3))
-    plan = plan_eval(sizes, tmp_path)
-    assert sorted({c.method for c in plan.cases}) == ["ours-uniform-qv1", "ours-uniform-qv3"]
-    assert sorted(p.validation for p in plan.preparations) == [1, 3]
+    jobs = experiment_jobs(sizes, tmp_path)
+    assert sorted({c.method for c in jobs.cases}) == ["ours-uniform-qv1", "ours-uniform-qv3"]
+    assert sorted(p.validation for p in jobs.preparations) == [1, 3]
     # the success experiment's inference (|Q_v| = 3) is the validation-size one for k = 3
-    success = plan_eval(replace(preset("quick", "success"), tasks=("stacking",)), tmp_path)
-    assert success.preparations[0].folder in {p.folder for p in plan.preparations}
+    success = experiment_jobs(replace(preset("quick", "success"), tasks=("stacking",)), tmp_path)
+    assert success.preparations[0].folder in {p.folder for p in jobs.preparations}
 
 
 def test_bad_configs_are_refused() -> None:
@@ -73,7 +74,7 @@ def test_bad_configs_are_refused() -> None:
 
 def test_a_run_resumes_without_redoing_finished_cases(tmp_path: Path) -> None:
     config = EvalConfig("success", ("stacking",), ("ours-uniform",), objects=(2, 3), problems=1,
-                        workers=1)  # fmt: skip
+                        executor=ExecutorConfig())  # fmt: skip
     rows: list[ResultRow] = []
     table = run_eval(config, tmp_path, on_row=rows.append)
     assert len(table) == 2 and len(rows) == 2
@@ -93,7 +94,7 @@ def test_validation_size_cases_plan_with_the_domain_inferred_from_k_problems(
     tmp_path: Path,
 ) -> None:
     config = EvalConfig("validation-size", ("stacking",), ("ours-uniform",), objects=(3,),
-                        problems=1, sizes=(1,), workers=1)  # fmt: skip
+                        problems=1, sizes=(1,), executor=ExecutorConfig())  # fmt: skip
     table = run_eval(config, tmp_path)
     (row,) = table.iter_rows(named=True)
     assert row["method"] == "ours-uniform-qv1" and row["validation"] == 1

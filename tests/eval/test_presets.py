@@ -9,7 +9,7 @@ import pytest
 from typer.testing import CliRunner
 
 from dominfer.cli.main import app
-from dominfer.eval.experiments import plan_eval, preset
+from dominfer.eval.experiments import experiment_jobs, preset
 from dominfer.eval.results import read_results
 
 runner = CliRunner()
@@ -21,7 +21,7 @@ def test_the_three_experiments_run_end_to_end(tmp_path: Path) -> None:
     result = runner.invoke(app, ["eval", "success", "--preset", "quick", "-o", str(out)])
     assert result.exit_code == 0, result.output
     table = read_results(out)
-    expected = {c.key for c in plan_eval(preset("quick", "success"), out).cases}
+    expected = {c.key for c in experiment_jobs(preset("quick", "success"), out).cases}
     rows = table.filter(table["experiment"] == "success")
     assert len(rows) == len(expected) == 28
     assert rows["success"].mean() >= 0.9, rows.filter(~rows["success"]).select("task", "detail")

@@ -17,6 +17,7 @@ from rich.progress import (
     TimeRemainingColumn,
 )
 
+from dominfer.cli.options import EXECUTOR, RAY_ADDRESS, executor_config
 from dominfer.cli.output import reports_errors
 
 app = typer.Typer(
@@ -30,9 +31,7 @@ _TASKS = typer.Option(None, "--task", "-t", help="Tasks (repeatable; default: th
 _METHODS = typer.Option(None, "--method", "-m", help="Methods (repeatable; default: preset's).")
 _OBJECTS = typer.Option(None, "--objects", "-n", help="Object counts (repeatable, up to 15).")
 _PROBLEMS = typer.Option(None, "--problems", min=1, help="Fresh problems per object count.")
-_EXECUTOR = typer.Option("process", "--executor", help="process (a local pool) or ray.")
 _WORKERS = typer.Option(2, "--workers", "-j", min=1, help="Parallel workers.")
-_RAY = typer.Option(None, "--ray-address", help="Join this Ray cluster (with --executor ray).")
 _LIMIT = typer.Option(30.0, "--limit-s", help="Time limit per fresh problem, seconds.")
 
 
@@ -58,8 +57,8 @@ def _run(experiment: str, preset: str, out: Path, **overrides: Any) -> None:
     ) as progress:
         bars: dict[str, Any] = {}
 
-        def planned(plan: Any, preparations: int, cases: int) -> None:
-            for note in plan.skipped:
+        def planned(jobs: Any, preparations: int, cases: int) -> None:
+            for note in jobs.skipped:
                 console.print(f"skipped: {note}")
             bars["prep"] = progress.add_task("preparing", total=preparations)
             bars["cases"] = progress.add_task(experiment, total=cases)
@@ -70,7 +69,7 @@ def _run(experiment: str, preset: str, out: Path, **overrides: Any) -> None:
         def finished(row: Any) -> None:
             progress.advance(bars["cases"])
 
-        table = run_eval(config, out, on_prepared=prepared, on_row=finished, on_plan=planned)
+        table = run_eval(config, out, on_prepared=prepared, on_row=finished, on_jobs=planned)
     written = write_figures(table, out / "figures")
     typer.echo(summary_markdown(table.filter(table["experiment"] == experiment)))
     typer.echo(f"results: {out / 'results.parquet'} ({len(table)} rows)")
@@ -90,9 +89,9 @@ def success(
     dataset: str = typer.Option(
         "", "--dataset", help="The BC policies' training set, ROOT:NAME@VERSION."
     ),
-    executor: str = _EXECUTOR,
+    executor: str = EXECUTOR,
     workers: int = _WORKERS,
-    ray_address: str | None = _RAY,
+    ray_address: str | None = RAY_ADDRESS,
 ) -> None:
     """Planning success on fresh problems against the number of objects, per task and method
     (ours with a learned and a uniform prior from one demonstration per task; the BC policies)."""
@@ -103,9 +102,7 @@ def success(
         **_overrides(tasks=tasks, methods=methods, objects=objects, problems=problems),
         limit_s=limit_s,
         dataset=dataset,
-        executor=executor,
-        workers=workers,
-        ray_address=ray_address,
+        executor=executor_config(executor, workers, ray_address),
     )
 
 
@@ -118,9 +115,9 @@ def search_cost(
     methods: list[str] | None = _METHODS,
     rib_seeds: list[int] | None = typer.Option(None, "--rib-seed", help="Seeds of RIB's runs."),
     prior: str = typer.Option("uniform", "--prior", help="The prior of every search."),
-    executor: str = _EXECUTOR,
+    executor: str = EXECUTOR,
     workers: int = _WORKERS,
-    ray_address: str | None = _RAY,
+    ray_address: str | None = RAY_ADDRESS,
 ) -> None:
     """Motion-planner queries (requested and issued), candidates and wall time of ours, RIB,
     contraction and blind hill-climbing, per task."""
@@ -130,9 +127,7 @@ def search_cost(
         out,
         **_overrides(tasks=tasks, methods=methods, rib_seeds=rib_seeds),
         prior=prior,
-        executor=executor,
-        workers=workers,
-        ray_address=ray_address,
+        executor=executor_config(executor, workers, ray_address),
     )
 
 
@@ -147,9 +142,9 @@ def validation_size(
     objects: list[int] | None = _OBJECTS,
     problems: int | None = _PROBLEMS,
     limit_s: float = _LIMIT,
-    executor: str = _EXECUTOR,
+    executor: str = EXECUTOR,
     workers: int = _WORKERS,
-    ray_address: str | None = _RAY,
+    ray_address: str | None = RAY_ADDRESS,
 ) -> None:
     """Success of the inferred domain on fresh problems for |Q_v| = 1, 2, 3, 5 per task."""
     _run(
@@ -158,9 +153,7 @@ def validation_size(
         out,
         **_overrides(tasks=tasks, methods=methods, sizes=sizes, objects=objects, problems=problems),
         limit_s=limit_s,
-        executor=executor,
-        workers=workers,
-        ray_address=ray_address,
+        executor=executor_config(executor, workers, ray_address),
     )
 
 

@@ -5,25 +5,25 @@ the one demonstration and infers a domain from it, or trains a policy) and leave
 its folder; a :class:`Case` then solves one fresh problem with it, or (``search-cost``) runs one
 search. Both are plain frozen data, so they pickle to a process pool or a Ray cluster, and both
 write nothing but their own folder: a killed run leaves no half-made preparation behind
-(``prepared.json`` is written last).
+(``prepared.json``, :class:`~dominfer.eval.prepared.PreparationRecord`, is written last).
 """
 
 from __future__ import annotations
 
-import json
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
-from dominfer.atomic import atomic_write_text
 from dominfer.errors import DominferError, EvalError
+from dominfer.eval.prepared import (
+    InferenceSummary,
+    PreparationRecord,
+    TrainingSummary,
+)
 from dominfer.eval.results import ResultRow, case_key
+from dominfer.sim.fidelity import Fidelity
 
-if TYPE_CHECKING:
-    from dominfer.sim.world import Fidelity
-
-DONE = "prepared.json"
 DEMO_OBJECTS = 3  # objects of the one demonstration per task (as in the paper's set-up)
 
 
@@ -71,7 +71,7 @@ class Preparation:
     folder: str
     validation: int = 3  # |Q_v| of the inference
     seed: int = 0  # the demonstration's and the search's seed
-    fidelity: str = "kinematic"
+    fidelity: Fidelity = Fidelity.KINEMATIC
     dataset: str = ""  # policy methods: the training dataset, ``ROOT:NAME@VERSION``
 
 
@@ -86,7 +86,7 @@ class Case:
     seed: int
     prepared: str = ""  # the preparation's folder ("" for a search-cost case)
     limit_s: float = 30.0  # the paper's limit per problem
-    fidelity: str = "kinematic"
+    fidelity: Fidelity = Fidelity.KINEMATIC
     validation: int = 3
     demo: str = ""  # search-cost: the demonstration log
     prior: str = "uniform"  # search-cost: the prior of every method's search
@@ -102,43 +102,38 @@ def fresh_seed(objects: int, index: int) -> int:
     return 7000 + 100 * objects + index
 
 
-def is_prepared(folder: str | Path) -> bool:
-    """Whether a preparation finished in ``folder``."""
-    return (Path(folder) / DONE).is_file()
-
-
 def prepare(job: Preparation) -> str:
     """Run a preparation (in a worker); returns its folder. Errors are kept in ``prepared.json``
     (the method then fails its cases with that reason) rather than raised."""
-    from dominfer.sim.world import Fidelity
-
     folder = Path(job.folder)
     folder.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
-    info: dict[str, object] = {"method": job.method, "task": job.task}
+    record = PreparationRecord(job.method, job.task)
     try:
         chosen = method(job.method)
         if chosen.kind == "domain":
-            info |= _infer(job, chosen, folder, Fidelity(job.fidelity))
+            omega, inference = _infer(job, chosen, folder)
+            record = replace(record, omega=omega, inference=inference)
         elif chosen.kind == "given":
             raise EvalError("a given domain is copied in, not prepared", file=folder)
         else:
-            info |= _train_policy(job, chosen, folder)
-        info["error"] = ""
+            record = replace(record, training=_train_policy(job, chosen, folder))
     except DominferError as exc:
-        info["error"] = str(exc)
-    info["time_s"] = round(time.perf_counter() - started, 3)
-    atomic_write_text(folder / DONE, json.dumps(info, indent=2) + "\n")
+        record = replace(record, error=str(exc))
+    replace(record, time_s=round(time.perf_counter() - started, 3)).write(folder)
     return str(folder)
 
 
-def _infer(job: Preparation, chosen: Method, folder: Path, mode: Fidelity) -> dict[str, object]:
+def _infer(
+    job: Preparation, chosen: Method, folder: Path
+) -> tuple[tuple[str, ...], InferenceSummary]:
     from dominfer.inference.pipeline import InferConfig, infer
     from dominfer.planning.execute import TampConfig
     from dominfer.rollout.demonstrator import DemoConfig, record_demo
     from dominfer.sim.tasks import task as find_task
 
     n = max(DEMO_OBJECTS, find_task(job.task).min_objects)
+    mode = job.fidelity
     demo = record_demo(job.task, n, job.seed, folder / "demo.mcap", DemoConfig(fidelity=mode))
     config = InferConfig(
         search=chosen.search,
@@ -151,17 +146,13 @@ def _infer(job: Preparation, chosen: Method, folder: Path, mode: Fidelity) -> di
     result = infer([demo.path], config)
     result.write(folder)
     totals = result.report.totals
-    return {
-        "success": result.success,
-        "omega": list(result.report.omega),
-        "candidates": totals.candidates,
-        "queries": totals.queries,
-        "requested": totals.requested_queries,
-        "search_s": totals.time_s,
-    }
+    summary = InferenceSummary(
+        result.success, totals.candidates, totals.queries, totals.requested_queries, totals.time_s
+    )
+    return tuple(result.report.omega), summary
 
 
-def _train_policy(job: Preparation, chosen: Method, folder: Path) -> dict[str, object]:
+def _train_policy(job: Preparation, chosen: Method, folder: Path) -> TrainingSummary:
     from dominfer.models.bc import BCTrainConfig, Variant, save_policy, train_bc
 
     if not job.dataset:
@@ -174,15 +165,15 @@ def _train_policy(job: Preparation, chosen: Method, folder: Path) -> dict[str, o
     trained = train_bc(
         root or "datasets", ref, BCTrainConfig(job.task, variant=Variant(chosen.policy))
     )
-    summary: dict[str, object] = {
-        "dataset": trained.dataset,
-        "train_pairs": trained.train_pairs,
-        "train_accuracy": trained.train_accuracy,
-        "validation_accuracy": trained.validation_accuracy,
-        "epochs": trained.epochs,
-        "train_s": round(trained.time_s, 3),
-    }
-    save_policy(trained.policy, folder / "policy", training=summary)
+    summary = TrainingSummary(
+        trained.dataset,
+        trained.train_pairs,
+        trained.train_accuracy,
+        trained.validation_accuracy,
+        trained.epochs,
+        round(trained.time_s, 3),
+    )
+    save_policy(trained.policy, folder / "policy", training=summary.to_dict())
     return summary
 
 
@@ -200,12 +191,12 @@ def run_case(case: Case) -> ResultRow:
     try:
         if case.experiment == "search-cost":
             return _search_case(case, started)
-        info = json.loads((Path(case.prepared) / DONE).read_text(encoding="utf-8"))
-        if info.get("error"):
-            return _row(case, started, reason="preparation failed", detail=str(info["error"]))
-        chosen = method(str(info["method"]))  # a case's name may add to it: ours-uniform-qv1
+        prepared = PreparationRecord.read(case.prepared)
+        if prepared.error:
+            return _row(case, started, reason="preparation failed", detail=prepared.error)
+        chosen = method(prepared.method)  # a case's name may add to it: ours-uniform-qv1
         if chosen.kind in ("domain", "given"):
-            return _domain_case(case, info, started)
+            return _domain_case(case, prepared, started)
         return _policy_case(case, started)
     except DominferError as exc:
         return _row(case, started, reason="error", detail=str(exc))
@@ -229,20 +220,18 @@ def _row(case: Case, started: float, **measured: Any) -> ResultRow:
     )
 
 
-def _domain_case(case: Case, info: dict[str, object], started: float) -> ResultRow:
+def _domain_case(case: Case, prepared: PreparationRecord, started: float) -> ResultRow:
     from dominfer.logic.pddl_io import read_domain
     from dominfer.logic.vocabulary import Vocabulary
     from dominfer.planning.execute import TampConfig
     from dominfer.planning.tamp import TampValidator
     from dominfer.sim.tasks import sample_problem
-    from dominfer.sim.world import Fidelity
 
     domain = read_domain(Path(case.prepared) / "domain.pddl")
     problem = sample_problem(case.task, case.objects, case.seed)
-    config = TampConfig(fidelity=Fidelity(case.fidelity), timeout_s=case.limit_s)
+    config = TampConfig(fidelity=case.fidelity, timeout_s=case.limit_s)
     with TampValidator([problem], Vocabulary.default(), config) as validator:
         (outcome,) = validator.validate(domain).problems
-    omega = info.get("omega")
     return _row(
         case,
         started,
@@ -252,19 +241,18 @@ def _domain_case(case: Case, info: dict[str, object], started: float) -> ResultR
         plan_length=len(outcome.plan),
         reason=str(outcome.reason),
         detail=outcome.detail,
-        omega_size=len(omega) if isinstance(omega, list) else 0,
+        omega_size=len(prepared.omega),
     )
 
 
 def _policy_case(case: Case, started: float) -> ResultRow:
     from dominfer.models.bc import RunConfig, load_policy, run_policy
     from dominfer.sim.tasks import sample_problem
-    from dominfer.sim.world import Fidelity
 
     _one_torch_thread()
     policy = load_policy(Path(case.prepared) / "policy", task=case.task)
     problem = sample_problem(case.task, case.objects, case.seed)
-    config = RunConfig(fidelity=Fidelity(case.fidelity), timeout_s=case.limit_s)
+    config = RunConfig(fidelity=case.fidelity, timeout_s=case.limit_s)
     run = run_policy(policy, problem, config)
     return _row(
         case,
@@ -282,7 +270,6 @@ def _policy_case(case: Case, started: float) -> ResultRow:
 def _search_case(case: Case, started: float) -> ResultRow:
     from dominfer.inference.pipeline import InferConfig, infer
     from dominfer.planning.execute import TampConfig
-    from dominfer.sim.world import Fidelity
 
     config = InferConfig(
         search=case.method,
@@ -290,7 +277,7 @@ def _search_case(case: Case, started: float) -> ResultRow:
         validation=case.validation,
         objects=(case.objects,),
         seed=case.seed,
-        tamp=TampConfig(fidelity=Fidelity(case.fidelity)),
+        tamp=TampConfig(fidelity=case.fidelity),
     )
     result = infer([case.demo], config)
     totals = result.report.totals

@@ -1,40 +1,39 @@
 """The paper's experiments: planning success, search cost and the size of Q_v.
 
-``run_eval(EvalConfig, out)`` lays out the cases of one experiment, runs the preparations and
-then the cases in parallel (skipping every case ``out`` already holds), and returns the results
-table. The presets: ``quick`` finishes within minutes on 2 cores; ``paper`` is the full protocol
-(10 fresh problems per object count 2…9 per basic task, 3…9 for the composed tasks).
+``run_eval(EvalConfig, out)`` lays out the jobs of one experiment (:func:`experiment_jobs`),
+runs the preparations and then the cases in parallel on one executor (:mod:`dominfer.executor`),
+skipping every case ``out`` already holds, and returns the results table. The presets:
+``quick`` finishes within minutes on 2 cores; ``paper`` is the full protocol (10 fresh problems
+per object count 2…9 per basic task, 3…9 for the composed tasks).
 """
 
 from __future__ import annotations
 
 import json
-from collections.abc import Callable, Iterator, Sequence
-from dataclasses import asdict, dataclass, field, replace
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import TypeVar
+from typing import Any
 
 import polars as pl
 
 from dominfer.atomic import atomic_write_text
 from dominfer.errors import EvalError
 from dominfer.eval.cases import (
-    DONE,
     METHODS,
     Case,
     Preparation,
     fresh_seed,
-    is_prepared,
     method,
     prepare,
     run_case,
 )
-from dominfer.eval.executor import EXECUTORS, parallel_map
+from dominfer.eval.prepared import PreparationRecord, is_prepared
 from dominfer.eval.results import ResultRow, ResultStore
+from dominfer.executor import Executor, ExecutorConfig, parallel_map
+from dominfer.sim.fidelity import Fidelity
 from dominfer.sim.tasks import MAX_OBJECTS
 
-T = TypeVar("T")
-R = TypeVar("R")
 EXPERIMENTS = ("success", "search-cost", "validation-size")
 SEARCH_METHODS = ("ours", "rib", "contraction", "hill-climbing")
 
@@ -55,21 +54,16 @@ class EvalConfig:
     sizes: tuple[int, ...] = (1, 2, 3, 5)  # validation-size: |Q_v| values
     validation: int = 3  # |Q_v| of the success experiment's inferences
     prior: str = "uniform"  # search-cost: the prior of every search
-    fidelity: str = "kinematic"
+    fidelity: Fidelity = Fidelity.KINEMATIC  # of the demonstrations, the searches and the cases
     dataset: str = ""  # the behaviour-cloning policies' training set, ROOT:NAME@VERSION
-    executor: str = "process"
-    workers: int = 2
-    ray_address: str | None = None
+    # where the preparations and cases run (never part of what they measure)
+    executor: ExecutorConfig = field(default_factory=lambda: ExecutorConfig("local", 2))
     composed_from: int = 3  # composed tasks are evaluated from this many objects up
 
     def __post_init__(self) -> None:
         if self.experiment not in EXPERIMENTS:
             raise EvalError(
                 f"unknown experiment {self.experiment!r}", hint=f"known: {', '.join(EXPERIMENTS)}"
-            )
-        if self.executor not in EXECUTORS:
-            raise EvalError(
-                f"unknown executor {self.executor!r}", hint=f"known: {', '.join(EXECUTORS)}"
             )
         from dominfer.sim.tasks import task
 
@@ -79,8 +73,8 @@ class EvalConfig:
         for name in self.methods:
             if name not in known:
                 raise EvalError(f"unknown method {name!r}", hint=f"known: {', '.join(known)}")
-        if not self.tasks or not self.methods or self.problems < 1 or self.workers < 1:
-            raise EvalError("need at least one task, one method, one problem and one worker")
+        if not self.tasks or not self.methods or self.problems < 1:
+            raise EvalError("need at least one task, one method and one problem")
         bad = [n for n in self.objects if not 2 <= n <= MAX_OBJECTS]
         if bad:
             raise EvalError(f"object counts {bad} outside 2…{MAX_OBJECTS}")
@@ -149,7 +143,7 @@ def preset(name: str, experiment: str) -> EvalConfig:
 
 
 @dataclass(frozen=True)
-class Plan:
+class ExperimentJobs:
     """The jobs of one experiment: preparations first, then the cases."""
 
     preparations: tuple[Preparation, ...]
@@ -157,7 +151,7 @@ class Plan:
     skipped: tuple[str, ...] = field(default=())  # (method, task) pairs left out, and why
 
 
-def plan_eval(config: EvalConfig, out: str | Path) -> Plan:
+def experiment_jobs(config: EvalConfig, out: str | Path) -> ExperimentJobs:
     """Every preparation and case of ``config``, with their folders under ``out``."""
     from dominfer.sim.tasks import task
 
@@ -255,7 +249,7 @@ def plan_eval(config: EvalConfig, out: str | Path) -> Plan:
                     )
                     for seed in seeds
                 ]
-    return Plan(tuple(preparations.values()), tuple(cases), tuple(skipped))
+    return ExperimentJobs(tuple(preparations.values()), tuple(cases), tuple(skipped))
 
 
 def run_eval(
@@ -264,32 +258,33 @@ def run_eval(
     *,
     on_prepared: Callable[[str], None] | None = None,
     on_row: Callable[[ResultRow], None] | None = None,
-    on_plan: Callable[[Plan, int, int], None] | None = None,
+    on_jobs: Callable[[ExperimentJobs, int, int], None] | None = None,
 ) -> pl.DataFrame:
     """Run ``config``'s experiment into ``out``; cases ``out`` already holds are not rerun.
-    Returns the whole results table of ``out`` (``results.parquet``). ``on_plan`` hears the
-    plan and how many preparations and cases are left to run."""
+    Returns the whole results table of ``out`` (``results.parquet``). ``on_jobs`` hears the
+    experiment's jobs and how many preparations and cases are left to run."""
     root = Path(out)
     root.mkdir(parents=True, exist_ok=True)
     store = ResultStore(root)
-    plan = plan_eval(config, root)
+    planned = experiment_jobs(config, root)
     done = store.done()
-    todo = [c for c in plan.cases if c.key not in done]
+    todo = [c for c in planned.cases if c.key not in done]
     needed = {c.prepared for c in todo if c.prepared}
-    jobs = [p for p in plan.preparations if p.folder in needed and not is_prepared(p.folder)]
-    if on_plan is not None:
-        on_plan(plan, len(jobs), len(todo))
+    jobs = [p for p in planned.preparations if p.folder in needed and not is_prepared(p.folder)]
+    if on_jobs is not None:
+        on_jobs(planned, len(jobs), len(todo))
     _write_config(root, config)
-    for folder in _run(prepare, jobs, config):
-        if on_prepared is not None:
-            on_prepared(folder)
-    demos = sorted({c.demo for c in todo if c.demo and not Path(c.demo).is_file()})
-    for _ in _run(record_task_demo, demos, config):
-        pass
-    for row in _run(run_case, todo, config):
-        store.add(row)
-        if on_row is not None:
-            on_row(row)
+    with Executor(config.executor) as executor:
+        for folder in executor.map(prepare, jobs):
+            if on_prepared is not None:
+                on_prepared(folder)
+        demos = sorted({c.demo for c in todo if c.demo and not Path(c.demo).is_file()})
+        for _ in executor.map(record_task_demo, demos):
+            pass
+        for row in executor.map(run_case, todo):
+            store.add(row)
+            if on_row is not None:
+                on_row(row)
     return store.table()
 
 
@@ -317,16 +312,14 @@ def given_domain(
     write_domain(folder / "domain.pddl", parsed)
     omega = [f"predicate:{p}" for p in sorted(parsed.predicate_names)]
     omega += [f"action:{a}" for a in sorted(parsed.action_names)]
-    info = {"method": "given", "task": task_name, "source": str(domain), "omega": omega}
-    atomic_write_text(folder / DONE, json.dumps({**info, "error": ""}, indent=2) + "\n")
+    PreparationRecord("given", task_name, omega=tuple(omega), source=str(domain)).write(folder)
     store = ResultStore(root)
     cases = [
         Case("success", "given", task_name, n, fresh_seed(n, i), str(folder), limit_s)
         for n in objects
         for i in range(problems)
     ]
-    config = EvalConfig("success", (task_name,), ("given",), workers=workers)
-    for row in _run(run_case, cases, config):
+    for row in parallel_map(run_case, cases, ExecutorConfig("local", workers)):
         store.add(row)
         if on_row is not None:
             on_row(row)
@@ -343,14 +336,17 @@ def record_task_demo(path: str) -> str:
     return path
 
 
-def _run(fn: Callable[[T], R], items: Sequence[T], config: EvalConfig) -> Iterator[R]:
-    return parallel_map(
-        fn, items, executor=config.executor, workers=config.workers, ray_address=config.ray_address
-    )
-
-
 def _write_config(root: Path, config: EvalConfig) -> None:
+    """``configs.json``: each experiment's config as it last ran, flat (the executor's kind and
+    workers, no cluster address), the shape the committed ``results/eval`` has."""
     path = root / "configs.json"
     known = json.loads(path.read_text(encoding="utf-8")) if path.is_file() else {}
-    known[config.experiment] = asdict(replace(config, ray_address=None))
+    flat: dict[str, Any] = {}
+    for name, value in asdict(config).items():
+        if name == "executor":
+            flat |= {"executor": config.executor.kind, "workers": config.executor.workers}
+            flat["ray_address"] = None
+        else:
+            flat[name] = value.value if isinstance(value, Fidelity) else value
+    known[config.experiment] = flat
     atomic_write_text(path, json.dumps(known, indent=2) + "\n")
