@@ -52,7 +52,7 @@ def check_visible(root: Path) -> list[str]:
     assert listed in ([], ["1.0.0"]), listed
     for v in listed:
         report = verify(root / "k" / v)
-        assert report.ok, report.problems
+        assert report.ok, report.mismatches
     hidden = [p.name for p in (root / "k").iterdir()] if (root / "k").exists() else []
     assert all(n.startswith(".") or n in listed for n in hidden), hidden
     return listed
@@ -83,6 +83,6 @@ def test_sigkill_at_random_points_then_resume(tmp_path: Path) -> None:
     assert check_visible(root) == ["1.0.0"]
     manifest = read_manifest(root / "k" / "1.0.0")
     assert manifest.fingerprint == expected
-    assert manifest.info["total_episodes"] == 4
+    assert manifest.info.total_episodes == 4
     assert not (root / "k" / ".work").exists()
     assert resumed > 0  # some kills left finished episodes to resume from

@@ -10,12 +10,12 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
 from dominfer.cli.list_options import ListAlias, accepting, whole_number
+from dominfer.cli.options import EXECUTOR, RAY_ADDRESS, executor_config
 from dominfer.cli.output import failure, print_error, reports_errors
 from dominfer.cli.scene_option import FRAME_NAME, GRIPPER_FRAME, POSE_TOPIC, SCENE, log_reader
 
 if TYPE_CHECKING:
     from dominfer.datasets.build import BuildResult
-    from dominfer.datasets.executors import ExecutorConfig
 
 app = typer.Typer(
     help=(
@@ -45,14 +45,6 @@ def _progress(console: Console, label: str) -> Progress:
     )
 
 
-def _executor(kind: str, workers: int, address: str | None) -> ExecutorConfig:
-    from dominfer.datasets.executors import ExecutorConfig
-
-    if kind not in ("local", "ray"):
-        raise typer.BadParameter(f"{kind!r}: use local or ray", param_hint="--executor")
-    return ExecutorConfig(kind, workers, address)  # type: ignore[arg-type]
-
-
 def _run_with_progress(label: str, run: Any) -> BuildResult:
     console = Console(stderr=True)
     with _progress(console, label) as progress:
@@ -71,10 +63,10 @@ def _report(result: BuildResult) -> None:
         typer.echo(f"{result.ref} was built from this config before; left as it is")
     else:
         typer.echo(
-            f"{result.ref}: {m.info.get('total_episodes', 0)} episodes in {result.time_s:.1f} s "
+            f"{result.ref}: {m.info.total_episodes} episodes in {result.time_s:.1f} s "
             f"({result.ran} run, {result.resumed} resumed from the work folder)"
         )
-    statuses = ", ".join(f"{k} {v}" for k, v in sorted(m.info.get("label_status", {}).items()))
+    statuses = ", ".join(f"{k} {v}" for k, v in sorted(m.info.label_status.items()))
     typer.echo(f"  path: {result.path}")
     typer.echo(f"  labels: {statuses or 'none'}")
     for skipped in m.skipped:
@@ -104,11 +96,9 @@ def generate(
         None, "--version", help="Version to write (default: 1.0.0, or the next minor)."
     ),
     root: Path = typer.Option(Path("datasets"), "--root", help=ROOT_HELP),
-    executor: str = typer.Option("local", "--executor", help="local (process pool) or ray."),
+    executor: str = EXECUTOR,
     workers: int = typer.Option(1, "--workers", min=1, help="Jobs run at once."),
-    ray_address: str | None = typer.Option(
-        None, "--ray-address", help="Ray cluster to use (ray.init(address=...)); default local."
-    ),
+    ray_address: str | None = RAY_ADDRESS,
 ) -> None:
     """Sample problems in the simulator, record a demonstration of each, ingest and label it.
 
@@ -124,7 +114,7 @@ def generate(
     from dominfer.datasets.build import generate as run
 
     config = GenerateConfig(tuple(tasks), per_task, tuple(objects), seed)
-    ex = _executor(executor, workers, ray_address)
+    ex = executor_config(executor, workers, ray_address)
     result = _run_with_progress(
         "generating",
         lambda advance: run(root, name, config, version=version, executor=ex, progress=advance),
@@ -146,11 +136,9 @@ def build_(
     labels: bool = typer.Option(
         True, "--labels/--no-labels", help="Label logs of a known task and seed (TAMP checks)."
     ),
-    executor: str = typer.Option("local", "--executor", help="local (process pool) or ray."),
+    executor: str = EXECUTOR,
     workers: int = typer.Option(1, "--workers", min=1, help="Jobs run at once."),
-    ray_address: str | None = typer.Option(
-        None, "--ray-address", help="Ray cluster to use (ray.init(address=...)); default local."
-    ),
+    ray_address: str | None = RAY_ADDRESS,
     scene: Path | None = SCENE,
     pose_topic: list[str] = POSE_TOPIC,
     frame_name: list[str] = FRAME_NAME,
@@ -166,7 +154,7 @@ def build_(
 
     reader = log_reader(scene, pose_topic, frame_name, gripper_frame)
     config = BuildConfig(labels=labels, ingest=IngestConfig(reader=reader))
-    ex = _executor(executor, workers, ray_address)
+    ex = executor_config(executor, workers, ray_address)
     result = _run_with_progress(
         "building",
         lambda advance: build(
@@ -191,9 +179,9 @@ def verify(
     if report.ok:
         typer.echo(f"ok: {m.name}@{m.version}: {len(m.files)} files match, {m.fingerprint}")
         return
-    for problem in report.problems:
-        print_error(f"{report.folder / problem.path}: {problem.what}")
-    raise failure(f"{m.name}@{m.version}: {len(report.problems)} files differ from the manifest")
+    for mismatch in report.mismatches:
+        print_error(f"{report.folder / mismatch.path}: {mismatch.what}")
+    raise failure(f"{m.name}@{m.version}: {len(report.mismatches)} files differ from the manifest")
 
 
 @app.command("list")
@@ -206,9 +194,9 @@ def list_(root: Path = typer.Option(Path("datasets"), "--root", help=ROOT_HELP))
     for name in names(root):
         for v in versions(root, name):
             m = read_manifest(root / name / v)
-            tasks = ", ".join(sorted(m.info.get("tasks", {})))
+            tasks = ", ".join(sorted(m.info.tasks))
             typer.echo(
-                f"{name}@{v}  {m.info.get('total_episodes', 0)} episodes  {m.fingerprint[:12]}  "
+                f"{name}@{v}  {m.info.total_episodes} episodes  {m.fingerprint[:12]}  "
                 f"{m.created}  {tasks}"
             )
             found = True
@@ -235,10 +223,10 @@ def show(
     typer.echo(f"  fingerprint: {m.fingerprint}")
     typer.echo(f"  vocabulary:  {m.vocabulary_fingerprint}")
     typer.echo(
-        f"  {info.get('total_episodes', 0)} episodes, {info.get('total_transitions', 0)} "
-        f"transitions, {info.get('total_frames', 0)} frames, {len(m.sources)} logs"
+        f"  {info.total_episodes} episodes, {info.total_transitions} "
+        f"transitions, {info.total_frames} frames, {len(m.sources)} logs"
     )
-    statuses = ", ".join(f"{k} {v}" for k, v in sorted(info.get("label_status", {}).items()))
+    statuses = ", ".join(f"{k} {v}" for k, v in sorted(info.label_status.items()))
     typer.echo(f"  label status: {statuses}")
     stats = m.stats
     if stats:

@@ -8,7 +8,7 @@ with or without action labels); a log whose scene names a known task and seed is
 without is kept as ``unlabelled``, one that fails to ingest is skipped and recorded in the
 manifest's ``skipped``.
 
-Both run their episode jobs on an executor (:mod:`dominfer.datasets.executors`) into a work
+Both run their episode jobs on an executor (:mod:`dominfer.executor`) into a work
 folder ``<root>/<name>/.work/<config hash>/``, one finished episode per folder, then assemble the
 tables and write the version in one step (:func:`~dominfer.datasets.store.write_version`) and
 remove the work folder. A killed run, started again with the same config, finds the finished
@@ -28,28 +28,31 @@ import time
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager, suppress
 from dataclasses import dataclass, field
+from functools import partial
 from pathlib import Path
 from typing import Any
 
 import polars as pl
 
 from dominfer import __version__
+from dominfer.datasets.episode_record import RECORD, EpisodeRecord
 from dominfer.datasets.episodes import (
     ATOMS,
     LOG,
     POSES,
-    RECORD,
     EpisodeConfig,
     EpisodeJob,
     jsonable,
+    run_job,
 )
-from dominfer.datasets.executors import ExecutorConfig, run_jobs
 from dominfer.datasets.labels import LabelConfig
 from dominfer.datasets.manifest import (
     DATASET_FORMAT,
+    DatasetInfo,
     FileEntry,
     Manifest,
     SourceLog,
+    TableInfo,
     config_hash,
     sha256_file,
 )
@@ -63,6 +66,7 @@ from dominfer.datasets.store import (
 )
 from dominfer.datasets.tables import TABLES, frame, schema_text, table_file
 from dominfer.errors import DatasetError
+from dominfer.executor import ExecutorConfig, parallel_map
 from dominfer.ingest.pipeline import IngestConfig
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.rollout.demonstrator import DemoConfig
@@ -280,14 +284,11 @@ def _make(
         count = len(finished)
         if progress is not None:
             progress(count, len(jobs))
-
-        def on_done(job: EpisodeJob, status: str) -> None:
-            nonlocal count
+        run = partial(run_job, config=episode, work=str(work))
+        for _status in parallel_map(run, todo, executor or ExecutorConfig()):
             count += 1
             if progress is not None:
                 progress(count, len(jobs))
-
-        run_jobs(todo, episode, str(work), executor or ExecutorConfig(), on_done)
         target_version = version or next_version(root, name)
         elapsed = time.perf_counter() - started
         stats = {
@@ -334,20 +335,17 @@ def _assemble(
     index = 0  # episode indices of the version: skipped logs leave no gap
     for job in jobs:
         folder = work / job.folder
-        record = json.loads((folder / RECORD).read_text(encoding="utf-8"))
-        if record["status"] == "failed":
+        record = EpisodeRecord.read(folder)
+        made = record.rows
+        if made is None:  # its log failed to ingest ("None": it could not even be read)
             skipped.append(
-                {
-                    "source": str(record["origin"]),
-                    "sha256": str(record["sha256"]),
-                    "error": str(record["error"]),
-                }
+                {"source": record.origin, "sha256": str(record.sha256), "error": record.error}
             )
             continue
-        episode = dict(record["episode"])
+        episode = dict(made.episode)
         episode["episode_index"] = index
         episode["source_log"] = None
-        if record["has_log"]:
+        if record.has_log:
             rel = f"logs/episode_{index:06d}.mcap"
             _link(folder / LOG, stage / rel)
             episode["source_log"] = rel
@@ -360,9 +358,9 @@ def _assemble(
                     part.select(pl.lit(index, pl.Int64).alias("episode_index"), pl.all())
                 )
         rows["episodes"].append(episode)
-        rows["transitions"].extend({**t, "episode_index": index} for t in record["transitions"])
-        rows["problems"].append({**record["problem"], "episode_index": index})
-        label = {**record["label"], "episode_index": index}
+        rows["transitions"].extend({**t, "episode_index": index} for t in made.transitions)
+        rows["problems"].append({**made.problem, "episode_index": index})
+        label = {**made.label, "episode_index": index}
         label_stats["tamp_checks"] += int(label["tamp_checks"])
         label_stats["queries"] += int(label["queries"])
         label_stats["label_time_s"] += float(label.pop("time_s") or 0.0)
@@ -395,21 +393,18 @@ def _assemble(
     for e in episodes:
         per_task[str(e["task"])] = per_task.get(str(e["task"]), 0) + 1
         statuses[str(e["label_status"])] = statuses.get(str(e["label_status"]), 0) + 1
-    info = {
-        "format_version": DATASET_FORMAT,
-        "total_episodes": len(episodes),
-        "total_transitions": counts["transitions"],
-        "total_pose_rows": counts["poses"],
-        "total_frames": sum(int(e["num_frames"]) for e in episodes),
-        "tasks": per_task,
-        "label_status": statuses,
-        "label_columns": {
-            "predicates": list(vocab.predicate_names),
-            "actions": list(vocab.action_names),
-        },
-        "tables": {t: {"path": table_file(t), "columns": schema_text(t)} for t in TABLES},
-        "logs_path": "logs/episode_{episode_index:06d}.mcap",
-    }
+    info = DatasetInfo(
+        total_episodes=len(episodes),
+        total_transitions=counts["transitions"],
+        total_pose_rows=counts["poses"],
+        total_frames=sum(int(e["num_frames"]) for e in episodes),
+        tasks=per_task,
+        label_status=statuses,
+        predicates=tuple(vocab.predicate_names),
+        actions=tuple(vocab.action_names),
+        tables={t: TableInfo(table_file(t), schema_text(t)) for t in TABLES},
+        logs_path="logs/episode_{episode_index:06d}.mcap",
+    )
     stats = {**stats, **label_stats}
     stats["label_time_s"] = round(float(stats["label_time_s"]), 3)
     return Manifest(
