@@ -8,6 +8,7 @@ import pytest
 from dominfer.errors import SimError, UnknownNameError
 from dominfer.logic import Atom
 from dominfer.logic.object_models import WORKSPACE_RADIUS
+from dominfer.logic.task_catalogue import TASK_CATALOGUE
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.planning import PlanStatus, solve
 from dominfer.sim.tasks import (
@@ -31,6 +32,12 @@ def test_the_twelve_tasks() -> None:
     assert {t.name for t in TASKS.values() if t.composed} == COMPOSED
     with pytest.raises(UnknownNameError, match="known tasks: cook_and_plate"):
         task("juggling")
+
+
+def test_every_task_of_the_catalogue_has_a_sampler_and_is_its_entry() -> None:
+    assert list(TASKS) == list(TASK_CATALOGUE)
+    for name, t in TASKS.items():
+        assert t.info is TASK_CATALOGUE[name] and t.description == t.info.description
 
 
 def test_same_seed_same_problem_other_seed_other_problem() -> None:

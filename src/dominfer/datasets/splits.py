@@ -15,17 +15,12 @@ import hashlib
 from dataclasses import dataclass
 from typing import Literal
 
-from dominfer.errors import DatasetError, UnknownNameError
-from dominfer.sim.tasks import TASKS
+from dominfer.errors import DatasetError
+from dominfer.logic.task_catalogue import is_composed, task_info
 
 SplitBy = Literal["all", "task", "seed"]
 Part = Literal["train", "test"]
 DEFAULT_TEST_FRACTION = 0.2
-
-
-def is_composed(task: str | None) -> bool:
-    """True for a composed task (never in training); unknown tasks count as basic."""
-    return task is not None and task in TASKS and TASKS[task].composed
 
 
 def seed_fraction(problem_id: str, salt: str = "") -> float:
@@ -60,8 +55,7 @@ class Split:
         if self.by == "task":
             if self.held_out is None:
                 raise DatasetError("a split by task names the task it leaves out")
-            if self.held_out not in TASKS:
-                raise UnknownNameError("task", self.held_out, TASKS)
+            task_info(self.held_out)  # an unknown name lists the known ones
         if not 0.0 < self.test_fraction < 1.0:
             raise DatasetError(f"test_fraction must lie in (0, 1), got {self.test_fraction}")
 

@@ -1,5 +1,9 @@
 """The twelve tasks and their problem sampler.
 
+What each task is (name, description, object range, basic or composed) is plain data in the task
+catalogue (:mod:`dominfer.logic.task_catalogue`); here each gets its sampler and its reference
+domain, registered with ``@register_task(name, oracle=...)``.
+
 ``sample_problem(task, n_objects, seed)`` lays out a task's fixtures, draws the poses of its movable
 objects uniformly over the free workspace (no two footprints overlap, all within the arm's reach),
 and states the goal as atoms of the vocabulary. The same seed gives the same problem. ``n_objects``
@@ -34,10 +38,11 @@ from dominfer.logic.object_models import (
     support_height,
 )
 from dominfer.logic.pddl_io import domain_from_pddl
+from dominfer.logic.task_catalogue import MAX_OBJECTS as MAX_OBJECTS
+from dominfer.logic.task_catalogue import PAPER_MAX_OBJECTS as PAPER_MAX_OBJECTS
+from dominfer.logic.task_catalogue import TaskInfo, add_task, task_info
 from dominfer.logic.task_problem import ObjectSpec, TaskProblem
 
-MAX_OBJECTS = 15  # the most movables any task samples (see Task.max_objects)
-PAPER_MAX_OBJECTS = 9  # the paper's experiments stop here
 _ROOM_TEMPERATURE = 20.0
 
 
@@ -46,17 +51,37 @@ Sampler = Callable[["_Layout", int], frozenset[Atom]]
 
 @dataclass(frozen=True)
 class Task:
-    """One of the twelve tasks: how to sample its problems, which reference domain solves them."""
+    """One of the tasks: its catalogue entry, how to sample its problems, which reference domain
+    solves them."""
 
-    name: str
-    description: str
-    composed: bool  # composed tasks are never seen in training
+    info: TaskInfo
     oracle: str  # file name (without .pddl) of the hand-written reference domain
     sampler: Sampler = field(repr=False, compare=False)
-    min_objects: int = 2
-    # The most movables the task's fixtures allow: trays hold 9, a region 4, a tower of 12 cubes
-    # is the arm's reach, 12 sheets of paper fill the table (measured with the reference domain).
-    max_objects: int = MAX_OBJECTS
+
+    @property
+    def name(self) -> str:
+        """The task's name."""
+        return self.info.name
+
+    @property
+    def description(self) -> str:
+        """What the task asks for, in one sentence."""
+        return self.info.description
+
+    @property
+    def composed(self) -> bool:
+        """True for a composed task (never seen in training)."""
+        return self.info.composed
+
+    @property
+    def min_objects(self) -> int:
+        """The fewest movables a problem of the task has."""
+        return self.info.min_objects
+
+    @property
+    def max_objects(self) -> int:
+        """The most movables the task's fixtures allow (:class:`TaskInfo`)."""
+        return self.info.max_objects
 
     def reference_domain(self) -> Domain:
         """The hand-written reference domain: drives the demonstrator, checks results in tests."""
@@ -66,21 +91,16 @@ class Task:
 TASKS: dict[str, Task] = {}
 
 
-def register_task(
-    name: str,
-    description: str,
-    *,
-    oracle: str,
-    composed: bool = False,
-    min_objects: int = 2,
-    max_objects: int = MAX_OBJECTS,
-) -> Callable[[Sampler], Sampler]:
-    """Register a task whose problems the decorated function samples."""
+def register_task(task_: str | TaskInfo, *, oracle: str) -> Callable[[Sampler], Sampler]:
+    """Register the decorated function as the problem sampler of ``task_``: the name of a task of
+    the catalogue (:mod:`dominfer.logic.task_catalogue`), or a new task's entry, which is added to
+    the catalogue."""
+    info = add_task(task_) if isinstance(task_, TaskInfo) else task_info(task_)
 
     def decorate(fn: Sampler) -> Sampler:
-        if name in TASKS:
-            raise SimError(f"task {name!r} is registered twice")
-        TASKS[name] = Task(name, description, composed, oracle, fn, min_objects, max_objects)
+        if info.name in TASKS:
+            raise SimError(f"task {info.name!r} is registered twice")
+        TASKS[info.name] = Task(info, oracle, fn)
         return fn
 
     return decorate
@@ -272,17 +292,14 @@ BIN_XY = (0.45, -0.3)
 # --- the nine basic tasks ------------------------------------------------------------------------
 
 
-@register_task(
-    "stacking", "Stack all cubes into one tower, in a given order.", oracle="blocksworld",
-    max_objects=12,
-)  # fmt: skip
+@register_task("stacking", oracle="blocksworld")
 def _stacking(layout: _Layout, n: int) -> frozenset[Atom]:
     blocks = _blocks(layout, n)
     order = [blocks[i] for i in layout.rng.permutation(n)]
     return frozenset(Atom("on", (a.name, b.name)) for a, b in itertools.pairwise(order))
 
 
-@register_task("unstacking", "Take towers of cubes apart onto the table.", oracle="blocksworld")
+@register_task("unstacking", oracle="blocksworld")
 def _unstacking(layout: _Layout, n: int) -> frozenset[Atom]:
     n_towers = int(layout.rng.integers(1, max(1, n // 2) + 1))
     heights = np.ones(n_towers, dtype=int)
@@ -305,9 +322,7 @@ def _unstacking(layout: _Layout, n: int) -> frozenset[Atom]:
     return frozenset(_each("on_table", blocks))
 
 
-@register_task(
-    "sorting", "Carry each cube into the region of its colour.", oracle="sorting", max_objects=12
-)
+@register_task("sorting", oracle="sorting")
 def _sorting(layout: _Layout, n: int) -> frozenset[Atom]:
     colors = COLOR_NAMES[: 2 if n < 4 else 3]
     regions = {}
@@ -325,19 +340,19 @@ def _sorting(layout: _Layout, n: int) -> frozenset[Atom]:
     return frozenset(goal)
 
 
-@register_task("washing", "Wash every food item in the sink.", oracle="washing", max_objects=9)
+@register_task("washing", oracle="washing")
 def _washing(layout: _Layout, n: int) -> frozenset[Atom]:
     layout.add_fixture("sink", "sink", SINK_XY, model("sink").size)
     return frozenset(_each("cleaned", _foods(layout, n, dirty=True)))
 
 
-@register_task("grilling", "Cook every food item on the stove.", oracle="grilling", max_objects=9)
+@register_task("grilling", oracle="grilling")
 def _grilling(layout: _Layout, n: int) -> frozenset[Atom]:
     layout.add_fixture("stove", "stove", STOVE_XY, model("stove").size)
     return frozenset(_each("cooked", _foods(layout, n, dirty=False)))
 
 
-@register_task("cooking", "Wash every food item, then cook it.", oracle="cooking", max_objects=9)
+@register_task("cooking", oracle="cooking")
 def _cooking(layout: _Layout, n: int) -> frozenset[Atom]:
     layout.add_fixture("sink", "sink", SINK_XY, model("sink").size)
     layout.add_fixture("stove", "stove", STOVE_XY, model("stove").size)
@@ -345,10 +360,7 @@ def _cooking(layout: _Layout, n: int) -> frozenset[Atom]:
     return frozenset(_each("cleaned", foods) | _each("cooked", foods))
 
 
-@register_task(
-    "table_cleaning", "Put everything on the table into the bin.", oracle="table_cleaning",
-    max_objects=9,
-)  # fmt: skip
+@register_task("table_cleaning", oracle="table_cleaning")
 def _table_cleaning(layout: _Layout, n: int) -> frozenset[Atom]:
     layout.add_fixture("bin", "bin", BIN_XY, model("bin").size)
     n_food = n // 2
@@ -358,10 +370,7 @@ def _table_cleaning(layout: _Layout, n: int) -> frozenset[Atom]:
     return frozenset(_each("in_bin", items))
 
 
-@register_task(
-    "painting", "Hold the pen and draw on every sheet of paper.", oracle="painting",
-    max_objects=12,
-)  # fmt: skip
+@register_task("painting", oracle="painting")
 def _painting(layout: _Layout, n: int) -> frozenset[Atom]:
     papers = [
         layout.add_on_table(f"paper{i}", "paper", properties={"ink": 0.0}) for i in range(n - 1)
@@ -370,9 +379,7 @@ def _painting(layout: _Layout, n: int) -> frozenset[Atom]:
     return frozenset(_each("drawn", papers))
 
 
-@register_task(
-    "hanoi", "Move the tower of disks to the last peg (Towers of Hanoi).", oracle="hanoi"
-)
+@register_task("hanoi", oracle="hanoi")
 def _hanoi(layout: _Layout, n: int) -> frozenset[Atom]:
     pegs = [
         layout.add_fixture(f"peg_{k}", "peg", (0.5, y), model("peg").size)
@@ -393,10 +400,7 @@ def _hanoi(layout: _Layout, n: int) -> frozenset[Atom]:
 # --- the three composed tasks (never seen in training) -------------------------------------------
 
 
-@register_task(
-    "unpack_and_cook", "Take the food out of the bin and cook it.", oracle="unpack_and_cook",
-    composed=True, max_objects=9,
-)  # fmt: skip
+@register_task("unpack_and_cook", oracle="unpack_and_cook")
 def _unpack_and_cook(layout: _Layout, n: int) -> frozenset[Atom]:
     bin_ = layout.add_fixture("bin", "bin", BIN_XY, model("bin").size)
     layout.add_fixture("stove", "stove", STOVE_XY, model("stove").size)
@@ -407,10 +411,7 @@ def _unpack_and_cook(layout: _Layout, n: int) -> frozenset[Atom]:
     return frozenset(_each("cooked", foods))
 
 
-@register_task(
-    "cook_and_plate", "Cook the food, then serve each item on its plate.", oracle="cook_and_plate",
-    composed=True, max_objects=14,
-)  # fmt: skip
+@register_task("cook_and_plate", oracle="cook_and_plate")
 def _cook_and_plate(layout: _Layout, n: int) -> frozenset[Atom]:
     layout.add_fixture("stove", "stove", STOVE_XY, model("stove").size)
     n_plates = n // 2
@@ -421,7 +422,7 @@ def _cook_and_plate(layout: _Layout, n: int) -> frozenset[Atom]:
     return frozenset(goal)
 
 
-@register_task("labeling", "Hold the pen and label every cube.", oracle="labeling", composed=True)
+@register_task("labeling", oracle="labeling")
 def _labeling(layout: _Layout, n: int) -> frozenset[Atom]:
     blocks = _blocks(layout, n - 1, label=0.0)
     layout.add_on_table("pen", "pen")
