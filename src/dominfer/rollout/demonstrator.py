@@ -86,8 +86,9 @@ class DemoConfig:
 
 
 @dataclass(frozen=True)
-class Transition:
-    """One executed step: the logical state just before it started and just after it ended."""
+class DemoStep:
+    """One executed step of a demonstration: the action, when it ran, and the logical state just
+    before it started and just after it ended."""
 
     action: GroundAction  # as the skill ran it (variant suffixes of the reference domain removed)
     start_ns: int
@@ -103,7 +104,7 @@ class DemoResult:
     path: Path
     problem: TaskProblem
     plan: Plan
-    transitions: tuple[Transition, ...]
+    transitions: tuple[DemoStep, ...]  # the executed steps, in order
     final_state: State
     duration_ns: int
     frames: int
@@ -195,7 +196,7 @@ class _Steps:
         self.vocabulary = vocabulary
         self.config = config
         self.recorder = rec
-        self.transitions: list[Transition] = []
+        self.transitions: list[DemoStep] = []
         self._pre: State = frozenset()
 
     def before_step(self, index: int, step: GroundAction) -> None:
@@ -207,7 +208,7 @@ class _Steps:
         post = self.runner.world.state(self.vocabulary)
         action = skill_action(step)
         end = max(result.end_ns, result.start_ns + 1)
-        self.transitions.append(Transition(action, result.start_ns, end, self._pre, post))
+        self.transitions.append(DemoStep(action, result.start_ns, end, self._pre, post))
         if self.config.labels:
             self.recorder.write_action(ActionLabel.from_action(action, result.start_ns, end))
 
