@@ -24,7 +24,8 @@ from pathlib import Path
 import torch
 
 from dominfer.datasets.build import GenerateConfig, generate
-from dominfer.models.bc import BCTrainConfig, RunConfig, Variant, run_policy, train_bc
+from dominfer.models.bc import BCTrainConfig, Variant, train_bc
+from dominfer.rollout.policy_run import RunConfig, run_policy
 from dominfer.sim.tasks import TASKS, sample_problem
 
 BASIC = [t.name for t in TASKS.values() if not t.composed]

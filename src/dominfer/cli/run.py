@@ -47,7 +47,7 @@ def bc(
     """
     from dominfer.logic.task_problem import read_task_problems
     from dominfer.models.bc.checkpoint import load_policy
-    from dominfer.models.bc.closed_loop import RunConfig, run_policy
+    from dominfer.rollout.policy_run import RunConfig, run_policy
     from dominfer.sim.tasks import sample_problem
 
     mode = parse_fidelity(fidelity)

@@ -246,7 +246,8 @@ def _domain_case(case: Case, prepared: PreparationRecord, started: float) -> Res
 
 
 def _policy_case(case: Case, started: float) -> ResultRow:
-    from dominfer.models.bc import RunConfig, load_policy, run_policy
+    from dominfer.models.bc import load_policy
+    from dominfer.rollout.policy_run import RunConfig, run_policy
     from dominfer.sim.tasks import sample_problem
 
     _one_torch_thread()

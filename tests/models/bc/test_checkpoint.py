@@ -30,7 +30,7 @@ def test_round_trip_gives_the_same_policy(tmp_path: Path, vocabulary: Vocabulary
     assert original.keys() == again.keys()
     assert all(torch.equal(original[k], again[k]) for k in original)
     decision = decision_of("stacking", 3, 2, vocabulary)
-    assert loaded.act(decision) == policy.act(decision)
+    assert loaded.choose(decision) == policy.choose(decision)
     config = json.loads((tmp_path / "m" / CONFIG).read_text())
     assert config["variant"] == "hybrid" and config["training"] == {"train_accuracy": 1.0}
     assert config["vocabulary_fingerprint"] == vocabulary.fingerprint()

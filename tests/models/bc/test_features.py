@@ -4,12 +4,11 @@ import pytest
 import torch
 
 from dominfer.logic.atoms import Atom
+from dominfer.logic.decision import ContinuousObject, Decision
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.models.bc.features import (
     CONTINUOUS_EDGE_DIM,
     CONTINUOUS_NODE_DIM,
-    ContinuousObject,
-    Decision,
     GraphLayout,
     Variant,
     name_ranks,

@@ -18,7 +18,8 @@ def test_an_untrained_policy_still_picks_type_respecting_distinct_arguments(
     for seed in range(8):
         torch.manual_seed(seed)
         policy = BCPolicy.create(GraphLayout.of(Variant.HYBRID, vocabulary), vocabulary, "painting")
-        action, log_prob = policy.act(decision)
+        action, log_prob = policy.choose(decision)
+        assert policy.act(decision) == action
         signature = vocabulary.action(action.name)
         assert len(action.objects) == len(signature.parameters)
         assert len(set(action.objects)) == len(action.objects)
@@ -42,4 +43,4 @@ def test_training_steps_fit_one_demonstrated_action(vocabulary: Vocabulary) -> N
         loss.backward()  # type: ignore[no-untyped-call]
         optimiser.step()
     assert float(policy.loss(batch).detach()) < first / 10
-    assert policy.act(decision)[0] == target
+    assert policy.act(decision) == target

@@ -9,6 +9,9 @@ from dominfer.errors import ModelError, UnknownNameError
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.models.bc import BCTrainConfig, BCTrainResult, train_bc
 from dominfer.models.bc.train import EpochStats, _better, split_episodes
+from dominfer.rollout.policy_run import RunReason, run_policy
+from dominfer.sim.tasks import sample_problem
+from tests.models.bc.conftest import FRESH_SEEDS
 
 
 def test_the_policy_learns_what_it_was_shown(stacking_logical: BCTrainResult) -> None:
@@ -17,6 +20,18 @@ def test_the_policy_learns_what_it_was_shown(stacking_logical: BCTrainResult) ->
     assert result.validation_accuracy is not None and result.validation_pairs > 0
     assert not set(result.train_episodes) & set(result.validation_episodes)
     assert result.summary()["train_accuracy"] == result.train_accuracy
+
+
+@pytest.mark.slow
+def test_a_policy_trained_on_a_small_dataset_solves_fresh_stacking_problems(
+    stacking_logical: BCTrainResult,
+) -> None:
+    for seed in FRESH_SEEDS:
+        outcome = run_policy(stacking_logical.policy, sample_problem("stacking", 2, seed))
+        assert outcome.success, outcome.describe()
+        assert outcome.reason is RunReason.SOLVED
+        assert outcome.steps == outcome.skills == len(outcome.executed) == 2
+        assert [a.name for a in outcome.executed] == ["pick", "stack"]
 
 
 def test_the_same_seed_gives_the_same_policy_and_another_seed_another(bc_root: Path) -> None:

@@ -13,14 +13,15 @@ objects, one head per argument position, restricted to objects of the parameter'
   loss and its decoding (``BCPolicy.act``);
 - :mod:`~dominfer.models.bc.train`: ``train_bc(root, ref, BCTrainConfig(...))``;
 - :mod:`~dominfer.models.bc.checkpoint`: ``save_policy`` / ``load_policy`` (safetensors and
-  config.json; another vocabulary's or task's checkpoint is refused);
-- :mod:`~dominfer.models.bc.closed_loop`: ``run_policy(policy, problem, RunConfig())`` in
-  simulation.
+  config.json; another vocabulary's or task's checkpoint is refused).
+
+A policy runs closed-loop in simulation with :func:`dominfer.rollout.policy_run.run_policy`
+(``run_policy(policy, problem, RunConfig())``): running in the world is ``rollout``'s, models only
+map a decision (:class:`dominfer.logic.decision.Decision`) to an action.
 """
 
 from dominfer.models.bc.checkpoint import load_policy, save_policy
-from dominfer.models.bc.closed_loop import RunConfig, RunOutcome, RunReason, run_policy
-from dominfer.models.bc.features import Decision, Variant
+from dominfer.models.bc.features import Variant
 from dominfer.models.bc.policy import BCPolicy
 from dominfer.models.bc.train import BCTrainConfig, BCTrainResult, train_bc
 
@@ -28,13 +29,8 @@ __all__ = [
     "BCPolicy",
     "BCTrainConfig",
     "BCTrainResult",
-    "Decision",
-    "RunConfig",
-    "RunOutcome",
-    "RunReason",
     "Variant",
     "load_policy",
-    "run_policy",
     "save_policy",
     "train_bc",
 ]

@@ -1,4 +1,5 @@
-"""What a behaviour-cloning policy sees: one graph of the current scene and the goal per decision.
+"""What a behaviour-cloning policy sees: one graph of the current scene and the goal per decision
+(a :class:`~dominfer.logic.decision.Decision`, plain data).
 
 The three variants of the paper differ in how the *current* scene is encoded; the goal, which a
 problem states only as atoms, is the logical scene graph of the goal atoms in all three:
@@ -45,11 +46,10 @@ the action's arity).
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Sequence
+from dataclasses import dataclass
 from enum import StrEnum
 from types import MappingProxyType
-from typing import Any
 
 import numpy as np
 import torch
@@ -57,15 +57,12 @@ from torch_geometric.data import Data
 
 from dominfer.datasets.graphs import FeatureLayout, scene_graph
 from dominfer.errors import ModelError
-from dominfer.logic.atoms import Atom
-from dominfer.logic.geometry import Vec3
+from dominfer.logic.decision import PROPERTY_NAMES, ContinuousState, Decision
 from dominfer.logic.object_models import TABLE_CENTER
-from dominfer.logic.scene import PROPERTIES
 from dominfer.logic.vocabulary import Vocabulary
 
 POSITION_SCALE = 0.25  # m: positions and offsets are divided by this (the table's half-depth)
 SIZE_SCALE = 0.1  # m: sizes are divided by this
-PROPERTY_NAMES = tuple(sorted(PROPERTIES))
 # Temperature in degrees Celsius maps to about 0..1 between room temperature and cooked.
 PROPERTY_OFFSET = MappingProxyType({"temperature": 20.0})
 PROPERTY_SCALE = MappingProxyType({"temperature": 80.0})
@@ -91,41 +88,6 @@ class Variant(StrEnum):
     def continuous(self) -> bool:
         """True when the current graph holds the continuous state."""
         return self is not Variant.LOGICAL
-
-
-@dataclass(frozen=True)
-class ContinuousObject:
-    """One object's continuous state: box centre, orientation (x, y, z, w), size, properties."""
-
-    position: Vec3
-    quaternion: tuple[float, float, float, float]
-    size: Vec3
-    properties: Mapping[str, float] = field(default_factory=dict)
-
-    def __post_init__(self) -> None:
-        values = (*self.position, *self.quaternion, *self.size, *self.properties.values())
-        if not all(math.isfinite(v) for v in values):
-            raise ModelError(f"object state has a NaN or infinite value: {self}")
-        unknown = sorted(set(self.properties) - set(PROPERTY_NAMES))
-        if unknown:
-            raise ModelError(
-                f"unknown object properties {unknown}", hint=f"known: {', '.join(PROPERTY_NAMES)}"
-            )
-        object.__setattr__(self, "properties", MappingProxyType(dict(self.properties)))
-
-
-ContinuousState = Mapping[str, ContinuousObject]
-"""Object name → its continuous state."""
-
-
-@dataclass(frozen=True)
-class Decision:
-    """One decision point: the scene's objects and their state now, and the goal."""
-
-    objects: tuple[tuple[str, str], ...]  # (name, type), the node order
-    state: frozenset[Atom]  # the logical state now, as the classifiers see it
-    continuous: ContinuousState  # object name → continuous state (every object)
-    goal: frozenset[Atom]
 
 
 @dataclass(frozen=True)
@@ -396,22 +358,3 @@ def policy_graph(
         graph.y_action = torch.tensor([a_index], dtype=torch.long)
         graph.y_args = torch.tensor([padded], dtype=torch.long)
     return graph
-
-
-def continuous_from_world(
-    objects: Iterable[tuple[str, Vec3]],
-    poses: Mapping[str, tuple[Any, Any]],
-    properties: Mapping[str, Mapping[str, float]],
-) -> dict[str, ContinuousObject]:
-    """Continuous state from poses (name → (position, quaternion)) and properties; ``objects``
-    gives each object's name and size."""
-    out = {}
-    for name, size in objects:
-        position, quaternion = poses[name]
-        out[name] = ContinuousObject(
-            tuple(float(v) for v in position),  # type: ignore[arg-type]
-            tuple(float(v) for v in quaternion),  # type: ignore[arg-type]
-            size,
-            {k: float(v) for k, v in properties.get(name, {}).items() if k in PROPERTY_NAMES},
-        )
-    return out

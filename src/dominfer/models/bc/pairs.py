@@ -25,7 +25,7 @@ from dominfer.ingest.read.mcap_reader import read_log
 from dominfer.logic.action import GroundAction
 from dominfer.logic.action_names import skill_name
 from dominfer.logic.atoms import Atom
-from dominfer.models.bc.features import PROPERTY_NAMES, ContinuousObject, Decision
+from dominfer.logic.decision import PROPERTY_NAMES, ContinuousObject, Decision
 
 
 @dataclass(frozen=True)

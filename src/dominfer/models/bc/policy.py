@@ -3,8 +3,9 @@
 :class:`BCPolicy` holds a :class:`~dominfer.models.bc.network.PolicyNet`, the
 :class:`~dominfer.models.bc.features.GraphLayout` its inputs follow, the vocabulary and the task
 it was trained for. ``policy.act(decision)`` gives the highest-scoring type-respecting ground
-action; ``policy.loss(batch)`` the training loss; ``policy.decode(batch)`` the chosen action of
-every graph of a batch.
+action (so a policy runs closed-loop with :func:`dominfer.rollout.policy_run.run_policy`),
+``policy.choose(decision)`` the same with its log-probability; ``policy.loss(batch)`` the
+training loss; ``policy.decode(batch)`` the chosen action of every graph of a batch.
 
 Decoding scores every action the scene can ground: for each, the arguments are chosen in order,
 each the best node of a fitting type not chosen before (greedy, given the earlier ones), and the
@@ -21,8 +22,9 @@ from torch_geometric.utils import to_dense_batch
 
 from dominfer.errors import ModelError
 from dominfer.logic.action import GroundAction
+from dominfer.logic.decision import Decision
 from dominfer.logic.vocabulary import Vocabulary
-from dominfer.models.bc.features import Decision, GraphLayout, policy_graph
+from dominfer.models.bc.features import GraphLayout, policy_graph
 from dominfer.models.bc.network import NetConfig, PolicyNet
 from dominfer.models.scene_encoder import EncoderConfig
 
@@ -70,6 +72,11 @@ class BCPolicy:
             EncoderConfig(hidden=hidden, layers=layers, heads=heads, dropout=dropout),
         )
         return cls(PolicyNet(config), layout, vocabulary, task)
+
+    @property
+    def continuous(self) -> bool:
+        """True when the policy reads the continuous state (the continuous and hybrid variants)."""
+        return self.layout.variant.continuous
 
     # --- graphs ------------------------------------------------------------------------------
 
@@ -178,7 +185,11 @@ class BCPolicy:
             out.append(Choice(a, args, float(joint[i, a])))
         return out
 
-    def act(self, decision: Decision) -> tuple[GroundAction, float]:
+    def act(self, decision: Decision) -> GroundAction:
+        """The best type-respecting ground action for ``decision``."""
+        return self.choose(decision)[0]
+
+    def choose(self, decision: Decision) -> tuple[GroundAction, float]:
         """The best type-respecting ground action for ``decision``, with its log-probability."""
         self.net.eval()
         choice = self.decode(Batch.from_data_list([self.graph(decision)]))[0]

@@ -1,8 +1,9 @@
-"""Running a behaviour-cloning policy closed-loop in simulation.
+"""Running a policy closed-loop in simulation.
 
 ``run_policy(policy, problem, RunConfig())`` builds the problem's world and repeats: observe the
-simulated state (the logical state by the vocabulary's classifiers, the continuous state from the
-world's poses and properties), let the policy pick its highest-scoring type-respecting action,
+simulated state (the logical state by the policy's vocabulary's classifiers, and for a policy that
+reads it the continuous state from the world's poses and properties), let the policy choose a
+ground action (:class:`Policy`: a :class:`~dominfer.logic.decision.Decision` in, an action out),
 run that action's skill. It stops when the goal holds in the continuous state as the classifiers
 see it (solved), when a skill fails (the policy asked for something the world refused: it counts
 against the policy, as it would on a robot), when the step budget is spent or when the wall-clock
@@ -11,6 +12,9 @@ limit passes. Nothing is replanned and no failed step is retried: the policy is 
 The outcome reports the steps decided, the skills run (motion-planner queries), the time and, for
 a run that failed, why, in the manner of the planner's loop
 (:class:`dominfer.planning.execute.ProblemOutcome`).
+
+The behaviour-cloning policies (:class:`dominfer.models.bc.BCPolicy`) are such policies; this
+module knows none of them.
 """
 
 from __future__ import annotations
@@ -19,14 +23,15 @@ import math
 import time
 from dataclasses import dataclass
 from enum import StrEnum
+from typing import Protocol
 
 import numpy as np
 
-from dominfer.errors import ModelError
+from dominfer.errors import SimError
 from dominfer.logic.action import GroundAction
+from dominfer.logic.decision import Decision, continuous_state
 from dominfer.logic.task_problem import TaskProblem
-from dominfer.models.bc.features import Decision, continuous_from_world
-from dominfer.models.bc.policy import BCPolicy
+from dominfer.logic.vocabulary import Vocabulary
 from dominfer.sim.skills import SkillFailure, SkillRunner
 from dominfer.sim.world import Fidelity, World
 
@@ -34,6 +39,29 @@ from dominfer.sim.world import Fidelity, World
 # five-disk Hanoi (62 steps) and for every other task's plans at nine objects, with detours.
 STEPS_PER_OBJECT = 10
 STEPS_EXTRA = 20
+
+
+class Policy(Protocol):
+    """What a closed-loop run needs of a policy: a decision in, a ground action out."""
+
+    @property
+    def task(self) -> str:
+        """The task it acts in (a problem of another task is refused)."""
+        ...
+
+    @property
+    def vocabulary(self) -> Vocabulary:
+        """The vocabulary whose classifiers give the logical state it reads."""
+        ...
+
+    @property
+    def continuous(self) -> bool:
+        """True when it reads the continuous state (else the decisions leave it empty)."""
+        ...
+
+    def act(self, decision: Decision) -> GroundAction:
+        """The action to take in ``decision``."""
+        ...
 
 
 @dataclass(frozen=True)
@@ -51,9 +79,9 @@ class RunConfig:
 
     def __post_init__(self) -> None:
         if self.max_steps is not None and self.max_steps < 1:
-            raise ModelError(f"max_steps must be >= 1, got {self.max_steps}")
+            raise SimError(f"max_steps must be >= 1, got {self.max_steps}")
         if not (self.timeout_s > 0 and not math.isnan(self.timeout_s)):
-            raise ModelError(f"timeout_s must be positive, got {self.timeout_s}")
+            raise SimError(f"timeout_s must be positive, got {self.timeout_s}")
 
     def budget(self, problem: TaskProblem) -> int:
         """The step budget for ``problem``."""
@@ -91,16 +119,14 @@ class RunOutcome:
         return f"{self.reason}: {self.detail}" if self.detail else str(self.reason)
 
 
-def run_policy(
-    policy: BCPolicy, problem: TaskProblem, config: RunConfig | None = None
-) -> RunOutcome:
+def run_policy(policy: Policy, problem: TaskProblem, config: RunConfig | None = None) -> RunOutcome:
     """Run ``policy`` on ``problem`` in simulation until solved, failed or out of budget."""
     cfg = config or RunConfig()
     if problem.task != policy.task:
-        raise ModelError(
+        raise SimError(
             f"the policy was trained for task {policy.task!r}, the problem is of task "
             f"{problem.task!r}",
-            hint="behaviour-cloning policies are per task: run one trained for this task",
+            hint="a policy acts in its own task: run one trained for this task",
         )
     started = time.perf_counter()
     deadline = started + cfg.timeout_s
@@ -138,11 +164,11 @@ def run_policy(
             if steps >= budget:
                 return outcome(RunReason.STEP_BUDGET, f"{budget} steps")
             continuous = (
-                continuous_from_world(sizes, world.poses(), world.properties)
-                if policy.layout.variant.continuous
+                continuous_state(sizes, world.poses(), world.properties)
+                if policy.continuous
                 else {}
             )
-            action, _ = policy.act(Decision(objects, state, continuous, problem.goal))
+            action = policy.act(Decision(objects, state, continuous, problem.goal))
             steps += 1
             skills += 1
             result = runner.execute(action)
