@@ -25,3 +25,21 @@ def tiny_root(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Path]:
 def tiny(tiny_root: Path) -> BuildResult:
     """The result of generating ``tiny`` again: reused, unchanged."""
     return generate(tiny_root, "tiny", TINY)
+
+
+def as_format_1(folder: Path) -> None:
+    """Turn the version in ``folder`` into one written by a dominfer of ``dominfer.dataset/1``:
+    no ``properties`` table, the old format in the manifest, its fingerprint recomputed."""
+    import dataclasses
+
+    from dominfer.datasets.manifest import MANIFEST, Manifest
+
+    manifest = Manifest.from_json((folder / MANIFEST).read_text(encoding="utf-8"))
+    (folder / "properties.parquet").unlink()
+    old = dataclasses.replace(
+        manifest,
+        files=tuple(f for f in manifest.files if f.path != "properties.parquet"),
+        format="dominfer.dataset/1",
+        fingerprint="",
+    )
+    (folder / MANIFEST).write_text(old.to_json(), encoding="utf-8")

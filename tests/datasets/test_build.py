@@ -14,6 +14,7 @@ from dominfer.datasets.build import BuildConfig, GenerateConfig, build, generate
 from dominfer.datasets.tables import TABLES
 from dominfer.errors import DatasetError
 from dominfer.executor import ExecutorConfig
+from dominfer.ingest import read_log
 from dominfer.logic.task_problem import TaskProblem
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.sim.tasks import sample_problem, task
@@ -32,6 +33,12 @@ def test_tables_hold_what_was_generated(tiny_root: Path) -> None:
         table = ds.table(name)
         assert dict(table.schema) == schema, name
         assert table.height == ds.manifest.file(f"{name}.parquet").rows
+    properties = ds.table("properties").filter(pl.col("episode_index") == 2)
+    log = ds.log_path(2)  # washing: dirt and temperature change
+    assert log is not None
+    logged = read_log(log).properties
+    assert properties.drop("episode_index").equals(logged)
+    assert {"dirt", "temperature"} <= set(properties.get_column("property"))
     problems = ds.table("problems")
     row = problems.row(0, named=True)
     problem = TaskProblem.from_json(row["problem_json"])

@@ -21,6 +21,7 @@ from dominfer.datasets.store import (
     write_version,
 )
 from dominfer.errors import DatasetError
+from tests.datasets.conftest import as_format_1
 
 
 @pytest.fixture
@@ -37,6 +38,19 @@ def test_a_fresh_version_verifies(tiny_root: Path) -> None:
     assert {f.path for f in m.files} >= {f"{t}.parquet" for t in ("episodes", "labels", "poses")}
     assert len(m.sources) == m.info.total_episodes == 4
     assert m.fingerprint == m.content_fingerprint()
+
+
+def test_a_version_of_the_first_format_opens_and_names_the_table_it_lacks(copy: Path) -> None:
+    as_format_1(copy / "tiny" / "1.0.0")
+    ds = Dataset.open(copy, "tiny@1.0.0")  # verifies: its fingerprint is that of format 1
+    assert ds.manifest.format == "dominfer.dataset/1" and ds.table("poses").height > 0
+    assert ds.has_table("poses") and not ds.has_table("properties")
+    with pytest.raises(DatasetError, match=r"no table 'properties'.*dominfer.dataset/1") as caught:
+        ds.table("properties")
+    assert "build it again" in str(caught.value)
+    (copy / "tiny" / "1.0.0" / MANIFEST).write_text(json.dumps({"format": "dominfer.dataset/0"}))
+    with pytest.raises(DatasetError, match="unknown dataset format"):
+        Dataset.open(copy, "tiny@1.0.0")
 
 
 @pytest.mark.parametrize(

@@ -1,10 +1,10 @@
 """Versioned, immutable, content-hashed datasets of demonstrations and labelled problems.
 
 A version lives in ``<root>/<name>/<MAJOR.MINOR.PATCH>/``: ``manifest.json``
-(:mod:`~dominfer.datasets.manifest`), six Parquet tables (:mod:`~dominfer.datasets.tables`:
-episodes, transitions, atoms, poses, problems, labels) and the source logs in ``logs/``. It is
-written into a hidden folder beside it and renamed into place in one step, and never changed
-after (:mod:`~dominfer.datasets.store`).
+(:mod:`~dominfer.datasets.manifest`), seven Parquet tables (:mod:`~dominfer.datasets.tables`:
+episodes, transitions, atoms, poses, properties, problems, labels) and the source logs in
+``logs/``. It is written into a hidden folder beside it and renamed into place in one step, and
+never changed after (:mod:`~dominfer.datasets.store`).
 
 The API, the contract that training code relies on:
 

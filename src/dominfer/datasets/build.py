@@ -40,6 +40,7 @@ from dominfer.datasets.episodes import (
     ATOMS,
     LOG,
     POSES,
+    PROPERTIES,
     EpisodeConfig,
     EpisodeJob,
     jsonable,
@@ -327,7 +328,7 @@ def _assemble(
     """Write the tables and logs of the finished episodes into ``stage``; return the manifest."""
     vocab = Vocabulary.default()
     rows: dict[str, list[dict[str, Any]]] = {t: [] for t in TABLES}
-    parts: dict[str, list[pl.DataFrame]] = {"poses": [], "atoms": []}
+    parts: dict[str, list[pl.DataFrame]] = {"poses": [], "properties": [], "atoms": []}
     sources: list[SourceLog] = []
     skipped: list[dict[str, str]] = []
     label_stats = {"tamp_checks": 0, "queries": 0, "label_time_s": 0.0}
@@ -352,7 +353,7 @@ def _assemble(
             sources.append(
                 SourceLog(rel, str(episode["source_sha256"]), str(episode["origin"]), index)
             )
-            for table, file in (("poses", POSES), ("atoms", ATOMS)):
+            for table, file in (("poses", POSES), ("properties", PROPERTIES), ("atoms", ATOMS)):
                 part = pl.read_parquet(folder / file)
                 parts[table].append(
                     part.select(pl.lit(index, pl.Int64).alias("episode_index"), pl.all())

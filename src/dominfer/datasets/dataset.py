@@ -63,16 +63,29 @@ class Dataset:
         """Recheck every file against the manifest."""
         return verify(self.path)
 
-    def _table_path(self, name: str) -> Path:
+    def has_table(self, name: str) -> bool:
+        """True when the version holds table ``name`` (versions of an older format may lack
+        one added since: ``properties`` came with ``dominfer.dataset/2``)."""
         if name not in TABLES:
             raise UnknownNameError("table", name, TABLES)
+        return any(f.path == table_file(name) for f in self.manifest.files)
+
+    def _table_path(self, name: str) -> Path:
+        if not self.has_table(name):
+            raise DatasetError(
+                f"version {self.ref} has no table {name!r}: it was written in format "
+                f"{self.manifest.format}, before the table was added",
+                file=self.path,
+                hint="build it again with this dominfer (dominfer dataset generate or build, "
+                "the same options give a new version)",
+            )
         path = self.path / table_file(name)
         if not path.is_file():
             raise DatasetError("table missing", file=path)
         return path
 
     def table(self, name: str) -> pl.DataFrame:
-        """Table ``name`` (episodes, transitions, atoms, poses, problems, labels)."""
+        """Table ``name`` (episodes, transitions, atoms, poses, properties, problems, labels)."""
         return pl.read_parquet(self._table_path(name))
 
     def scan(self, name: str) -> pl.LazyFrame:

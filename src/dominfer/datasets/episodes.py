@@ -4,10 +4,10 @@ A job (:class:`EpisodeJob`) is either a problem to generate (task, objects, seed
 build from. :func:`run_job` does it and leaves its result in the work folder as
 ``ep-<index>/``: ``record.json`` (:class:`~dominfer.datasets.episode_record.EpisodeRecord`:
 the episode's rows of ``episodes``, ``transitions``, ``problems`` and ``labels``, or the error
-of a log that failed to ingest) and, when there is a
-log, ``log.mcap``, ``poses.parquet`` and ``atoms.parquet``. The folder is written under a
-temporary name and renamed into place, so a finished episode is either there whole or not at
-all: a killed run resumes by running the jobs that have no folder.
+of a log that failed to ingest) and, when there is a log, ``log.mcap``, ``poses.parquet``,
+``properties.parquet`` and ``atoms.parquet``. The folder is written under a temporary name and
+renamed into place, so a finished episode is either there whole or not at all: a killed run
+resumes by running the jobs that have no folder.
 
 Jobs run in worker processes (local pool or Ray), so they are plain picklable values and
 :func:`run_job` is a module-level function.
@@ -42,6 +42,7 @@ from dominfer.sim.tasks import TASKS, sample_problem
 
 LOG = "log.mcap"
 POSES = "poses.parquet"
+PROPERTIES = "properties.parquet"
 ATOMS = "atoms.parquet"
 # How far a log's first poses and sizes may be from the sampled problem of its task and seed for
 # the log to count as a demonstration of that problem (tracker noise), metres.
@@ -207,6 +208,7 @@ def _known_problem(result: IngestResult) -> TaskProblem | None:
 
 def _write_tables(result: IngestResult, stage: Path) -> None:
     result.log.poses.write_parquet(stage / POSES)
+    result.log.properties.write_parquet(stage / PROPERTIES)
     result.series.intervals().write_parquet(stage / ATOMS)
 
 

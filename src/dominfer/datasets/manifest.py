@@ -26,7 +26,10 @@ from typing import Any
 
 from dominfer.errors import DatasetError
 
-DATASET_FORMAT = "dominfer.dataset/1"
+DATASET_FORMAT = "dominfer.dataset/2"
+# Formats this dominfer still opens: /1 versions lack the ``properties`` table (added in /2), and
+# what reads it says to build them again.
+READABLE_FORMATS = ("dominfer.dataset/1", DATASET_FORMAT)
 MANIFEST = "manifest.json"
 
 
@@ -246,12 +249,12 @@ class Manifest:
         if not isinstance(data, dict):
             raise DatasetError("expected a JSON object", file=source)
         fmt = data.get("format")
-        if fmt != DATASET_FORMAT:
+        if fmt not in READABLE_FORMATS:
             raise DatasetError(
                 f"unknown dataset format {fmt!r}",
                 file=source,
                 field="format",
-                hint=f"this dominfer reads {DATASET_FORMAT}",
+                hint=f"this dominfer reads {', '.join(READABLE_FORMATS)}",
             )
         try:
             files = tuple(
@@ -285,6 +288,7 @@ class Manifest:
                 skipped=tuple(dict(s) for s in data.get("skipped", [])),
                 stats=dict(data.get("stats", {})),
                 fingerprint=str(data["fingerprint"]),
+                format=str(fmt),
             )
         except KeyError as exc:
             raise DatasetError(f"missing key {exc}", file=source) from None

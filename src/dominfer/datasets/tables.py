@@ -11,6 +11,9 @@ as LeRobot's tables do, and is sorted by it, so a rebuild writes identical files
   strings), ``[start_ns, end_ns)``, source and confidence.
 - ``atoms``: atom intervals, ``[t_start_ns, t_end_ns)``, as ingest writes them.
 - ``poses``: the pose table of every log (world frame).
+- ``properties``: the property table of every log — ``t_ns, object, property, value``
+  (temperature, dirt, ink, label; the gripper's width as object ``gripper``), as ingest read it —
+  so that what the continuous state held at a time is read from the version, not its logs.
 - ``problems``: objects, types, sizes, initial positions, yaws and properties, initial atoms,
   goal atoms, and the problem's JSON (:class:`~dominfer.logic.task_problem.TaskProblem`).
 - ``labels``: per problem the 0/1 relevance ``y_p`` of every predicate and ``y_a`` of every
@@ -27,7 +30,7 @@ from typing import Any
 
 import polars as pl
 
-from dominfer.ingest.tables import ATOM_SCHEMA, POSE_SCHEMA
+from dominfer.ingest.tables import ATOM_SCHEMA, POSE_SCHEMA, PROPERTY_SCHEMA
 
 _EP = {"episode_index": pl.Int64()}
 _STRS = pl.List(pl.String())
@@ -66,6 +69,7 @@ TRANSITIONS_SCHEMA: dict[str, pl.DataType] = {
 
 ATOMS_SCHEMA: dict[str, pl.DataType] = {**_EP, **ATOM_SCHEMA}
 POSES_SCHEMA: dict[str, pl.DataType] = {**_EP, **POSE_SCHEMA}
+PROPERTIES_SCHEMA: dict[str, pl.DataType] = {**_EP, **PROPERTY_SCHEMA}
 
 PROBLEMS_SCHEMA: dict[str, pl.DataType] = {
     **_EP,
@@ -108,13 +112,15 @@ TABLES: Mapping[str, dict[str, pl.DataType]] = {
     "transitions": TRANSITIONS_SCHEMA,
     "atoms": ATOMS_SCHEMA,
     "poses": POSES_SCHEMA,
+    "properties": PROPERTIES_SCHEMA,
     "problems": PROBLEMS_SCHEMA,
     "labels": LABELS_SCHEMA,
 }
 """Every table of a version by name; its file is ``<name>.parquet``."""
 
 ROW_TABLES = ("episodes", "transitions", "problems", "labels")
-"""Tables whose rows an episode's record carries as JSON; ``atoms`` and ``poses`` are Parquet."""
+"""Tables whose rows an episode's record carries as JSON; ``atoms``, ``poses`` and
+``properties`` are Parquet."""
 
 
 def table_file(name: str) -> str:

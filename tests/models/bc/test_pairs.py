@@ -1,5 +1,6 @@
 from __future__ import annotations
 
+import shutil
 from pathlib import Path
 
 import polars as pl
@@ -8,6 +9,7 @@ import pytest
 from dominfer.datasets import Dataset
 from dominfer.errors import ModelError
 from dominfer.models.bc.pairs import task_pairs
+from tests.datasets.conftest import as_format_1
 
 
 def test_every_transition_of_the_task_is_one_pair(bc_root: Path) -> None:
@@ -46,3 +48,16 @@ def test_continuous_state_is_the_one_at_the_step_start(bc_root: Path) -> None:
 def test_a_task_the_dataset_lacks_is_named(bc_root: Path) -> None:
     with pytest.raises(ModelError, match=r"no problems of task 'hanoi'.*stacking, washing"):
         task_pairs(Dataset.open(bc_root, "small"), "hanoi", continuous=False)
+
+
+def test_a_version_without_properties_trains_logical_policies_only(
+    bc_root: Path, tmp_path: Path
+) -> None:
+    shutil.copytree(bc_root / "small", tmp_path / "small")
+    as_format_1(tmp_path / "small" / "1.0.0")
+    dataset = Dataset.open(tmp_path, "small")
+    logical = task_pairs(dataset, "washing", continuous=False)
+    assert logical == task_pairs(Dataset.open(bc_root, "small"), "washing", continuous=False)
+    with pytest.raises(ModelError, match=r"dominfer.dataset/1\) has no properties") as caught:
+        task_pairs(dataset, "washing", continuous=True)
+    assert "build the dataset again" in str(caught.value)

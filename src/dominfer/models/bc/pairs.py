@@ -3,9 +3,8 @@
 Every row of a version's ``transitions`` table is one pair: the decision before the step (the
 scene's objects, the logical pre-image, the goal from ``problems``, and — for the variants that
 read it — the continuous state at the step's start) and the demonstrated action. The continuous
-state comes from the dataset too: poses from the ``poses`` table (the last sample at or before
-the step's start), properties (temperature, dirt, ink, label) from the episode's log in the
-version's ``logs/``, which is where the dataset keeps them.
+state comes from the dataset's tables too: poses from ``poses`` and properties (temperature,
+dirt, ink, label) from ``properties``, each the last sample at or before the step's start.
 
 Episodes without a goal (a human log of no known problem) or without steps give no pairs.
 """
@@ -21,7 +20,6 @@ import polars as pl
 
 from dominfer.datasets.dataset import Dataset
 from dominfer.errors import ModelError
-from dominfer.ingest.read.mcap_reader import read_log
 from dominfer.logic.action import GroundAction
 from dominfer.logic.action_names import skill_name
 from dominfer.logic.atoms import Atom
@@ -55,30 +53,42 @@ def task_pairs(dataset: Dataset, task: str, *, continuous: bool) -> list[Pair]:
         .filter(pl.col("episode_index").is_in(episodes))
         .sort("episode_index", "step")
     )
-    poses = (
-        dataset.scan("poses").filter(pl.col("episode_index").is_in(episodes)).collect()
-        if continuous
-        else None
-    )
+    poses = properties = None
+    if continuous:
+        if not dataset.has_table("properties"):
+            raise ModelError(
+                f"dataset {dataset.ref} (format {dataset.manifest.format}) has no properties "
+                "table, which the continuous and hybrid policies read",
+                file=dataset.path,
+                hint="train a logical policy, or build the dataset again with this dominfer",
+            )
+        poses = dataset.scan("poses").filter(pl.col("episode_index").is_in(episodes)).collect()
+        properties = (
+            dataset.scan("properties").filter(pl.col("episode_index").is_in(episodes)).collect()
+        )
     by_episode = transitions.partition_by("episode_index", as_dict=True, maintain_order=True)
     out: list[Pair] = []
     for row in problems.iter_rows(named=True):
         steps = by_episode.get((row["episode_index"],))
         if steps is None or not row["goal_atoms"]:
             continue
-        out.extend(_episode_pairs(dataset, row, steps, poses))
+        out.extend(_episode_pairs(row, steps, poses, properties))
     return out
 
 
 def _episode_pairs(
-    dataset: Dataset, problem: dict[str, Any], steps: pl.DataFrame, poses: pl.DataFrame | None
+    problem: dict[str, Any],
+    steps: pl.DataFrame,
+    poses: pl.DataFrame | None,
+    properties: pl.DataFrame | None,
 ) -> list[Pair]:
     index = int(problem["episode_index"])
     objects = tuple(zip(problem["objects"], problem["types"], strict=True))
     goal = frozenset(Atom.parse(a) for a in problem["goal_atoms"])
     sample = None
-    if poses is not None:
-        sample = _Sampler(dataset, problem, poses.filter(pl.col("episode_index") == index))
+    if poses is not None and properties is not None:
+        mine = pl.col("episode_index") == index
+        sample = _Sampler(problem, poses.filter(mine), properties.filter(mine))
     out = []
     for step in steps.iter_rows(named=True):
         decision = Decision(
@@ -93,11 +103,12 @@ def _episode_pairs(
 
 
 class _Sampler:
-    """The continuous state of one episode's objects at a time: poses from the table, properties
-    from the log, sizes from the problem."""
+    """The continuous state of one episode's objects at a time: poses and properties from their
+    tables, sizes from the problem."""
 
-    def __init__(self, dataset: Dataset, problem: dict[str, Any], poses: pl.DataFrame) -> None:
-        index = int(problem["episode_index"])
+    def __init__(
+        self, problem: dict[str, Any], poses: pl.DataFrame, properties: pl.DataFrame
+    ) -> None:
         self.names: list[str] = list(problem["objects"])
         self.sizes = {n: tuple(s) for n, s in zip(self.names, problem["sizes"], strict=True)}
         self.initial = {
@@ -111,14 +122,7 @@ class _Sampler:
             frame: part.sort("t_ns")
             for (frame,), part in poses.partition_by("frame", as_dict=True).items()
         }
-        log = dataset.log_path(index)
-        if log is None or not log.is_file():
-            raise ModelError(
-                f"episode {index} has no log, so no properties over time",
-                file=dataset.path,
-                hint="train a logical policy, or rebuild the dataset with its logs",
-            )
-        self.properties = read_log(log).properties.sort("t_ns")
+        self.properties = properties.sort("t_ns")
 
     def at(self, t_ns: int) -> dict[str, ContinuousObject]:
         props: dict[str, dict[str, float]] = {n: dict(p) for n, p in self.initial_props.items()}
