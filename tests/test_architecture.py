@@ -3,11 +3,18 @@
 Every import of a dominfer module in ``src/`` counts, also those inside functions (a lazy import
 still ties the packages together). The checker is tested on the cycle the code once had: the
 demonstrator lived in ``sim`` and imported ``planning``, whose TAMP loop imported ``sim``.
+
+Some rows import fewer packages than the rows before theirs: DESIGN.md's table names what they
+may import (:data:`ONLY`). ``models`` learn from datasets and never run anything in the world, so
+they import ``datasets`` and ``logic`` (and the rows those stand on that hold no simulator), not
+``sim``, ``planning`` or ``rollout``: the closed-loop runs of a policy once lived in ``models.bc``.
 """
 
 from __future__ import annotations
 
 import ast
+import subprocess
+import sys
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 
@@ -35,6 +42,10 @@ RANK = {package: row for row, packages in enumerate(ROWS) for package in package
 # simulator or a model loaded.
 FORBIDDEN_THIRD_PARTY: dict[str, frozenset[str]] = {
     "ingest": frozenset({"pybullet", "pybullet_data", "ompl", "torch", "torch_geometric"}),
+}
+# Packages a row must not import although they sit in rows before it.
+NEVER: dict[str, frozenset[str]] = {
+    "models": frozenset({"sim", "planning", "rollout"}),
 }
 
 
@@ -94,6 +105,8 @@ def violations(graph: Mapping[str, Iterable[str]]) -> list[str]:
                 bad.append(f"{module} imports {target}: package {other!r} is not in the table")
             elif own in BASE or RANK[other] > RANK[own]:
                 bad.append(f"{module} imports {target}, a package above its own")
+            elif other in NEVER.get(own, ()):
+                bad.append(f"{module} imports {target}: {own} never imports {other}")
     return bad
 
 
@@ -146,3 +159,29 @@ def test_the_checker_finds_the_old_cycle_and_lazy_imports(tmp_path: Path) -> Non
     assert violations({"dominfer.errors": {"dominfer.sim"}}) == [
         "dominfer.errors imports dominfer.sim, a package above its own"
     ]
+
+
+def test_the_checker_finds_a_model_that_runs_in_the_world() -> None:
+    old = {
+        "dominfer.models.bc.closed_loop": {"dominfer.sim.world", "dominfer.models.bc.policy"},
+        "dominfer.models.training": {"dominfer.sim.tasks", "dominfer.datasets.graphs"},
+        "dominfer.models.bc.train": {"dominfer.rollout.policy_run", "dominfer.logic"},
+        "dominfer.inference.validation": {"dominfer.sim.tasks", "dominfer.models"},
+    }
+    assert violations(old) == [
+        "dominfer.models.bc.closed_loop imports dominfer.sim.world: models never imports sim",
+        "dominfer.models.bc.train imports dominfer.rollout.policy_run: models never imports "
+        "rollout",
+        "dominfer.models.training imports dominfer.sim.tasks: models never imports sim",
+    ]
+
+
+def test_the_models_load_no_simulator() -> None:
+    """Not even through what they import: the task names come from logic's catalogue."""
+    code = (
+        "import sys, dominfer.models.training, dominfer.models.bc, dominfer.models.trained; "
+        "print([m for m in ('pybullet', 'dominfer.sim', 'dominfer.rollout', 'dominfer.planning') "
+        "if m in sys.modules])"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"

@@ -30,8 +30,9 @@ from torch_geometric.loader import DataLoader
 
 from dominfer import __version__
 from dominfer.datasets.graphs import FeatureLayout, ProblemGraphs
-from dominfer.datasets.splits import is_composed, seed_fraction
+from dominfer.datasets.splits import seed_fraction
 from dominfer.errors import ModelError
+from dominfer.logic.task_catalogue import is_composed, task_info
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.models.calibration import Calibration, CalibrationMetrics, average_precision
 from dominfer.models.checkpoint import DatasetRef, EstimatorCard
@@ -358,13 +359,10 @@ def train_on_dataset(
     ``root``, except those of composed tasks and of ``holdout_tasks``."""
     from dominfer.datasets.dataset import Dataset
     from dominfer.datasets.training import load_training_view
-    from dominfer.errors import UnknownNameError
-    from dominfer.sim.tasks import TASKS
 
     vocab = vocabulary or Vocabulary.default()
     for name in holdout_tasks:
-        if name not in TASKS:
-            raise UnknownNameError("task", name, TASKS)
+        task_info(name)  # an unknown name lists the known ones
     dataset = Dataset.open(root, ref)
     graphs = load_training_view(root, dataset.ref, "all", vocab)
     held = set(holdout_tasks)

@@ -28,11 +28,11 @@ from torch_geometric.loader import DataLoader
 
 from dominfer.datasets.dataset import Dataset
 from dominfer.errors import ModelError, UnknownNameError
+from dominfer.logic.task_catalogue import task_info
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.models.bc.features import GraphLayout, Variant
 from dominfer.models.bc.pairs import Pair, task_pairs
 from dominfer.models.bc.policy import BCPolicy
-from dominfer.sim.tasks import TASKS
 
 
 @dataclass(frozen=True)
@@ -56,8 +56,7 @@ class BCTrainConfig:
     dropout: float = 0.0
 
     def __post_init__(self) -> None:
-        if self.task not in TASKS:
-            raise UnknownNameError("task", self.task, TASKS)
+        task_info(self.task)  # an unknown name lists the known ones
         if self.variant not in tuple(Variant):
             raise UnknownNameError("variant", str(self.variant), (v.value for v in Variant))
         object.__setattr__(self, "variant", Variant(self.variant))
