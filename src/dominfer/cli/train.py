@@ -45,7 +45,8 @@ def estimator(
     The weights are the best epoch's on the validation split; the temperatures that calibrate
     the scores are fitted on that split. The same dataset, options and seed give the same model.
     """
-    from dominfer.models.training import EpochStats, TrainConfig, train_on_dataset
+    from dominfer.models.fit import EpochStats
+    from dominfer.models.training import TrainConfig, train_on_dataset
 
     config = TrainConfig(
         epochs=epochs, batch_size=batch_size, lr=lr, patience=patience, seed=seed, threads=threads
@@ -64,7 +65,8 @@ def estimator(
 
         def show(stats: EpochStats) -> None:
             mark = " *" if stats.best else ""
-            losses = f"train {stats.train_loss:.4f}  val {stats.val_loss:.4f}{mark}"
+            val = "" if stats.val_loss is None else f"  val {stats.val_loss:.4f}"
+            losses = f"train {stats.train_loss:.4f}{val}{mark}"
             progress.update(bar, completed=stats.epoch, losses=losses)
 
         result = train_on_dataset(root, dataset, config, holdout_tasks=holdout, on_epoch=show)
@@ -127,10 +129,8 @@ def bc(
     held out for validation and early stopping. The same dataset, options and seed give the
     same policy. `dominfer run bc` runs it closed-loop in simulation.
     """
-    import torch
-
     from dominfer.models.bc import BCTrainConfig, Variant, save_policy, train_bc
-    from dominfer.models.bc.train import EpochStats
+    from dominfer.models.fit import EpochStats
 
     try:
         chosen = Variant(variant)
@@ -138,16 +138,15 @@ def bc(
         raise typer.BadParameter(
             "choose logical, continuous or hybrid", param_hint="--variant"
         ) from None
-    if threads:
-        torch.set_num_threads(threads)
     config = BCTrainConfig(
         task,
         chosen,
-        max_epochs=epochs,
+        epochs=epochs,
         patience=patience,
         batch_size=batch_size,
-        learning_rate=lr,
+        lr=lr,
         seed=seed,
+        threads=threads,
     )
     progress = Progress(
         TextColumn(f"[bold]training BC-{chosen} {task}"),
@@ -160,16 +159,13 @@ def bc(
     with progress:
         bar = progress.add_task("epochs", total=epochs, scores="")
 
-        def show(stats: EpochStats, _total: int) -> None:
-            held = (
-                ""
-                if stats.validation_accuracy is None
-                else f"  val acc {stats.validation_accuracy:.3f}"
-            )
-            scores = f"loss {stats.train_loss:.4f}  acc {stats.train_accuracy:.3f}{held}"
+        def show(stats: EpochStats) -> None:
+            fits = "" if stats.train_accuracy is None else f"  acc {stats.train_accuracy:.3f}"
+            held = "" if stats.val_accuracy is None else f"  val acc {stats.val_accuracy:.3f}"
+            scores = f"loss {stats.train_loss:.4f}{fits}{held}"
             progress.update(bar, completed=stats.epoch, scores=scores)
 
-        result = train_bc(root, dataset, config, progress=show)
+        result = train_bc(root, dataset, config, on_epoch=show)
         progress.update(bar, total=result.epochs)
     written = save_policy(result.policy, out, result.summary())
     held = (

@@ -166,7 +166,7 @@ def _train_policy(job: Preparation, chosen: Method, folder: Path) -> TrainingSum
         root or "datasets", ref, BCTrainConfig(job.task, variant=Variant(chosen.policy))
     )
     summary = TrainingSummary(
-        trained.dataset,
+        str(trained.dataset),
         trained.train_pairs,
         trained.train_accuracy,
         trained.validation_accuracy,

@@ -3,9 +3,8 @@
 Binary cross-entropy of both estimators against a problem's label vectors (their sum), AdamW,
 a validation split, early stopping on the validation loss (the best epoch's weights are kept),
 then a temperature per estimator fitted on the validation split
-(:mod:`dominfer.models.calibration`). CPU by default; the same graphs and config give the same
-weights bit for bit: the run draws every random number (initial weights, dropout, shuffling)
-from generators seeded by ``TrainConfig.seed`` and leaves the global random state as it was.
+(:mod:`dominfer.models.calibration`). The loop, its seeding and its threads are every model's
+(:func:`dominfer.models.fit.fit`): the same graphs and config give the same weights bit for bit.
 
 :func:`train_on_dataset` is the same on a dataset version's training view, leaving out the composed
 tasks (never trained on) and the tasks held out.
@@ -16,10 +15,9 @@ order of the graphs: adding problems to a dataset moves none of the old ones acr
 
 from __future__ import annotations
 
-import copy
 import math
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -37,26 +35,20 @@ from dominfer.logic.vocabulary import Vocabulary
 from dominfer.models.calibration import Calibration, CalibrationMetrics, average_precision
 from dominfer.models.checkpoint import DatasetRef, EstimatorCard
 from dominfer.models.estimator import DomainEstimator, EstimatorConfig, mention_columns
+from dominfer.models.fit import EpochStats, FitConfig, OnEpoch, fit, lower_val_loss
 from dominfer.models.trained import TrainedEstimator
 
 
-@dataclass(frozen=True)
-class TrainConfig:
-    """How the estimators are trained."""
+@dataclass(frozen=True, kw_only=True)
+class TrainConfig(FitConfig):
+    """How the estimators are trained: :class:`~dominfer.models.fit.FitConfig`'s fields (epochs,
+    patience, batch size, AdamW's lr and weight decay, validation share, seed, threads) and
+    these."""
 
-    epochs: int = 300  # at most; early stopping usually ends the run sooner
-    batch_size: int = 32
-    lr: float = 3e-3  # AdamW's learning rate
-    weight_decay: float = 1e-4
     patience: int = 20  # epochs without a lower validation loss before training stops
+    weight_decay: float = 1e-4  # AdamW's
     min_delta: float = 1e-4  # how much lower the validation loss must be to count as lower
-    val_fraction: float = 0.2  # share of the problems held out for validation and calibration
-    seed: int = 0  # initial weights, dropout, shuffling and the validation split
     calibrate: bool = True  # fit the temperatures (False: T = 1)
-    # CPU threads of torch while training (restored after): scene graphs of a few objects are
-    # too small to split, and more threads only wait on each other (15x slower on a busy
-    # two-core machine).
-    threads: int = 1
     # Per training problem and step, the chance that both graphs lose their object types: the
     # types alone tell the training tasks apart (food and a sink: washing), and a model that
     # reads nothing else cannot score a new task's goal; 0: never.
@@ -64,37 +56,22 @@ class TrainConfig:
     model: EstimatorConfig = field(default_factory=EstimatorConfig)
 
     def __post_init__(self) -> None:
-        if self.epochs < 1 or self.batch_size < 1 or self.patience < 1 or self.threads < 1:
-            raise ModelError(
-                f"epochs, batch_size, patience and threads must be >= 1, got {self.epochs}, "
-                f"{self.batch_size}, {self.patience}, {self.threads}"
-            )
-        if not (self.lr > 0.0 and self.weight_decay >= 0.0):
-            raise ModelError(
-                f"lr must be > 0 and weight_decay >= 0, got {self.lr}, {self.weight_decay}"
-            )
+        super().__post_init__()
         if self.min_delta < 0.0:
             raise ModelError(f"min_delta must be >= 0, got {self.min_delta}")
         if not 0.0 <= self.type_dropout < 1.0:
             raise ModelError(f"type_dropout must lie in [0, 1), got {self.type_dropout}")
-        if not 0.0 < self.val_fraction < 1.0:
-            raise ModelError(f"val_fraction must lie in (0, 1), got {self.val_fraction}")
+        if not self.val_fraction > 0.0:
+            raise ModelError(
+                f"val_fraction must lie in (0, 1), got {self.val_fraction}",
+                hint="the estimators stop early and are calibrated on the validation split",
+            )
 
     def to_dict(self) -> dict[str, Any]:
         """The config as a JSON value (for the model's card)."""
         value = asdict(self)
         value["model"] = self.model.to_dict()
         return value
-
-
-@dataclass(frozen=True)
-class EpochStats:
-    """The losses after one epoch."""
-
-    epoch: int  # 1-based
-    train_loss: float  # mean over the training problems, predicates + actions
-    val_loss: float
-    best: bool  # the lowest validation loss so far
 
 
 @dataclass(frozen=True)
@@ -199,18 +176,13 @@ def _drop_types(batch: Any, types: int, p: float) -> None:
         batch[key] = x
 
 
-def _fit(
-    train: Sequence[ProblemGraphs],
-    val: Sequence[ProblemGraphs],
-    layout: FeatureLayout,
-    cfg: TrainConfig,
-    on_epoch: Callable[[EpochStats], None] | None,
-) -> tuple[DomainEstimator, list[EpochStats], int]:
-    """The training loop: the network with the best epoch's weights, the epochs, the best one."""
-    history: list[EpochStats] = []
-    with torch.random.fork_rng(devices=[]):
-        torch.manual_seed(cfg.seed)
-        model = DomainEstimator(
+class _Estimators:
+    """The estimators as the loop's learner (:class:`dominfer.models.fit.Learner`)."""
+
+    def __init__(
+        self, layout: FeatureLayout, val: Sequence[ProblemGraphs], cfg: TrainConfig
+    ) -> None:
+        self.model = DomainEstimator(
             layout.node_dim,
             layout.edge_dim,
             layout.num_predicates,
@@ -218,35 +190,25 @@ def _fit(
             cfg.model,
             mention_columns(layout.node_columns(), layout.relations, layout.predicates),
         )
-        shuffle = torch.Generator().manual_seed(cfg.seed)
-        train_loader = DataLoader(train, cfg.batch_size, shuffle=True, generator=shuffle)
-        val_loader = DataLoader(val, cfg.batch_size, shuffle=False)
-        optimizer = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
-        best_loss, best_epoch, best_state = math.inf, 0, copy.deepcopy(model.state_dict())
-        for epoch in range(1, cfg.epochs + 1):
-            model.train()
-            total = 0.0
-            for batch in train_loader:
-                if cfg.type_dropout:
-                    _drop_types(batch, len(layout.types), cfg.type_dropout)
-                optimizer.zero_grad()
-                loss = _loss(model, batch)
-                loss.backward()  # type: ignore[no-untyped-call]
-                optimizer.step()
-                total += float(loss.detach()) * batch.num_graphs
-            val_loss, _, _ = _evaluate(model, val_loader)
-            better = val_loss < best_loss - cfg.min_delta
-            if better:
-                best_loss, best_epoch = val_loss, epoch
-                best_state = copy.deepcopy(model.state_dict())
-            stats = EpochStats(epoch, total / len(train), val_loss, better)
-            history.append(stats)
-            if on_epoch is not None:
-                on_epoch(stats)
-            if epoch - best_epoch >= cfg.patience:
-                break
-        model.load_state_dict(best_state)
-    return model, history, best_epoch
+        self.types = len(layout.types)
+        self.val_loader = DataLoader(list(val), cfg.batch_size, shuffle=False)
+        self.cfg = cfg
+
+    @property
+    def module(self) -> torch.nn.Module:
+        return self.model
+
+    def loss(self, batch: Any) -> Tensor:
+        if self.cfg.type_dropout:
+            _drop_types(batch, self.types, self.cfg.type_dropout)
+        return _loss(self.model, batch)
+
+    def measure(self, epoch: int, train_loss: float) -> EpochStats:
+        val_loss, _, _ = _evaluate(self.model, self.val_loader)
+        return EpochStats(epoch, train_loss, val_loss)
+
+    def better(self, stats: EpochStats, best: EpochStats | None) -> bool:
+        return lower_val_loss(stats, best, self.cfg.min_delta)
 
 
 def train_estimator(
@@ -256,7 +218,7 @@ def train_estimator(
     *,
     dataset: DatasetRef | None = None,
     extra: dict[str, Any] | None = None,
-    on_epoch: Callable[[EpochStats], None] | None = None,
+    on_epoch: OnEpoch | None = None,
 ) -> TrainResult:
     """Train the predicate and action estimators on the labelled ``graphs`` (module docstring).
 
@@ -281,12 +243,10 @@ def train_estimator(
                 hint="build them with dominfer.datasets.graphs for the same vocabulary",
             )
     started = time.perf_counter()
-    threads = torch.get_num_threads()
-    torch.set_num_threads(cfg.threads)
-    try:
-        model, history, best_epoch = _fit(train, val, layout, cfg, on_epoch)
-    finally:
-        torch.set_num_threads(threads)
+    fitted = fit(
+        lambda: _Estimators(layout, val, cfg), train, cfg, torch.optim.AdamW, on_epoch=on_epoch
+    )
+    model, history, best_epoch = fitted.learner.model, fitted.history, fitted.best_epoch
     val_loader = DataLoader(val, cfg.batch_size, shuffle=False)
     val_loss, logits, labels = _evaluate(model, val_loader)
     train_loss, _, _ = _evaluate(model, DataLoader(train, cfg.batch_size, shuffle=False))
@@ -353,7 +313,7 @@ def train_on_dataset(
     *,
     holdout_tasks: Sequence[str] = (),
     vocabulary: Vocabulary | None = None,
-    on_epoch: Callable[[EpochStats], None] | None = None,
+    on_epoch: OnEpoch | None = None,
 ) -> TrainResult:
     """Train on the labelled problems of dataset ``ref`` (``NAME@VERSION`` or ``NAME``) under
     ``root``, except those of composed tasks and of ``holdout_tasks``."""

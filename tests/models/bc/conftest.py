@@ -33,6 +33,6 @@ def stacking_logical(bc_root: Path) -> Iterator[BCTrainResult]:
     threads = torch.get_num_threads()
     torch.set_num_threads(1)
     try:
-        yield train_bc(bc_root, "small", BCTrainConfig("stacking", "logical", max_epochs=150))
+        yield train_bc(bc_root, "small", BCTrainConfig("stacking", "logical", epochs=150))
     finally:
         torch.set_num_threads(threads)

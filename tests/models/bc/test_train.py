@@ -36,7 +36,7 @@ def test_a_policy_trained_on_a_small_dataset_solves_fresh_stacking_problems(
 
 def test_the_same_seed_gives_the_same_policy_and_another_seed_another(bc_root: Path) -> None:
     def weights(seed: int) -> dict[str, torch.Tensor]:
-        config = BCTrainConfig("washing", "continuous", max_epochs=3, seed=seed)
+        config = BCTrainConfig("washing", "continuous", epochs=3, seed=seed)
         return train_bc(bc_root, "small", config).policy.net.state_dict()
 
     first, again, other = weights(0), weights(0), weights(1)
@@ -44,20 +44,27 @@ def test_the_same_seed_gives_the_same_policy_and_another_seed_another(bc_root: P
     assert not all(torch.equal(first[k], other[k]) for k in first)
 
 
-def test_early_stopping_stops_before_max_epochs(bc_root: Path) -> None:
-    config = BCTrainConfig("stacking", "logical", max_epochs=400, patience=5)
-    result = train_bc(bc_root, "small", config)
+def test_early_stopping_stops_before_the_last_epoch(bc_root: Path) -> None:
+    config = BCTrainConfig("stacking", "logical", epochs=400, patience=5)
+    seen: list[EpochStats] = []
+    result = train_bc(bc_root, "small", config, on_epoch=seen.append)
     assert result.epochs < 400 and result.epochs - result.best_epoch == 5
-    assert len(result.history) == result.epochs
+    assert list(result.history) == seen and len(seen) == result.epochs
+    assert [s.epoch for s in seen if s.best][-1] == result.best_epoch
+    assert all(s.train_accuracy is not None and s.val_accuracy is not None for s in seen)
 
 
 def test_once_every_step_is_right_a_clearly_lower_loss_still_counts() -> None:
     config = BCTrainConfig("stacking")
-    first_fit = EpochStats(10, 2.6, 1.0, 2.7, 1.0)  # right by a hair: near-uniform scores
-    assert _better(EpochStats(11, 1.0, 1.0, 1.2, 1.0), first_fit, config)
-    assert not _better(EpochStats(11, 2.59, 1.0, 2.7, 1.0), first_fit, config)  # < min_loss_drop
-    assert not _better(EpochStats(11, 0.1, 1.0, 0.2, 0.5), first_fit, config)  # held-out worse
-    assert _better(EpochStats(11, 9.0, 0.96, 9.0, 1.0), EpochStats(10, 1.0, 0.9, 1.0, 1.0), config)
+
+    def stats(epoch: int, loss: float, fits: float, held: float) -> EpochStats:
+        return EpochStats(epoch, loss, loss + 0.1, train_accuracy=fits, val_accuracy=held)
+
+    first_fit = stats(10, 2.6, 1.0, 1.0)  # right by a hair: near-uniform scores
+    assert _better(stats(11, 1.0, 1.0, 1.0), first_fit, config)
+    assert not _better(stats(11, 2.59, 1.0, 1.0), first_fit, config)  # < min_loss_drop
+    assert not _better(stats(11, 0.1, 1.0, 0.5), first_fit, config)  # held-out worse
+    assert _better(stats(11, 9.0, 0.96, 1.0), stats(10, 1.0, 0.9, 1.0), config)
 
 
 def test_validation_split_is_by_episode_and_deterministic() -> None:
@@ -80,5 +87,9 @@ def test_config_checks_its_fields() -> None:
         BCTrainConfig("cleaning")
     with pytest.raises(UnknownNameError, match=r"unknown variant 'symbolic'.*continuous, hybrid"):
         BCTrainConfig("stacking", "symbolic")  # type: ignore[arg-type]
-    with pytest.raises(ModelError, match="validation_fraction"):
-        BCTrainConfig("stacking", validation_fraction=1.0)
+    with pytest.raises(ModelError, match="val_fraction"):
+        BCTrainConfig("stacking", val_fraction=1.0)
+    with pytest.raises(ModelError, match="threads"):
+        BCTrainConfig("stacking", threads=0)
+    config = BCTrainConfig("stacking", "hybrid", epochs=5, lr=0.1)
+    assert (config.epochs, config.patience, config.lr, config.weight_decay) == (5, 40, 0.1, 1e-5)

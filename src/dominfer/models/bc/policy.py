@@ -82,26 +82,7 @@ class BCPolicy:
 
     def graph(self, decision: Decision, action: GroundAction | None = None) -> Data:
         """The policy graph of ``decision``; with ``action``, the training targets too."""
-        target = None
-        if action is not None:
-            names = self.layout.logic.actions
-            if action.name not in names:
-                raise ModelError(
-                    f"action {action.name!r} is not in the vocabulary",
-                    hint=f"known actions: {', '.join(names)}",
-                )
-            index = names.index(action.name)
-            if len(action.objects) != self.layout.arities[index]:
-                raise ModelError(
-                    f"{action} has {len(action.objects)} arguments, expected "
-                    f"{self.layout.arities[index]}"
-                )
-            order = {name: i for i, (name, _) in enumerate(decision.objects)}
-            missing = [o for o in action.objects if o not in order]
-            if missing:
-                raise ModelError(f"{action} names objects {missing} that are not in the scene")
-            target = (index, [order[o] for o in action.objects])
-        return policy_graph(decision, self.layout, self.vocabulary, target)
+        return training_graph(self.layout, self.vocabulary, decision, action)
 
     # --- training ------------------------------------------------------------------------------
 
@@ -198,3 +179,33 @@ class BCPolicy:
             self.layout.logic.actions[choice.action], tuple(names[i] for i in choice.args)
         )
         return action, choice.log_prob
+
+
+def training_graph(
+    layout: GraphLayout,
+    vocabulary: Vocabulary,
+    decision: Decision,
+    action: GroundAction | None = None,
+) -> Data:
+    """The policy graph of ``decision`` for ``layout``; with ``action``, the training targets
+    ``y_action`` and ``y_args`` too (the graph needs no network: training builds its graphs
+    before the network is initialised)."""
+    target = None
+    if action is not None:
+        names = layout.logic.actions
+        if action.name not in names:
+            raise ModelError(
+                f"action {action.name!r} is not in the vocabulary",
+                hint=f"known actions: {', '.join(names)}",
+            )
+        index = names.index(action.name)
+        if len(action.objects) != layout.arities[index]:
+            raise ModelError(
+                f"{action} has {len(action.objects)} arguments, expected {layout.arities[index]}"
+            )
+        order = {name: i for i, (name, _) in enumerate(decision.objects)}
+        missing = [o for o in action.objects if o not in order]
+        if missing:
+            raise ModelError(f"{action} names objects {missing} that are not in the scene")
+        target = (index, [order[o] for o in action.objects])
+    return policy_graph(decision, layout, vocabulary, target)

@@ -4,27 +4,26 @@
 and verifies the version, takes the task's state–action pairs (:mod:`~dominfer.models.bc.pairs`),
 sets aside a validation share of the *episodes* (so no step of a held-out demonstration is seen),
 and minimises the cross-entropy of the action's name plus that of each argument with Adam, one
-epoch over the training pairs at a time. Early stopping keeps the weights of the best epoch —
-first one that fits its training pairs (``fit_accuracy``), then the most held-out steps right,
-then the most training steps right, then a training loss lower by ``min_loss_drop``
-(``_better``) — and stops when no epoch has been better for ``patience`` epochs. The same
-config, dataset and seed give the same weights. Accuracy is the share of pairs whose decoded
-ground action (:meth:`BCPolicy.decode`) equals the demonstrated one, name and every argument.
+epoch over the training pairs at a time, in every model's loop (:func:`dominfer.models.fit.fit`:
+seeding, threads, early stopping). Early stopping keeps the weights of the best epoch — first
+one that fits its training pairs (``fit_accuracy``), then the most held-out steps right, then the
+most training steps right, then a training loss lower by ``min_loss_drop`` (``_better``) — and
+stops when no epoch has been better for ``patience`` epochs. The same config, dataset and seed
+give the same weights. Accuracy is the share of pairs whose decoded ground action
+(:meth:`BCPolicy.decode`) equals the demonstrated one, name and every argument.
 """
 
 from __future__ import annotations
 
-import copy
 import random
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
-import numpy as np
 import torch
 from torch_geometric.data import Batch, Data
-from torch_geometric.loader import DataLoader
 
 from dominfer.datasets.dataset import Dataset
 from dominfer.errors import ModelError, UnknownNameError
@@ -32,57 +31,38 @@ from dominfer.logic.task_catalogue import task_info
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.models.bc.features import GraphLayout, Variant
 from dominfer.models.bc.pairs import Pair, task_pairs
-from dominfer.models.bc.policy import BCPolicy
+from dominfer.models.bc.policy import BCPolicy, training_graph
+from dominfer.models.checkpoint import DatasetRef
+from dominfer.models.fit import EpochStats, FitConfig, OnEpoch, fit
 
 
 @dataclass(frozen=True)
-class BCTrainConfig:
-    """How one policy is trained."""
+class BCTrainConfig(FitConfig):
+    """How one policy is trained: :class:`~dominfer.models.fit.FitConfig`'s fields (epochs,
+    patience, batch size, Adam's lr and weight decay, the share of episodes held out, seed,
+    threads) and these."""
 
     task: str  # the task whose demonstrations it imitates (policies are per task)
     variant: Variant = Variant.LOGICAL  # which encoding of the current scene it reads
-    max_epochs: int = 300  # upper bound on passes over the training pairs
-    patience: int = 40  # epochs without a better score (see _better) before stopping
+    patience: int = field(default=40, kw_only=True)  # epochs without a better one (_better)
+    weight_decay: float = field(default=1e-5, kw_only=True)  # Adam's
     min_loss_drop: float = 0.02  # the share by which the training loss must fall to count
     fit_accuracy: float = 0.95  # training accuracy from which held-out accuracy decides
-    batch_size: int = 32
-    learning_rate: float = 3e-3
-    weight_decay: float = 1e-5
-    validation_fraction: float = 0.2  # share of the task's episodes held out (at least one)
-    seed: int = 0  # split, initialisation and batch order
     hidden: int = 64  # width of the network's embeddings
     heads: int = 4  # attention heads per GAT layer
     layers: int = 3  # GAT layers
     dropout: float = 0.0
 
     def __post_init__(self) -> None:
+        super().__post_init__()
         task_info(self.task)  # an unknown name lists the known ones
         if self.variant not in tuple(Variant):
             raise UnknownNameError("variant", str(self.variant), (v.value for v in Variant))
         object.__setattr__(self, "variant", Variant(self.variant))
-        if self.max_epochs < 1 or self.patience < 1 or self.batch_size < 1:
-            raise ModelError("max_epochs, patience and batch_size must be >= 1")
-        if not self.learning_rate > 0 or self.weight_decay < 0:
-            raise ModelError("learning_rate must be > 0 and weight_decay >= 0")
         if not 0.0 <= self.fit_accuracy <= 1.0:
             raise ModelError(f"fit_accuracy must lie in [0, 1], got {self.fit_accuracy}")
         if not 0.0 <= self.min_loss_drop < 1.0:
             raise ModelError(f"min_loss_drop must lie in [0, 1), got {self.min_loss_drop}")
-        if not 0.0 <= self.validation_fraction < 1.0:
-            raise ModelError(
-                f"validation_fraction must lie in [0, 1), got {self.validation_fraction}"
-            )
-
-
-@dataclass(frozen=True)
-class EpochStats:
-    """One epoch: losses and accuracies (validation ones None when nothing is held out)."""
-
-    epoch: int
-    train_loss: float  # mean over the epoch's batches, while the weights moved
-    train_accuracy: float  # with the weights at the epoch's end
-    validation_loss: float | None
-    validation_accuracy: float | None
 
 
 @dataclass(frozen=True)
@@ -90,7 +70,7 @@ class BCTrainResult:
     """A trained policy and what its training measured."""
 
     policy: BCPolicy
-    dataset: str  # name@version
+    dataset: DatasetRef  # the version it learned from
     train_episodes: tuple[int, ...]
     validation_episodes: tuple[int, ...]
     train_pairs: int
@@ -105,7 +85,7 @@ class BCTrainResult:
     def summary(self) -> dict[str, object]:
         """What ``config.json`` records of the training."""
         return {
-            "dataset": self.dataset,
+            "dataset": str(self.dataset),
             "train_episodes": list(self.train_episodes),
             "validation_episodes": list(self.validation_episodes),
             "train_pairs": self.train_pairs,
@@ -116,9 +96,6 @@ class BCTrainResult:
             "epochs": self.epochs,
             "time_s": round(self.time_s, 3),
         }
-
-
-Progress = Callable[[EpochStats, int], None]  # (the epoch just run, max_epochs)
 
 
 def split_episodes(
@@ -143,9 +120,10 @@ def train_bc(
     config: BCTrainConfig,
     *,
     vocabulary: Vocabulary | None = None,
-    progress: Progress | None = None,
+    on_epoch: OnEpoch | None = None,
 ) -> BCTrainResult:
-    """Train a policy of ``config.task`` on dataset ``ref`` under ``root`` (module docstring)."""
+    """Train a policy of ``config.task`` on dataset ``ref`` under ``root`` (module docstring);
+    ``on_epoch`` sees every epoch's losses and accuracies."""
     started = time.perf_counter()
     vocab = vocabulary or Vocabulary.default()
     dataset = Dataset.open(root, ref)
@@ -163,71 +141,76 @@ def train_bc(
             file=dataset.path,
         )
     train_eps, val_eps = split_episodes(
-        [p.episode_index for p in pairs], config.validation_fraction, config.seed
+        [p.episode_index for p in pairs], config.val_fraction, config.seed
     )
-    _seed_everything(config.seed)
-    policy = BCPolicy.create(
-        GraphLayout.of(config.variant, vocab),
-        vocab,
-        config.task,
-        hidden=config.hidden,
-        heads=config.heads,
-        layers=config.layers,
-        dropout=config.dropout,
-    )
-    train = _graphs(policy, [p for p in pairs if p.episode_index in set(train_eps)])
-    validation = _graphs(policy, [p for p in pairs if p.episode_index in set(val_eps)])
-    optimiser = torch.optim.Adam(
-        policy.net.parameters(), lr=config.learning_rate, weight_decay=config.weight_decay
-    )
-    loader = DataLoader(
-        train,
-        batch_size=config.batch_size,
-        shuffle=True,
-        generator=torch.Generator().manual_seed(config.seed),
-    )
-    best: EpochStats | None = None
-    best_epoch = 0
-    best_state = copy.deepcopy(policy.net.state_dict())
-    history = []
-    epoch = 0
-    for epoch in range(1, config.max_epochs + 1):
-        policy.net.train()
-        total, count = 0.0, 0
-        for batch in loader:
-            optimiser.zero_grad()
-            loss = policy.loss(batch)
-            loss.backward()  # type: ignore[no-untyped-call]
-            optimiser.step()
-            total += float(loss.detach()) * batch.num_graphs
-            count += batch.num_graphs
-        val_loss = _mean_loss(policy, validation) if validation else None
-        val_accuracy = accuracy(policy, validation) if validation else None
-        stats = EpochStats(epoch, total / count, accuracy(policy, train), val_loss, val_accuracy)
-        history.append(stats)
-        if progress is not None:
-            progress(stats, config.max_epochs)
-        if _better(stats, best, config):
-            best, best_epoch = stats, epoch
-            best_state = copy.deepcopy(policy.net.state_dict())
-        elif epoch - best_epoch >= config.patience:
-            break
-    policy.net.load_state_dict(best_state)
-    policy.net.eval()
+    layout = GraphLayout.of(config.variant, vocab)
+    train = _graphs(layout, vocab, [p for p in pairs if p.episode_index in set(train_eps)])
+    validation = _graphs(layout, vocab, [p for p in pairs if p.episode_index in set(val_eps)])
+
+    def make() -> _Policy:
+        policy = BCPolicy.create(
+            layout,
+            vocab,
+            config.task,
+            hidden=config.hidden,
+            heads=config.heads,
+            layers=config.layers,
+            dropout=config.dropout,
+        )
+        return _Policy(policy, train, validation, config)
+
+    fitted = fit(make, train, config, torch.optim.Adam, on_epoch=on_epoch)
+    policy = fitted.learner.policy
     return BCTrainResult(
         policy,
-        dataset.ref,
+        DatasetRef(dataset.manifest.name, dataset.manifest.version, dataset.manifest.fingerprint),
         train_eps,
         val_eps,
         len(train),
         len(validation),
         accuracy(policy, train),
         accuracy(policy, validation) if validation else None,
-        best_epoch,
-        epoch,
+        fitted.best_epoch,
+        fitted.epochs,
         time.perf_counter() - started,
-        tuple(history),
+        fitted.history,
     )
+
+
+class _Policy:
+    """A policy being trained, as the loop's learner (:class:`dominfer.models.fit.Learner`)."""
+
+    def __init__(
+        self,
+        policy: BCPolicy,
+        train: Sequence[Data],
+        validation: Sequence[Data],
+        config: BCTrainConfig,
+    ) -> None:
+        self.policy = policy
+        self.train = train
+        self.validation = validation
+        self.config = config
+
+    @property
+    def module(self) -> torch.nn.Module:
+        return self.policy.net
+
+    def loss(self, batch: Any) -> torch.Tensor:
+        return self.policy.loss(batch)
+
+    def measure(self, epoch: int, train_loss: float) -> EpochStats:
+        held = self.validation
+        return EpochStats(
+            epoch,
+            train_loss,
+            _mean_loss(self.policy, held) if held else None,
+            accuracy(self.policy, self.train),
+            accuracy(self.policy, held) if held else None,
+        )
+
+    def better(self, stats: EpochStats, best: EpochStats | None) -> bool:
+        return _better(stats, best, self.config)
 
 
 def _better(stats: EpochStats, best: EpochStats | None, config: BCTrainConfig) -> bool:
@@ -247,25 +230,16 @@ def _better(stats: EpochStats, best: EpochStats | None, config: BCTrainConfig) -
         return True
 
     def key(s: EpochStats) -> tuple[bool, float, float]:
-        return (
-            s.train_accuracy >= config.fit_accuracy,
-            s.validation_accuracy or 0.0,
-            s.train_accuracy,
-        )
+        fits = s.train_accuracy or 0.0
+        return (fits >= config.fit_accuracy, s.val_accuracy or 0.0, fits)
 
     if key(stats) != key(best):
         return key(stats) > key(best)
     return stats.train_loss < best.train_loss * (1.0 - config.min_loss_drop)
 
 
-def _seed_everything(seed: int) -> None:
-    random.seed(seed)
-    np.random.seed(seed)
-    torch.manual_seed(seed)
-
-
-def _graphs(policy: BCPolicy, pairs: Sequence[Pair]) -> list[Data]:
-    return [policy.graph(p.decision, p.action) for p in pairs]
+def _graphs(layout: GraphLayout, vocabulary: Vocabulary, pairs: Sequence[Pair]) -> list[Data]:
+    return [training_graph(layout, vocabulary, p.decision, p.action) for p in pairs]
 
 
 @torch.no_grad()
