@@ -39,7 +39,7 @@ from dominfer.ingest import ingest
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.models.checkpoint import read_card
 from dominfer.models.evaluation import TaskScores, evaluate_by_task
-from dominfer.models.trained import TrainedEstimator, load_estimator
+from dominfer.models.trained import EstimatorSpec, TrainedEstimator, load_estimator
 from dominfer.models.training import TrainConfig, train_on_dataset
 from dominfer.planning.execute import TampConfig
 from dominfer.planning.tamp import TampValidator
@@ -60,7 +60,7 @@ def _model(
     config = TrainConfig(seed=args.seed, threads=args.threads)
     fingerprint = Dataset.open(args.root, args.train).manifest.fingerprint
     if folder.is_dir() and not args.retrain:
-        card = read_card(folder)
+        card = read_card(folder, EstimatorSpec)
         if (
             card.dataset is not None
             and card.dataset.fingerprint == fingerprint

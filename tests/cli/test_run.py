@@ -35,8 +35,9 @@ def trained(tmp_path_factory: pytest.TempPathFactory) -> Path:
 @pytest.mark.slow
 def test_train_then_run_solves_a_fresh_problem(trained: Path) -> None:
     config = json.loads((trained / "config.json").read_text())
-    assert config["task"] == "stacking" and config["variant"] == "logical"
+    assert config["spec"]["task"] == "stacking" and config["spec"]["variant"] == "logical"
     assert config["training"]["train_accuracy"] == 1.0
+    assert config["dataset"]["name"] == "stack" and len(config["dataset"]["fingerprint"]) == 64
     result = runner.invoke(
         app,
         ["run", "bc", str(trained), "-n", "2", "-s", "1000", "-k", "2", "--actions"],

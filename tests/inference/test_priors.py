@@ -96,7 +96,7 @@ def test_priors_by_name_and_their_models(model: Path) -> None:
 
 def test_a_model_of_another_vocabulary_is_refused(model: Path) -> None:
     other = VOCAB.with_params("near", max_distance=0.5)
-    with pytest.raises(ModelError, match="trained for vocabulary"):
+    with pytest.raises(ModelError, match="trained for another vocabulary"):
         GatPrior(model).scores(other, _query("washing"))
 
 

@@ -10,10 +10,22 @@ import torch
 from dominfer.datasets.graphs import ProblemGraphs
 from dominfer.errors import ModelError
 from dominfer.logic.vocabulary import Vocabulary
-from dominfer.models.checkpoint import CONFIG, WEIGHTS, DatasetRef, EstimatorCard, read_card
+from dominfer.models.checkpoint import (
+    CONFIG,
+    MODEL_FORMAT,
+    WEIGHTS,
+    DatasetRef,
+    ModelCard,
+    read_card,
+)
 from dominfer.models.estimator import EstimatorConfig
 from dominfer.models.scene_encoder import EncoderConfig
-from dominfer.models.trained import TrainedEstimator, load_estimator
+from dominfer.models.trained import (
+    EstimatorSpec,
+    TrainedEstimator,
+    default_model_path,
+    load_estimator,
+)
 from dominfer.models.training import TrainConfig, train_estimator
 from tests.models.conftest import labelled_problems
 
@@ -42,13 +54,15 @@ def test_a_checkpoint_round_trips(
     for a, b in zip(estimator.probabilities(graphs), loaded.probabilities(graphs), strict=True):
         assert torch.equal(a, b)
     card = loaded.card
-    assert card.weights_sha256 and card == read_card(folder)
+    assert card.weights_sha256 and card == read_card(folder, EstimatorSpec)
     assert card.dataset == DatasetRef("tiny", "1.0.0", "ab" * 32)
     assert card.vocabulary_fingerprint == vocabulary.fingerprint()
-    assert card.predicates == vocabulary.predicate_names
-    assert EstimatorCard.from_json(card.to_json()) == card
+    assert card.spec.predicates == vocabulary.predicate_names
+    assert ModelCard.from_json(card.to_json(), EstimatorSpec) == card
     saved = json.loads((folder / CONFIG).read_text())
-    assert saved["architecture"]["config"]["encoder"]["hidden"] == 16
+    assert saved["format"] == MODEL_FORMAT and saved["kind"] == "gat-relevance"
+    assert saved["spec"]["config"]["encoder"]["hidden"] == 16
+    assert saved["weights"]["format"] == "dominfer.estimator/1"
     assert "calibration" in saved["metrics"] and saved["training"]["train_problems"] > 0
 
 
@@ -58,9 +72,10 @@ def test_a_model_of_another_vocabulary_is_refused(
     folder = estimator.save(tmp_path / "model")
     other = vocabulary.with_params("near", max_distance=0.5)
     assert other.fingerprint() != vocabulary.fingerprint()
-    with pytest.raises(ModelError, match="trained for vocabulary") as caught:
+    with pytest.raises(ModelError, match="trained for another vocabulary") as caught:
         load_estimator(folder, other)
-    assert CONFIG in str(caught.value) and "train a model" in str(caught.value)
+    assert CONFIG in str(caught.value) and "retrain" in str(caught.value)
+    assert "other classifier parameters" in str(caught.value)
 
 
 class _Payload:
@@ -101,9 +116,12 @@ def test_changed_weights_and_configs_are_named(
         load_estimator(folder, vocabulary)
     assert WEIGHTS in str(caught.value)
     (folder / CONFIG).write_text('{"format": "something/else"}')
-    with pytest.raises(ModelError, match="not a dominfer estimator"):
+    with pytest.raises(ModelError, match="unknown model config format 'something/else'"):
         load_estimator(folder, vocabulary)
-    with pytest.raises(ModelError, match="no estimator here"):
+    (folder / CONFIG).write_text(json.dumps({"format": MODEL_FORMAT, "kind": "bc-policy"}))
+    with pytest.raises(ModelError, match="a bc-policy model, not a domain estimator"):
+        load_estimator(folder, vocabulary)
+    with pytest.raises(ModelError, match=r"no config\.json here"):
         load_estimator(tmp_path / "nowhere", vocabulary)
 
 
@@ -114,4 +132,44 @@ def test_saving_over_a_model_replaces_it_whole(
     (folder).mkdir()
     (folder / WEIGHTS).write_bytes(b"old")
     estimator.save(folder)
-    assert load_estimator(folder, vocabulary).card == read_card(folder)
+    assert load_estimator(folder, vocabulary).card == read_card(folder, EstimatorSpec)
+
+
+def test_a_card_of_the_first_estimator_format_still_loads(
+    estimator: TrainedEstimator, graphs: list[ProblemGraphs], vocabulary: Vocabulary, tmp_path: Path
+) -> None:
+    """As ``dominfer.estimator/1`` wrote it (the shipped default model's format): the same
+    card, the same scores."""
+    folder = estimator.save(tmp_path / "model")
+    card = read_card(folder, EstimatorSpec)
+    new = json.loads((folder / CONFIG).read_text())
+    spec = dict(new["spec"])
+    temperature = spec.pop("temperature")
+    old = {
+        "format": "dominfer.estimator/1",
+        "architecture": {"kind": "gat-relevance", **spec},
+        "vocabulary_fingerprint": new["vocabulary_fingerprint"],
+        "temperature": temperature,
+        "dataset": new["dataset"],
+        "training": new["training"],
+        "metrics": new["metrics"],
+        "weights": {"file": WEIGHTS, "sha256": new["weights"]["sha256"]},
+    }
+    (folder / CONFIG).write_text(json.dumps(old))
+    loaded = load_estimator(folder, vocabulary)
+    assert loaded.card == card
+    for a, b in zip(estimator.probabilities(graphs), loaded.probabilities(graphs), strict=True):
+        assert torch.equal(a, b)
+    old["architecture"]["kind"] = "transformer"
+    (folder / CONFIG).write_text(json.dumps(old))
+    with pytest.raises(ModelError, match="unknown architecture 'transformer'"):
+        load_estimator(folder, vocabulary)
+
+
+def test_the_shipped_card_is_read_unchanged(vocabulary: Vocabulary) -> None:
+    folder = default_model_path()
+    text = (folder / CONFIG).read_text()
+    assert json.loads(text)["format"] == "dominfer.estimator/1"
+    card = read_card(folder, EstimatorSpec, vocabulary)
+    assert card.weights_sha256 == json.loads(text)["weights"]["sha256"]
+    assert card.spec.temperature_predicates == json.loads(text)["temperature"]["predicates"]

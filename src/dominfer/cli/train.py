@@ -167,7 +167,7 @@ def bc(
 
         result = train_bc(root, dataset, config, on_epoch=show)
         progress.update(bar, total=result.epochs)
-    written = save_policy(result.policy, out, result.summary())
+    written = save_policy(result.policy, out, result.summary(), dataset=result.dataset)
     held = (
         "no held-out pairs"
         if result.validation_accuracy is None

@@ -173,7 +173,9 @@ def _train_policy(job: Preparation, chosen: Method, folder: Path) -> TrainingSum
         trained.epochs,
         round(trained.time_s, 3),
     )
-    save_policy(trained.policy, folder / "policy", training=summary.to_dict())
+    save_policy(
+        trained.policy, folder / "policy", training=summary.to_dict(), dataset=trained.dataset
+    )
     return summary
 
 

@@ -1,14 +1,24 @@
-"""A trained estimator on disk: ``model.safetensors`` and ``config.json`` in one folder.
+"""A trained model on disk, any model: ``model.safetensors`` and ``config.json`` in one folder.
 
-``config.json`` is owned by :class:`EstimatorCard`: the format version, the architecture (its
-widths, the node-feature, relation, predicate and action columns it was built for), the
-vocabulary fingerprint, the dataset it learned from (name, version, content fingerprint), the
-training run, the fitted temperatures, the metrics, and the sha256 of the weights file. The
-weights are a flat safetensors state dict: loading reads tensors, never a pickle.
+``config.json`` is owned by :class:`ModelCard`, the same for every model: the format version, the
+kind of model and its specification (a :class:`ModelSpec`: the network's sizes and the
+vocabulary's columns it reads and gives; the estimators'
+:class:`~dominfer.models.trained.EstimatorSpec`, a policy's
+:class:`~dominfer.models.bc.checkpoint.PolicySpec`), the vocabulary fingerprint, the dataset it
+learned from (name, version, content fingerprint), the training run, the metrics, and the sha256
+of the weights file. The weights are a flat safetensors state dict: loading reads tensors, never
+a pickle.
 
-Loading checks, before any tensor is read, that the model was trained for the vocabulary it is
-about to score (same fingerprint, same columns), and that the weights are the ones the card
-names; any mismatch is a :class:`~dominfer.errors.ModelError` that says what differs.
+The rules are the same for every model. Both files are written into a staging folder and appear
+together (:func:`dominfer.atomic.atomic_folder`). Loading checks, before any tensor is read, the
+format and the kind, that the model was trained for the vocabulary about to use it (the
+fingerprint, then the spec's columns), and that the weights are the ones the card names; any
+mismatch is a :class:`~dominfer.errors.ModelError` that says what differs.
+
+Cards written before this format — ``dominfer.estimator/1`` (the shipped default estimator's) and
+``dominfer.bc-policy/1`` — are read through their kind's :meth:`ModelSpec.upgrade`; their weights
+files are unchanged (each kind's weights carry their own format, :attr:`ModelSpec.WEIGHTS_FORMAT`,
+in the safetensors metadata).
 """
 
 from __future__ import annotations
@@ -18,22 +28,64 @@ import json
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar, Generic, Protocol, Self, TypeVar
 
 import torch
 from safetensors import SafetensorError
 from safetensors.torch import load_file, save_file
 
 from dominfer.atomic import atomic_folder
-from dominfer.datasets.graphs import FeatureLayout
 from dominfer.errors import ModelError
 from dominfer.logic.vocabulary import Vocabulary
-from dominfer.models.estimator import DomainEstimator, EstimatorConfig, mention_columns
 
-ESTIMATOR_FORMAT = "dominfer.estimator/1"
+MODEL_FORMAT = "dominfer.model/1"
 CONFIG = "config.json"
 WEIGHTS = "model.safetensors"
-ARCHITECTURE = "gat-relevance"  # shared GAT encoder over init and goal, concatenated, MLP
+# The formats of the cards written before MODEL_FORMAT, and the kind of model each held.
+LEGACY_FORMATS = {"dominfer.estimator/1": "gat-relevance", "dominfer.bc-policy/1": "bc-policy"}
+
+
+class ModelSpec(Protocol):
+    """What a card says about one kind of model: the network to build and the vocabulary's
+    columns it was built for."""
+
+    KIND: ClassVar[str]  # the card's "kind"
+    WHAT: ClassVar[str]  # the kind in words, for messages ("behaviour-cloning policy")
+    WEIGHTS_FORMAT: ClassVar[str]  # the "format" of its weights file's safetensors metadata
+
+    @property
+    def predicates(self) -> tuple[str, ...]:
+        """The vocabulary's predicates, in the order the network reads or scores them."""
+        ...
+
+    @property
+    def actions(self) -> tuple[str, ...]:
+        """The vocabulary's actions, in the order the network reads or scores them."""
+        ...
+
+    def to_dict(self) -> dict[str, Any]:
+        """The spec as a JSON value (the card's ``spec``)."""
+        ...
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> Self:
+        """The spec from :meth:`to_dict`'s value."""
+        ...
+
+    def check_layout(self, vocabulary: Vocabulary, source: Path) -> None:
+        """Raise :class:`ModelError` unless the network fits ``vocabulary``'s feature layout
+        (its fingerprint is checked before)."""
+        ...
+
+    @classmethod
+    def upgrade(cls, data: Mapping[str, Any], source: str | Path) -> dict[str, Any]:
+        """A card of this kind in a legacy format (:data:`LEGACY_FORMATS`), as the JSON value
+        of :data:`MODEL_FORMAT`; errors name ``source``."""
+        ...
+
+
+S = TypeVar("S", bound=ModelSpec)
+M = TypeVar("M", bound=torch.nn.Module)
 
 
 @dataclass(frozen=True)
@@ -49,60 +101,25 @@ class DatasetRef:
 
 
 @dataclass(frozen=True)
-class EstimatorCard:
-    """What ``config.json`` says about a trained estimator (module docstring)."""
+class ModelCard(Generic[S]):
+    """What ``config.json`` says about a trained model (module docstring)."""
 
-    config: EstimatorConfig
-    node_dim: int
-    edge_dim: int
-    node_columns: tuple[str, ...]  # FeatureLayout.node_columns() of the vocabulary
-    relations: tuple[str, ...]  # its edge-feature columns
-    predicates: tuple[str, ...]  # the columns of u_p
-    actions: tuple[str, ...]  # the columns of u_a
+    spec: S  # the kind of model, its sizes and columns
     vocabulary_fingerprint: str
-    temperature_predicates: float = 1.0  # the logits are divided by these before the sigmoid
-    temperature_actions: float = 1.0
-    dataset: DatasetRef | None = None  # None: trained on graphs given in memory
-    training: Mapping[str, Any] = field(default_factory=dict)  # config, tasks, time, versions
-    metrics: Mapping[str, Any] = field(default_factory=dict)  # losses, calibration, precision
-    weights_sha256: str = ""  # of model.safetensors; filled in by save()
-
-    def __post_init__(self) -> None:
-        for name in ("temperature_predicates", "temperature_actions"):
-            t = getattr(self, name)
-            if not (isinstance(t, int | float) and 0.0 < t < float("inf")):
-                raise ModelError(f"{name} must be a positive number, got {t!r}", field=name)
-
-    def build(self) -> DomainEstimator:
-        """A fresh (untrained) network of this architecture."""
-        return DomainEstimator(
-            self.node_dim,
-            self.edge_dim,
-            len(self.predicates),
-            len(self.actions),
-            self.config,
-            mention_columns(self.node_columns, self.relations, self.predicates),
-        )
+    dataset: DatasetRef | None = None  # None: trained on data given in memory
+    training: Mapping[str, Any] = field(default_factory=dict)  # config, data, epochs, versions
+    metrics: Mapping[str, Any] = field(default_factory=dict)  # losses, accuracies, calibration
+    weights_sha256: str = (
+        ""  # of model.safetensors; filled in by save_checkpoint (empty: unchecked)
+    )
 
     def to_json(self) -> str:
         """``config.json``'s text."""
         value = {
-            "format": ESTIMATOR_FORMAT,
-            "architecture": {
-                "kind": ARCHITECTURE,
-                "config": self.config.to_dict(),
-                "node_dim": self.node_dim,
-                "edge_dim": self.edge_dim,
-                "node_columns": list(self.node_columns),
-                "relations": list(self.relations),
-                "predicates": list(self.predicates),
-                "actions": list(self.actions),
-            },
+            "format": MODEL_FORMAT,
+            "kind": self.spec.KIND,
+            "spec": self.spec.to_dict(),
             "vocabulary_fingerprint": self.vocabulary_fingerprint,
-            "temperature": {
-                "predicates": self.temperature_predicates,
-                "actions": self.temperature_actions,
-            },
             "dataset": None
             if self.dataset is None
             else {
@@ -112,46 +129,29 @@ class EstimatorCard:
             },
             "training": dict(self.training),
             "metrics": dict(self.metrics),
-            "weights": {"file": WEIGHTS, "sha256": self.weights_sha256},
+            "weights": {
+                "file": WEIGHTS,
+                "format": self.spec.WEIGHTS_FORMAT,
+                "sha256": self.weights_sha256,
+            },
         }
         return json.dumps(value, indent=2, allow_nan=False) + "\n"
 
     @classmethod
-    def from_json(cls, text: str, source: str | Path = CONFIG) -> EstimatorCard:
-        """The card from ``config.json``'s text; errors name ``source``."""
+    def from_json(cls, text: str, spec: type[S], source: str | Path = CONFIG) -> ModelCard[S]:
+        """The card of a ``spec`` model from ``config.json``'s text; errors name ``source``."""
         try:
             data = json.loads(text)
         except json.JSONDecodeError as exc:
             raise ModelError(f"not JSON: {exc.msg} (line {exc.lineno})", file=source) from None
-        if not isinstance(data, dict) or data.get("format") != ESTIMATOR_FORMAT:
-            found = data.get("format") if isinstance(data, dict) else None
-            raise ModelError(
-                f"not a dominfer estimator config (format {found!r})",
-                file=source,
-                field="format",
-                hint=f"expected {ESTIMATOR_FORMAT}; train one with `dominfer train estimator`",
-            )
+        if not isinstance(data, dict):
+            raise ModelError("not a dominfer model config (not a JSON object)", file=source)
         try:
-            arch = data["architecture"]
-            if arch["kind"] != ARCHITECTURE:
-                raise ModelError(
-                    f"unknown architecture {arch['kind']!r}",
-                    file=source,
-                    field="architecture.kind",
-                    hint=f"this dominfer reads {ARCHITECTURE}",
-                )
+            data = _current(data, spec, source)
             ds = data["dataset"]
             return cls(
-                config=EstimatorConfig.from_dict(arch["config"]),
-                node_dim=int(arch["node_dim"]),
-                edge_dim=int(arch["edge_dim"]),
-                node_columns=tuple(map(str, arch["node_columns"])),
-                relations=tuple(map(str, arch["relations"])),
-                predicates=tuple(map(str, arch["predicates"])),
-                actions=tuple(map(str, arch["actions"])),
+                spec=spec.from_dict(data["spec"]),
                 vocabulary_fingerprint=str(data["vocabulary_fingerprint"]),
-                temperature_predicates=float(data["temperature"]["predicates"]),
-                temperature_actions=float(data["temperature"]["actions"]),
                 dataset=None
                 if ds is None
                 else DatasetRef(str(ds["name"]), str(ds["version"]), str(ds["fingerprint"])),
@@ -162,33 +162,54 @@ class EstimatorCard:
         except (KeyError, TypeError, ValueError) as exc:
             if isinstance(exc, ModelError):
                 raise
-            raise ModelError(f"malformed estimator config: {exc!r}", file=source) from None
+            raise ModelError(f"malformed model config: {exc!r}", file=source) from None
 
     def check_vocabulary(self, vocabulary: Vocabulary, source: str | Path = CONFIG) -> None:
         """Raise :class:`ModelError` unless this model was trained for ``vocabulary``."""
         mine = vocabulary.fingerprint()
         if mine != self.vocabulary_fingerprint:
+            same = (self.spec.predicates, self.spec.actions) == (
+                vocabulary.predicate_names,
+                vocabulary.action_names,
+            )
+            detail = (
+                "the same names, other classifier parameters or types"
+                if same
+                else "its predicates or actions differ"
+            )
             raise ModelError(
-                f"the model was trained for vocabulary {self.vocabulary_fingerprint[:12]}…, "
-                f"this one is {mine[:12]}…",
+                f"the model was trained for another vocabulary ({detail}): "
+                f"{self.vocabulary_fingerprint[:12]}…, this one is {mine[:12]}…",
                 file=source,
                 field="vocabulary_fingerprint",
-                hint="its scores would name other predicates or classifiers; train a model on a "
-                "dataset of this vocabulary (dominfer train estimator)",
+                hint="its columns would mean other predicates, actions or classifiers; retrain "
+                "it on a dataset of this vocabulary (dominfer train)",
             )
-        layout = FeatureLayout.of(vocabulary)
-        if (
-            layout.node_columns() != self.node_columns
-            or layout.relations != self.relations
-            or layout.predicates != self.predicates
-            or layout.actions != self.actions
-        ):
-            raise ModelError(
-                "the model's feature or output columns differ from this vocabulary's layout",
-                file=source,
-                field="architecture",
-                hint="the scene-graph layout changed since it was trained; train it again",
-            )
+        self.spec.check_layout(vocabulary, Path(source))
+
+
+def _current(data: dict[str, Any], spec: type[ModelSpec], source: str | Path) -> dict[str, Any]:
+    """``data`` in :data:`MODEL_FORMAT`, checked to be a ``spec`` model."""
+    found = data.get("format")
+    if found in LEGACY_FORMATS:
+        kind = LEGACY_FORMATS[str(found)]
+        if kind == spec.KIND:
+            return spec.upgrade(data, source)
+    elif found == MODEL_FORMAT:
+        kind = str(data.get("kind"))
+    else:
+        raise ModelError(
+            f"unknown model config format {found!r}",
+            file=source,
+            field="format",
+            hint=f"this dominfer reads {MODEL_FORMAT} (and {', '.join(LEGACY_FORMATS)}); train "
+            "the model again with this dominfer (dominfer train)",
+        )
+    if kind != spec.KIND:
+        raise ModelError(
+            f"this checkpoint is a {kind} model, not a {spec.WHAT}", file=source, field="kind"
+        )
+    return data
 
 
 def _sha256(path: Path) -> str:
@@ -199,13 +220,13 @@ def _sha256(path: Path) -> str:
     return digest.hexdigest()
 
 
-def save_checkpoint(folder: str | Path, model: DomainEstimator, card: EstimatorCard) -> Path:
-    """Write ``model``'s weights and ``card`` into ``folder`` (both appear together, or neither
-    does); the folder."""
+def save_checkpoint(folder: str | Path, module: torch.nn.Module, card: ModelCard[Any]) -> Path:
+    """Write ``module``'s weights and ``card`` (sealed with the weights' sha256) into ``folder``;
+    both appear together, or neither does. The folder."""
     target = Path(folder)
-    state = {k: v.detach().contiguous().cpu() for k, v in model.state_dict().items()}
+    state = {k: v.detach().contiguous().cpu() for k, v in module.state_dict().items()}
     with atomic_folder(target, (CONFIG, WEIGHTS)) as stage:
-        save_file(state, str(stage / WEIGHTS), metadata={"format": ESTIMATOR_FORMAT})
+        save_file(state, str(stage / WEIGHTS), metadata={"format": card.spec.WEIGHTS_FORMAT})
         sealed = replace(card, weights_sha256=_sha256(stage / WEIGHTS))
         (stage / CONFIG).write_text(sealed.to_json(), encoding="utf-8")
         # the staging files are private (0600); a model is data to share, like any output
@@ -215,24 +236,31 @@ def save_checkpoint(folder: str | Path, model: DomainEstimator, card: EstimatorC
     return target
 
 
-def read_card(folder: str | Path) -> EstimatorCard:
-    """The card of the model in ``folder``."""
+def read_card(
+    folder: str | Path, spec: type[S], vocabulary: Vocabulary | None = None
+) -> ModelCard[S]:
+    """The card of the ``spec`` model in ``folder``; with ``vocabulary``, checked against it."""
     path = Path(folder) / CONFIG
     if not path.is_file():
         raise ModelError(
-            "no estimator here",
+            f"no {CONFIG} here",
             file=Path(folder),
-            hint=f"a model folder holds {CONFIG} and {WEIGHTS} (dominfer train estimator)",
+            hint=f"a {spec.WHAT}'s folder holds {CONFIG} and {WEIGHTS}, as `dominfer train` "
+            "writes them",
         )
-    return EstimatorCard.from_json(path.read_text(encoding="utf-8"), path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ModelError(f"cannot read the model's config ({exc})", file=path) from None
+    card = ModelCard.from_json(text, spec, path)
+    if vocabulary is not None:
+        card.check_vocabulary(vocabulary, path)
+    return card
 
 
-def load_checkpoint(
-    folder: str | Path, vocabulary: Vocabulary
-) -> tuple[DomainEstimator, EstimatorCard]:
-    """The network (in eval mode) and card in ``folder``, checked against ``vocabulary``."""
-    card = read_card(folder)
-    card.check_vocabulary(vocabulary, Path(folder) / CONFIG)
+def load_weights(folder: str | Path, card: ModelCard[Any], module: M) -> M:
+    """``module`` (a fresh network of ``card``'s spec) with the weights in ``folder``, checked
+    against the card's sha256, in eval mode."""
     weights = Path(folder) / WEIGHTS
     if not weights.is_file():
         raise ModelError("the weights file is missing", file=weights)
@@ -247,15 +275,15 @@ def load_checkpoint(
         state = load_file(str(weights))
     except (SafetensorError, OSError) as exc:
         raise ModelError(f"cannot read the weights: {exc}", file=weights) from None
-    model = card.build()
     try:
-        model.load_state_dict(state, strict=True)
+        module.load_state_dict(state, strict=True)
     except RuntimeError as exc:
+        first = str(exc).splitlines()[0]
         raise ModelError(
-            f"the weights do not fit the architecture in {CONFIG}: {exc}", file=weights
+            f"the weights do not fit the network of {CONFIG} ({first})", file=weights
         ) from None
-    model.eval()
-    return model, card
+    module.eval()
+    return module
 
 
 def count_parameters(model: torch.nn.Module) -> int:

@@ -40,7 +40,7 @@ def evaluate_by_task(
     by_task: dict[str, list[ProblemGraphs]] = defaultdict(list)
     for g in graphs:
         by_task[str(getattr(g, "task", ""))].append(g)
-    card = estimator.card
+    spec = estimator.card.spec
     out = {}
     for task, group in sorted(by_task.items()):
         lp, la = estimator.logits(group)
@@ -49,7 +49,7 @@ def evaluate_by_task(
         # ranked by the scaled logits: the same order as the scores, without the ties of
         # probabilities that round to 1.0 in float32
         z = torch.cat(
-            [lp.double() / card.temperature_predicates, la.double() / card.temperature_actions],
+            [lp.double() / spec.temperature_predicates, la.double() / spec.temperature_actions],
             dim=1,
         )
         y = torch.cat([y_p, y_a], dim=1)
@@ -63,11 +63,11 @@ def evaluate_by_task(
             sum(exact) / len(exact),
             Calibration(
                 CalibrationMetrics.of(lp, y_p),
-                CalibrationMetrics.of(lp, y_p, card.temperature_predicates),
+                CalibrationMetrics.of(lp, y_p, spec.temperature_predicates),
             ),
             Calibration(
                 CalibrationMetrics.of(la, y_a),
-                CalibrationMetrics.of(la, y_a, card.temperature_actions),
+                CalibrationMetrics.of(la, y_a, spec.temperature_actions),
             ),
         )
     return out

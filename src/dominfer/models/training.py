@@ -33,10 +33,10 @@ from dominfer.errors import ModelError
 from dominfer.logic.task_catalogue import is_composed, task_info
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.models.calibration import Calibration, CalibrationMetrics, average_precision
-from dominfer.models.checkpoint import DatasetRef, EstimatorCard
+from dominfer.models.checkpoint import DatasetRef, ModelCard
 from dominfer.models.estimator import DomainEstimator, EstimatorConfig, mention_columns
 from dominfer.models.fit import EpochStats, FitConfig, OnEpoch, fit, lower_val_loss
-from dominfer.models.trained import TrainedEstimator
+from dominfer.models.trained import EstimatorSpec, TrainedEstimator
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -262,17 +262,19 @@ def train_estimator(
         dim=1,
     )
     tasks = sorted({str(getattr(g, "task", "")) for g in train if getattr(g, "task", None)})
-    card = EstimatorCard(
-        config=cfg.model,
-        node_dim=layout.node_dim,
-        edge_dim=layout.edge_dim,
-        node_columns=layout.node_columns(),
-        relations=layout.relations,
-        predicates=layout.predicates,
-        actions=layout.actions,
+    card = ModelCard(
+        spec=EstimatorSpec(
+            config=cfg.model,
+            node_dim=layout.node_dim,
+            edge_dim=layout.edge_dim,
+            node_columns=layout.node_columns(),
+            relations=layout.relations,
+            predicates=layout.predicates,
+            actions=layout.actions,
+            temperature_predicates=cal_p.temperature,
+            temperature_actions=cal_a.temperature,
+        ),
         vocabulary_fingerprint=vocabulary.fingerprint(),
-        temperature_predicates=cal_p.temperature,
-        temperature_actions=cal_a.temperature,
         dataset=dataset,
         training={
             "config": cfg.to_dict(),

@@ -1,92 +1,149 @@
 """A policy on disk: ``model.safetensors`` (the weights) and ``config.json`` (all else).
 
-``config.json`` holds the format version, the kind (``bc-policy``), the variant, the task, the
-vocabulary's fingerprint and its action and predicate names (the columns the network's heads
-mean), the network's sizes and what training recorded. Weights are read with safetensors, which
-holds tensors only: nothing is ever unpickled. A checkpoint is refused with a
-:class:`~dominfer.errors.ModelError` that says why when its format, kind, vocabulary or task is
-not the one asked for, or when its tensors do not fit the network its config describes.
+The files and their rules are every model's (:mod:`dominfer.models.checkpoint`): ``config.json``
+is a :class:`~dominfer.models.checkpoint.ModelCard` whose spec (:class:`PolicySpec`) holds the
+variant, the task, the vocabulary's action and predicate names (the columns the network's heads
+mean) and the network's sizes, beside the vocabulary's fingerprint, the dataset it learned from
+and what training recorded. A checkpoint is refused with a :class:`~dominfer.errors.ModelError`
+that says why when its format, kind, vocabulary or task is not the one asked for, or when its
+tensors do not fit the network its config describes; nothing is ever unpickled.
 
-Both files are written into a staging folder and appear together
-(:func:`dominfer.atomic.atomic_folder`).
+Checkpoints of the first format (``dominfer.bc-policy/1``, a plain dictionary without the
+weights' sha256) still load.
 """
 
 from __future__ import annotations
 
-import json
 from collections.abc import Mapping
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 from dominfer import __version__
-from dominfer.atomic import atomic_folder
 from dominfer.errors import ModelError
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.models.bc.features import GraphLayout, Variant
 from dominfer.models.bc.network import NetConfig, PolicyNet
 from dominfer.models.bc.policy import BCPolicy
+from dominfer.models.checkpoint import (
+    CONFIG,
+    MODEL_FORMAT,
+    WEIGHTS,
+    DatasetRef,
+    ModelCard,
+    load_weights,
+    read_card,
+    save_checkpoint,
+)
 
-FORMAT = "dominfer.bc-policy/1"
 KIND = "bc-policy"
-WEIGHTS = "model.safetensors"
-CONFIG = "config.json"
+
+
+@dataclass(frozen=True)
+class PolicySpec:
+    """A policy's part of a card: what it reads, for which task, its network's sizes."""
+
+    KIND: ClassVar[str] = KIND
+    WHAT: ClassVar[str] = "behaviour-cloning policy"
+    WEIGHTS_FORMAT: ClassVar[str] = "dominfer.bc-policy/1"
+
+    variant: Variant
+    task: str  # the task it was trained for (policies are per task)
+    net: NetConfig
+    actions: tuple[str, ...]  # the action head's columns
+    predicates: tuple[str, ...]  # the predicates its graphs encode
+
+    @classmethod
+    def of(cls, policy: BCPolicy) -> PolicySpec:
+        """The spec of ``policy``."""
+        logic = policy.layout.logic
+        return cls(
+            policy.layout.variant, policy.task, policy.net.config, logic.actions, logic.predicates
+        )
+
+    def build(self) -> PolicyNet:
+        """A fresh (untrained) network of these sizes."""
+        return PolicyNet(self.net)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The spec as a JSON value."""
+        return {
+            "variant": str(self.variant),
+            "task": self.task,
+            "net": self.net.to_dict(),
+            "actions": list(self.actions),
+            "predicates": list(self.predicates),
+        }
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> PolicySpec:
+        """The spec from :meth:`to_dict`'s value."""
+        return cls(
+            Variant(data["variant"]),
+            str(data["task"]),
+            NetConfig.from_dict(data["net"]),
+            tuple(map(str, data["actions"])),
+            tuple(map(str, data["predicates"])),
+        )
+
+    def check_layout(self, vocabulary: Vocabulary, source: Path) -> None:
+        """Raise :class:`ModelError` unless the network's input sizes fit ``vocabulary``'s
+        graphs of this variant."""
+        layout = GraphLayout.of(self.variant, vocabulary)
+        expected = (layout.node_dim, layout.edge_dim, layout.num_actions, layout.max_arity)
+        net = self.net
+        got = (net.node_dim, net.edge_dim, net.num_actions, net.max_arity)
+        if expected != got:
+            raise ModelError(
+                f"the network's input sizes {got} do not fit this vocabulary's {expected}",
+                file=source,
+                field="spec.net",
+            )
+
+    @classmethod
+    def upgrade(cls, data: Mapping[str, Any], source: str | Path) -> dict[str, Any]:
+        """A ``dominfer.bc-policy/1`` card (one flat dictionary, no weights' sha256, the dataset
+        by name only) as the current format's value."""
+        if data.get("kind") != KIND:
+            raise ModelError(
+                f"this checkpoint is a {data.get('kind') or 'unknown kind of'} model, not a "
+                f"{cls.WHAT}",
+                file=source,
+                field="kind",
+            )
+        training = {**data.get("training", {}), "dominfer_version": data.get("dominfer_version")}
+        return {
+            "format": MODEL_FORMAT,
+            "kind": KIND,
+            "spec": {k: data[k] for k in ("variant", "task", "net", "actions", "predicates")},
+            "vocabulary_fingerprint": data["vocabulary_fingerprint"],
+            "dataset": None,
+            "training": training,
+            "metrics": {},
+            "weights": {"file": WEIGHTS, "sha256": ""},
+        }
+
+
+PolicyCard = ModelCard[PolicySpec]
+"""The card of a trained policy."""
 
 
 def save_policy(
-    policy: BCPolicy, folder: str | Path, training: Mapping[str, Any] | None = None
+    policy: BCPolicy,
+    folder: str | Path,
+    training: Mapping[str, Any] | None = None,
+    *,
+    dataset: DatasetRef | None = None,
 ) -> Path:
-    """Write ``policy`` into ``folder`` (weights and config together); returns the folder."""
-    from safetensors.torch import save_file
-
-    target = Path(folder)
-    config = {
-        "format": FORMAT,
-        "kind": KIND,
-        "variant": str(policy.layout.variant),
-        "task": policy.task,
-        "vocabulary_fingerprint": policy.vocabulary.fingerprint(),
-        "actions": list(policy.layout.logic.actions),
-        "predicates": list(policy.layout.logic.predicates),
-        "net": policy.net.config.to_dict(),
-        "training": dict(training or {}),
-        "dominfer_version": __version__,
-    }
-    state = {k: v.detach().contiguous().clone() for k, v in policy.net.state_dict().items()}
-    with atomic_folder(target, (WEIGHTS, CONFIG)) as stage:
-        save_file(state, str(stage / WEIGHTS), metadata={"format": FORMAT})
-        (stage / CONFIG).write_text(json.dumps(config, indent=2) + "\n", encoding="utf-8")
-    return target
-
-
-def read_config(folder: str | Path) -> dict[str, Any]:
-    """The checkpoint's ``config.json``, checked for format and kind."""
-    path = Path(folder) / CONFIG
-    if not path.is_file():
-        raise ModelError(
-            "no config.json here",
-            file=path.parent,
-            hint="pass the folder `dominfer train bc` wrote",
-        )
-    try:
-        config = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise ModelError(f"cannot read the checkpoint's config ({exc})", file=path) from None
-    if not isinstance(config, dict) or config.get("kind") != KIND:
-        kind = config.get("kind") if isinstance(config, dict) else None
-        raise ModelError(
-            f"this checkpoint is a {kind or 'unknown kind of'} model, not a behaviour-cloning "
-            "policy",
-            file=path,
-            field="kind",
-        )
-    if config.get("format") != FORMAT:
-        raise ModelError(
-            f"checkpoint format {config.get('format')!r} is not {FORMAT!r}",
-            file=path,
-            field="format",
-            hint="retrain it with this dominfer version",
-        )
-    return config
+    """Write ``policy`` into ``folder`` (weights and config together), with what ``training``
+    recorded and the ``dataset`` it learned from; returns the folder."""
+    card = ModelCard(
+        spec=PolicySpec.of(policy),
+        vocabulary_fingerprint=policy.vocabulary.fingerprint(),
+        dataset=dataset,
+        training={**(training or {}), "dominfer_version": __version__},
+    )
+    return save_checkpoint(folder, policy.net, card)
 
 
 def load_policy(
@@ -94,60 +151,15 @@ def load_policy(
 ) -> BCPolicy:
     """The policy saved in ``folder``, for ``vocabulary`` (default: the default vocabulary) and,
     when given, ``task``; a checkpoint of another vocabulary or task is refused."""
-    from safetensors import SafetensorError
-    from safetensors.torch import load_file
-
     vocab = vocabulary or Vocabulary.default()
-    path = Path(folder)
-    config = read_config(path)
-    if config.get("vocabulary_fingerprint") != vocab.fingerprint():
-        ours = (list(vocab.action_names), list(vocab.predicate_names))
-        theirs = (config.get("actions"), config.get("predicates"))
-        detail = (
-            "its actions or predicates differ"
-            if theirs != ours
-            else "the same names, other classifier parameters or types"
-        )
+    card = read_card(folder, PolicySpec, vocab)
+    spec = card.spec
+    if task is not None and spec.task != task:
         raise ModelError(
-            f"the policy was trained with another vocabulary ({detail})",
-            file=path / CONFIG,
-            field="vocabulary_fingerprint",
-            hint="retrain it on a dataset of this vocabulary",
-        )
-    if task is not None and config.get("task") != task:
-        raise ModelError(
-            f"the policy was trained for task {config.get('task')!r}, not {task!r}",
-            file=path / CONFIG,
-            field="task",
+            f"the policy was trained for task {spec.task!r}, not {task!r}",
+            file=Path(folder) / CONFIG,
+            field="spec.task",
             hint="behaviour-cloning policies are per task: train one for this task",
         )
-    try:
-        variant = Variant(config["variant"])
-        net_config = NetConfig.from_dict(config["net"])
-    except (KeyError, TypeError, ValueError) as exc:
-        raise ModelError(
-            f"the checkpoint's config is malformed ({exc})", file=path / CONFIG
-        ) from None
-    layout = GraphLayout.of(variant, vocab)
-    expected = (layout.node_dim, layout.edge_dim, layout.num_actions, layout.max_arity)
-    got = (net_config.node_dim, net_config.edge_dim, net_config.num_actions, net_config.max_arity)
-    if expected != got:
-        raise ModelError(
-            f"the network's input sizes {got} do not fit this vocabulary's {expected}",
-            file=path / CONFIG,
-            field="net",
-        )
-    net = PolicyNet(net_config)
-    try:
-        state = load_file(str(path / WEIGHTS))
-    except (OSError, SafetensorError) as exc:
-        raise ModelError(f"cannot read the weights ({exc})", file=path / WEIGHTS) from None
-    try:
-        net.load_state_dict(state, strict=True)
-    except RuntimeError as exc:
-        first = str(exc).splitlines()[0]
-        raise ModelError(
-            f"the weights do not fit the network of config.json ({first})", file=path / WEIGHTS
-        ) from None
-    net.eval()
-    return BCPolicy(net, layout, vocab, str(config["task"]))
+    net = load_weights(folder, card, spec.build())
+    return BCPolicy(net, GraphLayout.of(spec.variant, vocab), vocab, spec.task)
