@@ -36,9 +36,11 @@ def as_format_1(folder: Path) -> None:
 
     manifest = Manifest.from_json((folder / MANIFEST).read_text(encoding="utf-8"))
     (folder / "properties.parquet").unlink()
+    tables = {n: t for n, t in manifest.info.tables.items() if n != "properties"}
     old = dataclasses.replace(
         manifest,
         files=tuple(f for f in manifest.files if f.path != "properties.parquet"),
+        info=dataclasses.replace(manifest.info, tables=tables, format_version="dominfer.dataset/1"),
         format="dominfer.dataset/1",
         fingerprint="",
     )

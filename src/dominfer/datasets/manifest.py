@@ -141,12 +141,12 @@ class DatasetInfo:
         if not isinstance(data, dict):
             raise DatasetError("expected a JSON object", file=source, field="info")
         version = data.get("format_version")
-        if version != DATASET_FORMAT:
+        if version not in READABLE_FORMATS:
             raise DatasetError(
                 f"unknown format {version!r}",
                 file=source,
                 field="info.format_version",
-                hint=f"this dominfer reads {DATASET_FORMAT}",
+                hint=f"this dominfer reads {', '.join(READABLE_FORMATS)}",
             )
         try:
             columns = data["label_columns"]
