@@ -36,7 +36,7 @@ ROWS: tuple[tuple[str, ...], ...] = (
     ("eval",),
     ("cli",),
 )
-BASE = frozenset({"", "errors", "atomic", "executor"})
+BASE = frozenset({"", "errors", "atomic", "executor", "json_record"})
 RANK = {package: row for row, packages in enumerate(ROWS) for package in packages}
 # Third-party modules a package may not import: real logs ingest on a machine without the
 # simulator or a model loaded.

@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from dominfer.errors import DatasetError
+from dominfer.json_record import check_format, json_object
 
 RECORD = "record.json"
 RECORD_FORMAT = "dominfer.episode-record/1"
@@ -86,20 +87,15 @@ class EpisodeRecord:
     @classmethod
     def from_json(cls, text: str, source: str | Path = RECORD) -> EpisodeRecord:
         """A record from its JSON; DatasetError naming ``source`` otherwise."""
-        try:
-            data = json.loads(text)
-        except (json.JSONDecodeError, RecursionError) as exc:
-            raise DatasetError(f"not JSON: {exc}", file=source) from None
-        if not isinstance(data, dict):
-            raise DatasetError("expected a JSON object", file=source)
-        fmt = data.get("format", RECORD_FORMAT)  # records before the field are version 1
-        if fmt != RECORD_FORMAT:
-            raise DatasetError(
-                f"unknown episode record format {fmt!r}",
-                file=source,
-                field="format",
-                hint=f"this dominfer reads {RECORD_FORMAT}; build the dataset again",
-            )
+        data = json_object(text, source, DatasetError)
+        check_format(  # records before the field are version 1
+            data.get("format", RECORD_FORMAT),
+            (RECORD_FORMAT,),
+            DatasetError,
+            source=source,
+            what="episode record",
+            hint="build the dataset again",
+        )
         try:
             status, index = str(data["status"]), int(data["index"])
             if status == FAILED:

@@ -25,6 +25,7 @@ from pathlib import Path, PurePosixPath
 from typing import Any
 
 from dominfer.errors import DatasetError
+from dominfer.json_record import check_format, json_object
 
 DATASET_FORMAT = "dominfer.dataset/2"
 # Formats this dominfer still opens: /1 versions lack the ``properties`` table (added in /2), and
@@ -140,14 +141,14 @@ class DatasetInfo:
         """``info`` from its JSON value; DatasetError naming ``source`` and the field otherwise."""
         if not isinstance(data, dict):
             raise DatasetError("expected a JSON object", file=source, field="info")
-        version = data.get("format_version")
-        if version not in READABLE_FORMATS:
-            raise DatasetError(
-                f"unknown format {version!r}",
-                file=source,
-                field="info.format_version",
-                hint=f"this dominfer reads {', '.join(READABLE_FORMATS)}",
-            )
+        version = check_format(
+            data.get("format_version"),
+            READABLE_FORMATS,
+            DatasetError,
+            source=source,
+            what="dataset info",
+            field="info.format_version",
+        )
         try:
             columns = data["label_columns"]
             return cls(
@@ -242,20 +243,10 @@ class Manifest:
     @classmethod
     def from_json(cls, text: str, source: str | Path = MANIFEST) -> Manifest:
         """A manifest from its JSON; DatasetError naming ``source`` and the field otherwise."""
-        try:
-            data = json.loads(text)
-        except (json.JSONDecodeError, RecursionError) as exc:
-            raise DatasetError(f"not JSON: {exc}", file=source) from None
-        if not isinstance(data, dict):
-            raise DatasetError("expected a JSON object", file=source)
-        fmt = data.get("format")
-        if fmt not in READABLE_FORMATS:
-            raise DatasetError(
-                f"unknown dataset format {fmt!r}",
-                file=source,
-                field="format",
-                hint=f"this dominfer reads {', '.join(READABLE_FORMATS)}",
-            )
+        data = json_object(text, source, DatasetError)
+        fmt = check_format(
+            data.get("format"), READABLE_FORMATS, DatasetError, source=source, what="dataset"
+        )
         try:
             files = tuple(
                 FileEntry(

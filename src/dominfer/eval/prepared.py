@@ -20,6 +20,7 @@ from typing import Any
 
 from dominfer.atomic import atomic_write_text
 from dominfer.errors import EvalError
+from dominfer.json_record import check_format, json_object
 
 PREPARED = "prepared.json"
 PREPARED_FORMAT = "dominfer.eval-prepared/1"
@@ -108,20 +109,15 @@ class PreparationRecord:
     @classmethod
     def from_json(cls, text: str, source: str | Path = PREPARED) -> PreparationRecord:
         """A record from its JSON; EvalError naming ``source`` otherwise."""
-        try:
-            data = json.loads(text)
-        except (json.JSONDecodeError, RecursionError) as exc:
-            raise EvalError(f"not JSON: {exc}", file=source) from None
-        if not isinstance(data, dict):
-            raise EvalError("expected a JSON object", file=source)
-        fmt = data.get("format", PREPARED_FORMAT)  # files before the field are version 1
-        if fmt != PREPARED_FORMAT:
-            raise EvalError(
-                f"unknown preparation format {fmt!r}",
-                file=source,
-                field="format",
-                hint=f"this dominfer reads {PREPARED_FORMAT}; prepare it again",
-            )
+        data = json_object(text, source, EvalError)
+        check_format(  # files before the field are version 1
+            data.get("format", PREPARED_FORMAT),
+            (PREPARED_FORMAT,),
+            EvalError,
+            source=source,
+            what="preparation",
+            hint="prepare it again",
+        )
         try:
             inference = training = None
             if "candidates" in data:
