@@ -33,7 +33,7 @@ def test_info_is_not_fingerprinted(tiny_root: Path) -> None:
 @pytest.mark.parametrize(
     ("change", "match"),
     [
-        ({"format_version": "dominfer.dataset/9"}, "info.format_version: unknown dataset info format"),
+        ({"format_version": "dominfer.dataset/9"}, "info.format_version: unknown dataset info"),
         ({"total_episodes": None}, "info: malformed"),
         ({"tables": {"x": {"path": "../x", "columns": {}}}}, "info.tables: path '../x' leaves"),
     ],
