@@ -24,9 +24,9 @@ from pathlib import Path
 import torch
 
 from dominfer.datasets.build import GenerateConfig, generate
+from dominfer.logic.tasks import TASKS, sample_problem
 from dominfer.models.bc import BCTrainConfig, Variant, train_bc
 from dominfer.rollout.policy_run import RunConfig, run_policy
-from dominfer.sim.tasks import TASKS, sample_problem
 
 BASIC = [t.name for t in TASKS.values() if not t.composed]
 FRESH_SEED = 7000

@@ -36,6 +36,7 @@ from dominfer.datasets.dataset import Dataset
 from dominfer.datasets.training import load_training_view
 from dominfer.inference.pipeline import InferConfig, infer
 from dominfer.ingest import ingest
+from dominfer.logic.tasks import TASKS
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.models.checkpoint import read_card
 from dominfer.models.evaluation import TaskScores, evaluate_by_task
@@ -44,7 +45,6 @@ from dominfer.models.training import TrainConfig, train_on_dataset
 from dominfer.planning.execute import TampConfig
 from dominfer.planning.tamp import TampValidator
 from dominfer.rollout.demonstrator import DemoConfig, record_demo
-from dominfer.sim.tasks import TASKS
 from fresh import fresh_problems, solved_per_size
 
 BASIC = [t.name for t in TASKS.values() if not t.composed]

@@ -23,9 +23,9 @@ from pathlib import Path
 from dominfer.inference.pipeline import InferConfig, infer
 from dominfer.inference.search import SEARCHES
 from dominfer.ingest import ingest
+from dominfer.logic.tasks import TASKS
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.rollout.demonstrator import record_demo
-from dominfer.sim.tasks import TASKS
 
 BASIC = [t.name for t in TASKS.values() if not t.composed]
 

@@ -26,10 +26,10 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
-from dominfer.rollout.human_plan import HUMAN_TASKS
-from dominfer.sim.tasks import TASKS
+from dominfer.logic.tasks import TASKS
+from dominfer.rollout.human_plan import human_tasks
 
-DEFAULT_TASKS = tuple(t for t in HUMAN_TASKS if not TASKS[t].composed)
+DEFAULT_TASKS = tuple(t for t in human_tasks() if not TASKS[t].composed)
 """The basic tasks a human demonstration is generated for: stacking, unstacking, sorting, Hanoi
 and the kitchen tasks."""
 DEFAULT_LEVELS = (

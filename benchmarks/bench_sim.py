@@ -14,8 +14,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from dominfer.logic.tasks import TASKS
 from dominfer.rollout.demonstrator import DemoConfig, record_demo
-from dominfer.sim.tasks import TASKS
 from dominfer.sim.world import Fidelity
 
 

@@ -21,11 +21,11 @@ from pathlib import Path
 
 from dominfer.inference.pipeline import InferConfig, infer
 from dominfer.ingest import ingest
+from dominfer.logic.tasks import TASKS
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.planning.execute import TampConfig
 from dominfer.planning.tamp import TampValidator
 from dominfer.rollout.demonstrator import DemoConfig, record_demo
-from dominfer.sim.tasks import TASKS
 from dominfer.sim.world import Fidelity
 from fresh import fresh_problems, solved_per_size
 

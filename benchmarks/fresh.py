@@ -10,8 +10,8 @@ from collections.abc import Sequence
 
 from dominfer.eval.cases import fresh_seed
 from dominfer.logic.task_problem import TaskProblem
+from dominfer.logic.tasks import sample_problem
 from dominfer.planning.tamp import ValidationOutcome
-from dominfer.sim.tasks import sample_problem
 
 
 def fresh_problems(task: str, sizes: Sequence[int], per_size: int) -> list[TaskProblem]:

@@ -180,6 +180,23 @@ class VizError(StageError, RuntimeError):
         super().__init__(what, file=where, hint=hint)
 
 
+class PluginError(StageError, ValueError):
+    """A plugin could not be loaded or registers something wrong: a name registered twice, a
+    type that does not exist, a classifier that breaks its contract, a skill that raises."""
+
+    def __init__(
+        self,
+        what: str,
+        *,
+        plugin: str | None = None,
+        file: str | Path | None = None,
+        hint: str | None = None,
+    ) -> None:
+        self.plugin = plugin
+        super().__init__(what, file=file, field=None if plugin is None else f"plugin {plugin!r}",
+                         hint=hint)  # fmt: skip
+
+
 class MissingExtraError(DominferError, ImportError):
     """An optional dependency is needed for this feature and is not installed."""
 

@@ -8,7 +8,7 @@ from typer.testing import CliRunner
 from dominfer.cli.main import app
 from dominfer.eval.results import read_results
 from dominfer.logic.pddl_io import write_domain
-from dominfer.sim.tasks import task
+from dominfer.logic.tasks import task
 
 runner = CliRunner()
 

@@ -11,8 +11,8 @@ from dominfer.inference.report import REPORT_FORMAT, InferenceReport
 from dominfer.inference.search import Phase
 from dominfer.logic.pddl_io import read_domain
 from dominfer.logic.task_problem import TaskProblem, write_task_problem
+from dominfer.logic.tasks import sample_problem
 from dominfer.rollout.demonstrator import record_demo
-from dominfer.sim.tasks import sample_problem
 
 runner = CliRunner()
 

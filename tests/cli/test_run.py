@@ -10,10 +10,10 @@ from typer.testing import CliRunner
 from dominfer.cli.main import app
 from dominfer.datasets.build import GenerateConfig, generate
 from dominfer.logic.task_problem import write_task_problem
+from dominfer.logic.tasks import sample_problem
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.models.bc import BCPolicy, Variant, save_policy
 from dominfer.models.bc.features import GraphLayout
-from dominfer.sim.tasks import sample_problem
 
 runner = CliRunner()
 

@@ -5,7 +5,7 @@ from pathlib import Path
 from typer.testing import CliRunner
 
 from dominfer.cli.main import app
-from dominfer.sim.tasks import TASKS
+from dominfer.logic.tasks import TASKS
 from tests.sim.conftest import read_log
 
 runner = CliRunner()

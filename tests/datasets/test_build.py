@@ -16,8 +16,8 @@ from dominfer.errors import DatasetError
 from dominfer.executor import ExecutorConfig
 from dominfer.ingest import read_log
 from dominfer.logic.task_problem import TaskProblem
+from dominfer.logic.tasks import sample_problem, task
 from dominfer.logic.vocabulary import Vocabulary
-from dominfer.sim.tasks import sample_problem, task
 from tests.datasets.conftest import TINY
 from tests.ingest.conftest import write_reference
 

@@ -6,7 +6,7 @@ import pytest
 
 from dominfer.datasets.splits import Split, leave_one_task_out, seed_fraction
 from dominfer.errors import DatasetError, UnknownNameError
-from dominfer.sim.tasks import TASKS
+from dominfer.logic.tasks import TASKS
 
 BASIC = [n for n, t in TASKS.items() if not t.composed]
 PROBLEMS = [(t, f"{t}-{2 + i % 3}-{i}") for t in TASKS for i in range(30)]

@@ -17,7 +17,7 @@ from dominfer.datasets.summary import (
     task_summaries,
 )
 from dominfer.log_format import SceneInfo
-from dominfer.sim.tasks import task
+from dominfer.logic.tasks import task
 from tests.ingest.conftest import SCENE, LogWriter, reference_poses
 
 

@@ -12,11 +12,11 @@ import pytest
 from dominfer.inference.pipeline import InferConfig, infer
 from dominfer.ingest import ingest
 from dominfer.logic.task_problem import TaskProblem
+from dominfer.logic.tasks import TASKS, sample_problem
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.planning.execute import TampConfig
 from dominfer.planning.tamp import TampValidator
 from dominfer.rollout.demonstrator import DemoConfig, record_demo
-from dominfer.sim.tasks import TASKS, sample_problem
 from dominfer.sim.world import Fidelity
 
 VOCAB = Vocabulary.default()

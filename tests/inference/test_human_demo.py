@@ -18,11 +18,11 @@ from dominfer.ingest import IngestConfig, ingest
 from dominfer.ingest.scene.problem_from_logs import problem_from_logs
 from dominfer.ingest.scene.scene_file import read_scene, reader_config
 from dominfer.logic.task_problem import TaskProblem
+from dominfer.logic.tasks import sample_problem, task
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.planning.execute import TampConfig
 from dominfer.planning.tamp import TampValidator
 from dominfer.rollout.human import HumanConfig, TrackerConfig, place_objects, record_human_demo
-from dominfer.sim.tasks import sample_problem, task
 
 VOCAB = Vocabulary.default()
 FRESH = (2, 3, 4, 5, 6, 7, 8, 9, 5, 9)  # objects of the ten fresh problems

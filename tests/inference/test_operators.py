@@ -8,9 +8,9 @@ from dominfer.errors import InferenceError
 from dominfer.inference.operators import PARTS, LearnConfig, learn_domain, learn_operator
 from dominfer.logic import Atom, GroundAction, LiftedAtom, State
 from dominfer.logic.pddl_io import domain_from_pddl, domain_to_pddl
+from dominfer.logic.tasks import sample_problem, task
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.planning import PlanStatus, solve
-from dominfer.sim.tasks import sample_problem, task
 
 VOCAB = Vocabulary.default()
 RAW = LearnConfig(negatives="effects", drop_implied=False)  # the images, nothing pruned

@@ -10,8 +10,8 @@ import pytest
 from dominfer.inference.pipeline import DOMAIN_FILE, REPORT_FILE, InferConfig, infer
 from dominfer.inference.report import InferenceReport
 from dominfer.logic.pddl_io import domain_to_pddl
+from dominfer.logic.tasks import task
 from dominfer.rollout.demonstrator import record_demo
-from dominfer.sim.tasks import task
 
 
 def test_a_failed_write_leaves_the_previous_pair_whole(

@@ -17,11 +17,11 @@ from dominfer.inference.priors import (
     make_prior,
 )
 from dominfer.inference.scoring import action, predicate, top_domain_set
+from dominfer.logic.tasks import sample_problem
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.models.estimator import EstimatorConfig
 from dominfer.models.scene_encoder import EncoderConfig
 from dominfer.models.training import TrainConfig, train_estimator
-from dominfer.sim.tasks import sample_problem
 from tests.models.conftest import labelled_problems
 
 VOCAB = Vocabulary.default()

@@ -9,10 +9,10 @@ from dominfer.inference.priors import OraclePrior, PriorQuery, UniformPrior, mak
 from dominfer.inference.scoring import DomainSet, action, predicate
 from dominfer.inference.search import Evaluator, Phase, run_search
 from dominfer.inference.validation import sample_validation
+from dominfer.logic.tasks import sample_problem, task
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.planning.tamp import TampValidator
 from dominfer.rollout.demonstrator import record_demo
-from dominfer.sim.tasks import sample_problem, task
 
 VOCAB = Vocabulary.default()
 

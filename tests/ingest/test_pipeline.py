@@ -15,8 +15,8 @@ from dominfer.ingest.atoms.series import SeriesConfig
 from dominfer.ingest.atoms.trajectory import LogicalTrajectory
 from dominfer.ingest.pipeline import OUTPUT_FILES
 from dominfer.log_format import PropertySample
+from dominfer.logic.tasks import task
 from dominfer.rollout.demonstrator import DemoConfig, DemoResult, record_demo
-from dominfer.sim.tasks import task
 from tests.ingest.conftest import LogWriter
 
 CAMERA = ((0.2, -0.5, 0.8), (0.3826834, 0.0, 0.0, 0.9238795))  # 45° about x, above the table

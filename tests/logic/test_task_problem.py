@@ -6,8 +6,8 @@ import pytest
 
 from dominfer.errors import LogicError
 from dominfer.logic.task_problem import TaskProblem, read_task_problems, write_task_problem
+from dominfer.logic.tasks import sample_problem
 from dominfer.logic.vocabulary import Vocabulary
-from dominfer.sim.tasks import sample_problem
 
 VOCAB = Vocabulary.default()
 

@@ -9,8 +9,8 @@ import torch
 
 from dominfer.datasets.graphs import ProblemGraphs, label_vectors, problem_graphs
 from dominfer.logic.action_names import skill_name
+from dominfer.logic.tasks import sample_problem, task
 from dominfer.logic.vocabulary import Vocabulary
-from dominfer.sim.tasks import sample_problem, task
 
 
 @pytest.fixture(autouse=True)

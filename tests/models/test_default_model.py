@@ -5,10 +5,10 @@ from __future__ import annotations
 import pytest
 
 from dominfer.datasets.graphs import problem_graphs
+from dominfer.logic.tasks import TASKS, sample_problem
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.models.checkpoint import CONFIG, WEIGHTS
 from dominfer.models.trained import default_model_path, load_estimator
-from dominfer.sim.tasks import TASKS, sample_problem
 
 BASIC = sorted(t.name for t in TASKS.values() if not t.composed)
 

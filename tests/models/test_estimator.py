@@ -6,6 +6,7 @@ from torch_geometric.loader import DataLoader
 
 from dominfer.datasets.graphs import FeatureLayout, ProblemGraphs, problem_graphs
 from dominfer.errors import ModelError
+from dominfer.logic.tasks import sample_problem
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.models.estimator import (
     DomainEstimator,
@@ -13,7 +14,6 @@ from dominfer.models.estimator import (
     Mentions,
     mention_columns,
 )
-from dominfer.sim.tasks import sample_problem
 
 
 def _pairs(vocabulary: Vocabulary, name: str = "stacking", n: int = 3) -> list[ProblemGraphs]:

@@ -5,9 +5,9 @@ import torch
 
 from dominfer.datasets.graphs import FeatureLayout, scene_graph
 from dominfer.errors import ModelError
+from dominfer.logic.tasks import sample_problem
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.models.scene_encoder import EncoderConfig, SceneGraphEncoder
-from dominfer.sim.tasks import sample_problem
 
 
 def _graph(vocabulary: Vocabulary, reverse: bool = False) -> torch.Tensor:

@@ -6,11 +6,11 @@ import torch
 from dominfer.datasets.graphs import ProblemGraphs
 from dominfer.errors import ModelError
 from dominfer.logic.action_names import skill_name
+from dominfer.logic.tasks import TASKS
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.models.estimator import EstimatorConfig
 from dominfer.models.scene_encoder import EncoderConfig
 from dominfer.models.training import TrainConfig, TrainResult, split_validation, train_estimator
-from dominfer.sim.tasks import TASKS
 from tests.models.conftest import labelled_problems
 
 TASKS_SEEN = ("stacking", "washing", "table_cleaning", "painting")

@@ -6,10 +6,10 @@ from dominfer.errors import PDDLError, PlannerError
 from dominfer.logic import Action, Domain, GroundAction, Parameter, Type
 from dominfer.logic.action_names import skill_action, skill_name, unsplit
 from dominfer.logic.pddl_io import domain_from_pddl, domain_to_pddl
+from dominfer.logic.tasks import sample_problem, task
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.planning import PlanStatus, solve
 from dominfer.planning.execute import forbidding, pddl_problem, symbolic
-from dominfer.sim.tasks import sample_problem, task
 
 VOCAB = Vocabulary.default()
 

@@ -7,12 +7,12 @@ import pytest
 
 from dominfer.errors import PlannerError
 from dominfer.logic import Action, Domain, LiftedAtom
+from dominfer.logic.tasks import sample_problem, task
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.planning import PlanStatus, solve
 from dominfer.planning.execute import Reason, TampConfig
 from dominfer.planning.tamp import TampValidator
 from dominfer.sim.skills import SkillFailure
-from dominfer.sim.tasks import sample_problem, task
 from dominfer.sim.world import World
 
 VOCAB = Vocabulary.default()

@@ -12,11 +12,11 @@ import pytest
 from dominfer.errors import SimError
 from dominfer.log_format import ACTIONS_TOPIC, GRIPPER_FRAME, TF_TOPIC
 from dominfer.logic.action import GroundAction
+from dominfer.logic.tasks import TASKS
 from dominfer.logic.vocabulary import Vocabulary, true_atoms
 from dominfer.rollout import demonstrator
 from dominfer.rollout.demonstrator import DemoConfig, DemoResult, record_demo
 from dominfer.sim.skills import SkillFailure, SkillResult
-from dominfer.sim.tasks import TASKS
 from dominfer.sim.world import Fidelity
 from tests.sim.conftest import read_log
 

@@ -7,10 +7,10 @@ import pytest
 from dominfer.errors import SimError
 from dominfer.logic.action import GroundAction
 from dominfer.logic.decision import Decision
+from dominfer.logic.tasks import sample_problem
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.rollout.policy_run import Policy, RunConfig, RunReason, run_policy
 from dominfer.sim.skills import SkillFailure
-from dominfer.sim.tasks import sample_problem
 
 
 @dataclass

@@ -8,12 +8,13 @@ import pytest
 
 from dominfer.errors import SimError
 from dominfer.logic import Atom, GroundAction
+from dominfer.logic.registry import registry
+from dominfer.logic.tasks import sample_problem, task
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.planning import solve
 from dominfer.sim import skills
 from dominfer.sim.motion import MotionResult, plan_path
-from dominfer.sim.skills import SKILLS, SkillFailure, SkillRunner
-from dominfer.sim.tasks import sample_problem, task
+from dominfer.sim.skills import SkillFailure, SkillRunner
 from dominfer.sim.world import Fidelity, World
 
 VOCAB = Vocabulary.default()
@@ -35,7 +36,7 @@ def snapshot(world: World) -> dict[str, tuple[list[float], list[float]]]:
 
 
 def test_every_vocabulary_action_has_a_skill() -> None:
-    assert set(SKILLS) == set(VOCAB.action_names)
+    assert set(registry().skills) == set(VOCAB.action_names)
 
 
 def test_pick_and_stack_change_the_classified_state(stacking: tuple[World, SkillRunner]) -> None:

@@ -9,9 +9,7 @@ from dominfer.errors import SimError, UnknownNameError
 from dominfer.logic import Atom
 from dominfer.logic.object_models import WORKSPACE_RADIUS
 from dominfer.logic.task_catalogue import TASK_CATALOGUE
-from dominfer.logic.vocabulary import Vocabulary
-from dominfer.planning import PlanStatus, solve
-from dominfer.sim.tasks import (
+from dominfer.logic.tasks import (
     MAX_OBJECTS,
     PAPER_MAX_OBJECTS,
     TASKS,
@@ -19,6 +17,8 @@ from dominfer.sim.tasks import (
     sample_problem,
     task,
 )
+from dominfer.logic.vocabulary import Vocabulary
+from dominfer.planning import PlanStatus, solve
 
 BASIC = {
     "stacking", "unstacking", "sorting", "washing", "grilling", "cooking", "table_cleaning",

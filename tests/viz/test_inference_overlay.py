@@ -11,11 +11,11 @@ import pytest
 from dominfer.errors import VizError
 from dominfer.inference.report import InferenceReport, ValidationRecord
 from dominfer.logic.action import GroundAction
+from dominfer.logic.tasks import sample_problem, task
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.planning import PlannerConfig, PlanStatus, solve
 from dominfer.planning.execute import Reason
 from dominfer.rollout.demonstrator import record_demo
-from dominfer.sim.tasks import sample_problem, task
 from dominfer.viz.blueprint import (
     DOMAIN_DOCUMENT,
     SCORES_CHART,

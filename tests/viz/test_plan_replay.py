@@ -3,7 +3,7 @@ from __future__ import annotations
 import numpy as np
 
 from dominfer.logic.action import GroundAction
-from dominfer.sim.tasks import sample_problem
+from dominfer.logic.tasks import sample_problem
 from dominfer.viz.plan_replay import replay_plan
 
 

@@ -46,9 +46,9 @@ def bc(
     be of that task). Exit code 0 when every problem is solved, 1 otherwise.
     """
     from dominfer.logic.task_problem import read_task_problems
+    from dominfer.logic.tasks import sample_problem
     from dominfer.models.bc.checkpoint import load_policy
     from dominfer.rollout.policy_run import RunConfig, run_policy
-    from dominfer.sim.tasks import sample_problem
 
     mode = parse_fidelity(fidelity)
     if not timeout > 0:

@@ -22,18 +22,22 @@ app = typer.Typer(
 @app.command("tasks")
 @reports_errors
 def tasks() -> None:
-    """List the 12 tasks: 9 basic ones and 3 composed ones never seen in training."""
-    from dominfer.sim.tasks import TASKS
+    """List the tasks: dominfer's 9 basic ones, its 3 composed ones never seen in training, and
+    the loaded plugins' (`--plugin`)."""
+    from dominfer.logic.tasks import TASKS
 
     table = Table(title="Tasks", title_justify="left")
     table.add_column("task", style="bold")
     table.add_column("kind")
     table.add_column("objects")
     table.add_column("reference domain")
+    table.add_column("plugin")
     table.add_column("what to do")
     for t in TASKS.values():
         kind = "composed" if t.composed else "basic"
-        table.add_row(t.name, kind, f"{t.min_objects}-{t.max_objects}", t.oracle, t.description)
+        reference = Path(t.reference_source).stem if t.reference_pddl is not None else "none"
+        objects = f"{t.min_objects}-{t.max_objects}"
+        table.add_row(t.name, kind, objects, reference, t.plugin, t.description)
     Console(width=140).print(table)
 
 

@@ -69,9 +69,9 @@ from dominfer.datasets.tables import TABLES, frame, schema_text, table_file
 from dominfer.errors import DatasetError
 from dominfer.executor import ExecutorConfig, parallel_map
 from dominfer.ingest.pipeline import IngestConfig
+from dominfer.logic.tasks import TASKS, task
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.rollout.demonstrator import DemoConfig
-from dominfer.sim.tasks import TASKS, task
 
 Progress = Callable[[int, int], None]  # (finished, total), called in the driver
 

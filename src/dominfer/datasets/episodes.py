@@ -36,9 +36,9 @@ from dominfer.errors import DatasetError, DominferError
 from dominfer.ingest.pipeline import IngestConfig, IngestResult, ingest
 from dominfer.logic.atoms import Atom
 from dominfer.logic.task_problem import TaskProblem
+from dominfer.logic.tasks import TASKS, sample_problem
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.rollout.demonstrator import DemoConfig, record_demo
-from dominfer.sim.tasks import TASKS, sample_problem
 
 LOG = "log.mcap"
 POSES = "poses.parquet"

@@ -22,10 +22,10 @@ from typing import Literal
 from dominfer.logic.action_names import skill_name
 from dominfer.logic.domain import Domain
 from dominfer.logic.task_problem import TaskProblem
+from dominfer.logic.tasks import task
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.planning.execute import TampConfig
 from dominfer.planning.tamp import TampValidator, ValidationOutcome
-from dominfer.sim.tasks import task
 
 LABEL_METHOD = "greedy-removal/1"
 

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 from dominfer.errors import DatasetError
-from dominfer.logic.task_catalogue import is_composed, task_info
+from dominfer.logic.tasks import is_composed, task_info
 
 SplitBy = Literal["all", "task", "seed"]
 Part = Literal["train", "test"]

@@ -128,9 +128,9 @@ def _infer(
     job: Preparation, chosen: Method, folder: Path
 ) -> tuple[tuple[str, ...], InferenceSummary]:
     from dominfer.inference.pipeline import InferConfig, infer
+    from dominfer.logic.tasks import task as find_task
     from dominfer.planning.execute import TampConfig
     from dominfer.rollout.demonstrator import DemoConfig, record_demo
-    from dominfer.sim.tasks import task as find_task
 
     n = max(DEMO_OBJECTS, find_task(job.task).min_objects)
     mode = job.fidelity
@@ -224,10 +224,10 @@ def _row(case: Case, started: float, **measured: Any) -> ResultRow:
 
 def _domain_case(case: Case, prepared: PreparationRecord, started: float) -> ResultRow:
     from dominfer.logic.pddl_io import read_domain
+    from dominfer.logic.tasks import sample_problem
     from dominfer.logic.vocabulary import Vocabulary
     from dominfer.planning.execute import TampConfig
     from dominfer.planning.tamp import TampValidator
-    from dominfer.sim.tasks import sample_problem
 
     domain = read_domain(Path(case.prepared) / "domain.pddl")
     problem = sample_problem(case.task, case.objects, case.seed)
@@ -248,9 +248,9 @@ def _domain_case(case: Case, prepared: PreparationRecord, started: float) -> Res
 
 
 def _policy_case(case: Case, started: float) -> ResultRow:
+    from dominfer.logic.tasks import sample_problem
     from dominfer.models.bc import load_policy
     from dominfer.rollout.policy_run import RunConfig, run_policy
-    from dominfer.sim.tasks import sample_problem
 
     _one_torch_thread()
     policy = load_policy(Path(case.prepared) / "policy", task=case.task)

@@ -31,8 +31,8 @@ from dominfer.eval.cases import (
 from dominfer.eval.prepared import PreparationRecord, is_prepared
 from dominfer.eval.results import ResultRow, ResultStore
 from dominfer.executor import Executor, ExecutorConfig, parallel_map
+from dominfer.logic.tasks import MAX_OBJECTS
 from dominfer.sim.fidelity import Fidelity
-from dominfer.sim.tasks import MAX_OBJECTS
 
 EXPERIMENTS = ("success", "search-cost", "validation-size")
 SEARCH_METHODS = ("ours", "rib", "contraction", "hill-climbing")
@@ -65,7 +65,7 @@ class EvalConfig:
             raise EvalError(
                 f"unknown experiment {self.experiment!r}", hint=f"known: {', '.join(EXPERIMENTS)}"
             )
-        from dominfer.sim.tasks import task
+        from dominfer.logic.tasks import task
 
         for name in self.tasks:
             task(name)  # raises, listing the known tasks
@@ -153,7 +153,7 @@ class ExperimentJobs:
 
 def experiment_jobs(config: EvalConfig, out: str | Path) -> ExperimentJobs:
     """Every preparation and case of ``config``, with their folders under ``out``."""
-    from dominfer.sim.tasks import task
+    from dominfer.logic.tasks import task
 
     root = Path(out)
     preparations: dict[str, Preparation] = {}
@@ -302,7 +302,7 @@ def given_domain(
     """A domain file (an inference's ``domain.pddl``) on fresh problems of ``task_name``: the
     ``success`` experiment's rows for method ``given``, in ``out``'s results table."""
     from dominfer.logic.pddl_io import read_domain, write_domain
-    from dominfer.sim.tasks import task
+    from dominfer.logic.tasks import task
 
     parsed = read_domain(domain)  # a domain that does not parse fails here, naming the file
     task(task_name)
@@ -328,8 +328,8 @@ def given_domain(
 
 def record_task_demo(path: str) -> str:
     """The search-cost experiment's one demonstration of a task, at ``demos/<task>.mcap``."""
+    from dominfer.logic.tasks import task
     from dominfer.rollout.demonstrator import record_demo
-    from dominfer.sim.tasks import task
 
     name = Path(path).stem
     record_demo(name, max(3, task(name).min_objects), 0, path)

@@ -115,7 +115,7 @@ class OraclePrior:
     def _domain(self, task: str) -> Domain:
         if self._reference is not None:
             return self._reference(task)
-        from dominfer.sim.tasks import task as find_task  # the oracle needs the simulator's tasks
+        from dominfer.logic.tasks import task as find_task  # the oracle needs the simulator's tasks
 
         return find_task(task).reference_domain()
 

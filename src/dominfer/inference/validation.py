@@ -9,7 +9,7 @@ from collections.abc import Sequence
 
 from dominfer.errors import InferenceError
 from dominfer.logic.task_problem import TaskProblem
-from dominfer.sim.tasks import sample_problem
+from dominfer.logic.tasks import sample_problem
 
 
 def sample_validation(

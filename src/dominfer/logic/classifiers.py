@@ -5,15 +5,14 @@ takes a :class:`SceneArrays` with T steps and N objects, an index array ``args``
 (G, arity) into the N objects (one row per grounding), and its keyword parameters, and returns a
 (T, G) bool array, with no Python loop over time.
 
-The built-in classifiers live in :mod:`dominfer.logic.classifiers_geometric` and
-:mod:`dominfer.logic.classifiers_physical`; :mod:`dominfer.logic.vocabulary` imports both, which
-fills :data:`PREDICATE_REGISTRY`.
+Predicates are registered with their classifiers through a plugin
+(:meth:`dominfer.logic.registry.Plugin.predicate`); the built-in ones live in
+:mod:`dominfer.logic.classifiers_geometric` and :mod:`dominfer.logic.classifiers_physical`.
 """
 
 from __future__ import annotations
 
-import inspect
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from math import isfinite
 from types import MappingProxyType
@@ -24,8 +23,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from dominfer.errors import LogicError, UnknownNameError
 from dominfer.logic.atoms import Predicate
-from dominfer.logic.scene import OBJECT_TYPES, SceneArrays
-from dominfer.logic.terms import Parameter
+from dominfer.logic.scene import SceneArrays
 
 BoolArray = NDArray[np.bool_]
 Classifier = Callable[..., BoolArray]
@@ -93,44 +91,3 @@ class PredicateSpec:
                 where=where,
             )
         return values
-
-
-PREDICATE_REGISTRY: dict[str, PredicateSpec] = {}
-"""Every registered predicate by name; the classifier modules fill it when they are imported."""
-
-
-def register_predicate(
-    name: str, *, parameters: Sequence[tuple[str, str]], **params: float
-) -> Callable[[_F], _F]:
-    """Register the decorated function as the classifier of predicate ``name``.
-
-    ``parameters`` are the predicate's typed parameters ``(name, type)``; ``params`` are the
-    classifier's keyword-only parameters with their default values. The first line of the
-    function's docstring becomes the predicate's description.
-    """
-
-    def decorate(fn: _F) -> _F:
-        if name in PREDICATE_REGISTRY:
-            raise LogicError(f"predicate {name!r} is registered twice")
-        predicate = Predicate(name, tuple(Parameter(p, t) for p, t in parameters))
-        for t in predicate.types:
-            if t not in OBJECT_TYPES:
-                raise UnknownNameError("type", t, OBJECT_TYPES.names)
-        keywords = sorted(
-            p.name
-            for p in inspect.signature(fn).parameters.values()
-            if p.kind is inspect.Parameter.KEYWORD_ONLY
-        )
-        if keywords != sorted(params):
-            raise LogicError(
-                f"classifier {fn.__qualname__} takes keyword parameters {keywords}, "
-                f"but is registered with {sorted(params)}",
-                where=f"predicate {name}",
-            )
-        doc = inspect.getdoc(fn)
-        if not doc:
-            raise LogicError(f"classifier {fn.__qualname__} has no docstring")
-        PREDICATE_REGISTRY[name] = PredicateSpec(predicate, fn, params, doc.splitlines()[0])
-        return fn
-
-    return decorate

@@ -11,7 +11,8 @@ from math import cos, radians
 
 import numpy as np
 
-from dominfer.logic.classifiers import BoolArray, register_predicate
+from dominfer.logic.classifiers import BoolArray
+from dominfer.logic.registry import DOMINFER
 from dominfer.logic.scene import IndexArray, SceneArrays
 
 # --- shared geometry ---------------------------------------------------------------------------
@@ -60,8 +61,9 @@ def _inside_any(
 # --- task predicates ---------------------------------------------------------------------------
 
 
-@register_predicate(
+@DOMINFER.predicate(
     "on",
+    rests_on=True,
     parameters=(("a", "movable"), ("b", "support")),
     z_tol=0.015,  # m, |a's bottom − b's top|
     xy_margin=0.005,  # m, b's footprint grows by this on every side
@@ -71,8 +73,9 @@ def on(scene: SceneArrays, args: IndexArray, *, z_tol: float, xy_margin: float) 
     return _rests_on(scene, args[:, 0], args[:, 1], z_tol, xy_margin)
 
 
-@register_predicate(
+@DOMINFER.predicate(
     "on_table",
+    rests_on=True,
     parameters=(("a", "movable"),),
     z_tol=0.015,  # m, |a's bottom − the table top|
     xy_margin=0.0,  # m, the table footprint grows by this on every side
@@ -82,7 +85,7 @@ def on_table(scene: SceneArrays, args: IndexArray, *, z_tol: float, xy_margin: f
     return _rests_on_any(scene, args[:, 0], "table", z_tol, xy_margin)
 
 
-@register_predicate(
+@DOMINFER.predicate(
     "clear",
     parameters=(("a", "support"),),
     z_tol=0.015,  # m, as for on
@@ -101,8 +104,9 @@ def clear(scene: SceneArrays, args: IndexArray, *, z_tol: float, xy_margin: floa
     return np.logical_not(resting.any(axis=-1))
 
 
-@register_predicate(
+@DOMINFER.predicate(
     "in_region",
+    rests_on=True,
     parameters=(("a", "movable"), ("r", "region")),
     z_tol=0.015,  # m, |a's bottom − r's top surface|
     xy_margin=0.0,  # m, r's footprint grows by this on every side
@@ -112,8 +116,9 @@ def in_region(scene: SceneArrays, args: IndexArray, *, z_tol: float, xy_margin: 
     return _rests_on(scene, args[:, 0], args[:, 1], z_tol, xy_margin)
 
 
-@register_predicate(
+@DOMINFER.predicate(
     "in_sink",
+    rests_on=True,
     parameters=(("a", "movable"),),
     z_tol=0.015,  # m, a's centre may be this far above the sink's rim
     xy_margin=0.0,  # m, the sink's footprint grows by this on every side
@@ -123,8 +128,9 @@ def in_sink(scene: SceneArrays, args: IndexArray, *, z_tol: float, xy_margin: fl
     return _inside_any(scene, args[:, 0], "sink", z_tol, xy_margin)
 
 
-@register_predicate(
+@DOMINFER.predicate(
     "on_stove",
+    rests_on=True,
     parameters=(("a", "movable"),),
     z_tol=0.015,  # m, |a's bottom − the stove's top|
     xy_margin=0.0,  # m, the stove's footprint grows by this on every side
@@ -134,8 +140,9 @@ def on_stove(scene: SceneArrays, args: IndexArray, *, z_tol: float, xy_margin: f
     return _rests_on_any(scene, args[:, 0], "stove", z_tol, xy_margin)
 
 
-@register_predicate(
+@DOMINFER.predicate(
     "in_bin",
+    rests_on=True,
     parameters=(("a", "movable"),),
     z_tol=0.015,  # m, a's centre may be this far above the bin's rim
     xy_margin=0.0,  # m, the bin's footprint grows by this on every side
@@ -145,7 +152,7 @@ def in_bin(scene: SceneArrays, args: IndexArray, *, z_tol: float, xy_margin: flo
     return _inside_any(scene, args[:, 0], "bin", z_tol, xy_margin)
 
 
-@register_predicate(
+@DOMINFER.predicate(
     "on_peg",
     parameters=(("a", "movable"), ("p", "peg")),
     radius_tol=0.01,  # m, horizontal distance from a's centre to the peg's vertical axis
@@ -167,7 +174,7 @@ def on_peg(
 # --- distractors: part of P so that choosing matters, needed by no task -------------------------
 
 
-@register_predicate(
+@DOMINFER.predicate(
     "near",
     parameters=(("a", "movable"), ("b", "movable")),
     max_distance=0.1,  # m, between the centres
@@ -179,7 +186,7 @@ def near(scene: SceneArrays, args: IndexArray, *, max_distance: float) -> BoolAr
     return result
 
 
-@register_predicate(
+@DOMINFER.predicate(
     "left_of",
     parameters=(("a", "movable"), ("b", "movable")),
     margin=0.02,  # m, along world y
@@ -191,7 +198,7 @@ def left_of(scene: SceneArrays, args: IndexArray, *, margin: float) -> BoolArray
     return result
 
 
-@register_predicate(
+@DOMINFER.predicate(
     "in_front_of",
     parameters=(("a", "movable"), ("b", "movable")),
     margin=0.02,  # m, along world x
@@ -203,7 +210,7 @@ def in_front_of(scene: SceneArrays, args: IndexArray, *, margin: float) -> BoolA
     return result
 
 
-@register_predicate(
+@DOMINFER.predicate(
     "above",
     parameters=(("a", "movable"), ("b", "movable")),
     z_tol=0.005,  # m, a's bottom may sink this far below b's top
@@ -218,7 +225,7 @@ def above(scene: SceneArrays, args: IndexArray, *, z_tol: float) -> BoolArray:
     return result
 
 
-@register_predicate(
+@DOMINFER.predicate(
     "upright",
     parameters=(("a", "movable"),),
     max_angle_deg=10.0,  # degrees between a's local z axis and world z
@@ -229,7 +236,7 @@ def upright(scene: SceneArrays, args: IndexArray, *, max_angle_deg: float) -> Bo
     return result
 
 
-@register_predicate(
+@DOMINFER.predicate(
     "touching",
     parameters=(("a", "movable"), ("b", "movable")),
     max_gap=0.005,  # m, between the world bounding boxes (overlap counts as touching)

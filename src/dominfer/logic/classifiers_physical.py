@@ -9,8 +9,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from dominfer.logic.classifiers import BoolArray, register_predicate
+from dominfer.logic.classifiers import BoolArray
 from dominfer.logic.geometry import FloatArray
+from dominfer.logic.registry import DOMINFER
 from dominfer.logic.scene import IndexArray, SceneArrays
 
 # --- shared helpers ---------------------------------------------------------------------------
@@ -45,7 +46,7 @@ def _constant(scene: SceneArrays, values: BoolArray) -> BoolArray:
 # --- the gripper -------------------------------------------------------------------------------
 
 
-@register_predicate(
+@DOMINFER.predicate(
     "holding",
     parameters=(("a", "movable"),),
     grasp_tol=0.03,  # m, distance from a's centre to the gripper's tool centre point
@@ -58,7 +59,7 @@ def holding(
     return _holding(scene, args[:, 0], grasp_tol, width_margin)
 
 
-@register_predicate(
+@DOMINFER.predicate(
     "hand_empty",
     parameters=(),
     grasp_tol=0.03,  # m, as for holding
@@ -81,7 +82,7 @@ def _property(scene: SceneArrays, name: str, args: IndexArray) -> FloatArray:
     return scene.property(name)[:, args[:, 0]]
 
 
-@register_predicate(
+@DOMINFER.predicate(
     "cleaned",
     parameters=(("a", "movable"),),
     max_dirt=0.1,  # dirt fraction (0..1); clean when strictly below
@@ -92,7 +93,7 @@ def cleaned(scene: SceneArrays, args: IndexArray, *, max_dirt: float) -> BoolArr
     return result
 
 
-@register_predicate(
+@DOMINFER.predicate(
     "cooked",
     parameters=(("a", "movable"),),
     min_temperature=70.0,  # °C; cooked at or above
@@ -103,7 +104,7 @@ def cooked(scene: SceneArrays, args: IndexArray, *, min_temperature: float) -> B
     return result
 
 
-@register_predicate(
+@DOMINFER.predicate(
     "labeled",
     parameters=(("a", "movable"),),
     min_label=0.5,  # label fraction (0..1); labeled at or above
@@ -114,7 +115,7 @@ def labeled(scene: SceneArrays, args: IndexArray, *, min_label: float) -> BoolAr
     return result
 
 
-@register_predicate(
+@DOMINFER.predicate(
     "drawn",
     parameters=(("p", "paper"),),
     min_ink=0.5,  # ink fraction (0..1); drawn at or above
@@ -125,7 +126,7 @@ def drawn(scene: SceneArrays, args: IndexArray, *, min_ink: float) -> BoolArray:
     return result
 
 
-@register_predicate(
+@DOMINFER.predicate(
     "smaller",
     parameters=(("a", "movable"), ("b", "support")),
     margin=0.005,  # m, a's largest horizontal extent must be this much below b's

@@ -18,10 +18,14 @@ from typing import Any
 from dominfer.errors import LogicError
 from dominfer.logic.atoms import Atom
 from dominfer.logic.geometry import Vec3
-from dominfer.logic.scene import PROPERTIES
 
-PROPERTY_NAMES = tuple(sorted(PROPERTIES))
-"""The continuous properties an object's state may hold (temperature, dirt, ink, label)."""
+
+def property_names() -> tuple[str, ...]:
+    """The continuous properties an object's state may hold, sorted: dominfer's (temperature,
+    dirt, ink, label) and the loaded plugins'."""
+    from dominfer.logic.registry import registry
+
+    return tuple(sorted(registry().properties))
 
 
 @dataclass(frozen=True)
@@ -37,10 +41,11 @@ class ContinuousObject:
         values = (*self.position, *self.quaternion, *self.size, *self.properties.values())
         if not all(math.isfinite(v) for v in values):
             raise LogicError(f"object state has a NaN or infinite value: {self}")
-        unknown = sorted(set(self.properties) - set(PROPERTY_NAMES))
+        known = property_names()
+        unknown = sorted(set(self.properties) - set(known))
         if unknown:
             raise LogicError(
-                f"unknown object properties {unknown}", hint=f"known: {', '.join(PROPERTY_NAMES)}"
+                f"unknown object properties {unknown}", hint=f"known: {', '.join(known)}"
             )
         object.__setattr__(self, "properties", MappingProxyType(dict(self.properties)))
 
@@ -65,8 +70,9 @@ def continuous_state(
     properties: Mapping[str, Mapping[str, float]],
 ) -> dict[str, ContinuousObject]:
     """Continuous state from poses (name → (position, quaternion)) and properties (name →
-    property → value; those not in :data:`PROPERTY_NAMES` are left out); ``objects`` gives each
+    property → value; those not in :func:`property_names` are left out); ``objects`` gives each
     object's name and size."""
+    known = property_names()
     out = {}
     for name, size in objects:
         position, quaternion = poses[name]
@@ -74,6 +80,6 @@ def continuous_state(
             tuple(float(v) for v in position),  # type: ignore[arg-type]
             tuple(float(v) for v in quaternion),  # type: ignore[arg-type]
             size,
-            {k: float(v) for k, v in properties.get(name, {}).items() if k in PROPERTY_NAMES},
+            {k: float(v) for k, v in properties.get(name, {}).items() if k in known},
         )
     return out

@@ -12,9 +12,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from enum import Enum
 
-from dominfer.errors import LogicError, UnknownNameError
+from dominfer.errors import LogicError
 from dominfer.logic.geometry import Vec3
-from dominfer.logic.scene import FIXTURE_TYPES, MOVABLE_TYPES
 
 Color = tuple[float, float, float, float]
 
@@ -26,6 +25,7 @@ class Shape(Enum):
     CYLINDER = "cylinder"  # a solid upright cylinder, diameter = size x, height = size z
     TRAY = "tray"  # a box open at the top: a floor of FLOOR_THICKNESS and four walls
     PEG = "peg"  # a base plate of the object's size with a visual stick of PEG_HEIGHT
+    MESH = "mesh"  # a mesh file, in the object's frame and metres (its box is the object's size)
 
 
 TABLE_SIZE: Vec3 = (0.9, 1.2, 0.05)
@@ -63,38 +63,15 @@ class ObjectModel:
     shape: Shape
     color: Color
     mass: float  # kg; 0 for fixtures, which PyBullet keeps static
-
-
-_GREY = (0.6, 0.6, 0.6, 1.0)
-
-MODELS: dict[str, ObjectModel] = {
-    m.type: m
-    for m in (
-        ObjectModel("block", (0.04, 0.04, 0.04), Shape.BOX, PALETTE["red"], 0.1),
-        ObjectModel("food", (0.04, 0.04, 0.03), Shape.BOX, (0.9, 0.6, 0.3, 1.0), 0.08),
-        ObjectModel("plate", (0.1, 0.1, 0.015), Shape.BOX, (0.95, 0.95, 0.95, 1.0), 0.2),
-        ObjectModel("pen", (0.016, 0.13, 0.016), Shape.BOX, (0.1, 0.1, 0.1, 1.0), 0.02),
-        ObjectModel("paper", (0.09, 0.12, 0.002), Shape.BOX, (1.0, 1.0, 0.97, 1.0), 0.01),
-        ObjectModel("disk", (0.05, 0.05, 0.02), Shape.CYLINDER, PALETTE["blue"], 0.05),
-        ObjectModel("table", TABLE_SIZE, Shape.BOX, (0.75, 0.62, 0.45, 1.0), 0.0),
-        ObjectModel("region", (0.12, 0.12, 0.002), Shape.BOX, _GREY, 0.0),
-        ObjectModel("sink", (0.3, 0.3, 0.07), Shape.TRAY, (0.7, 0.75, 0.8, 1.0), 0.0),
-        ObjectModel("stove", (0.3, 0.3, 0.03), Shape.BOX, (0.2, 0.2, 0.2, 1.0), 0.0),
-        ObjectModel("bin", (0.3, 0.3, 0.08), Shape.TRAY, (0.3, 0.45, 0.3, 1.0), 0.0),
-        ObjectModel("peg", (0.1, 0.1, 0.01), Shape.PEG, (0.5, 0.35, 0.2, 1.0), 0.0),
-    )
-}
-
-if set(MODELS) != set(MOVABLE_TYPES) | set(FIXTURE_TYPES):  # pragma: no cover - a coding error
-    raise LogicError("every vocabulary object type needs a model in dominfer.logic.object_models")
+    mesh: str | None = None  # the mesh file of a Shape.MESH model, an absolute path
 
 
 def model(type_name: str) -> ObjectModel:
-    """The model of ``type_name``."""
-    try:
-        return MODELS[type_name]
-    except KeyError:
-        raise UnknownNameError("object type", type_name, MODELS) from None
+    """The model of object type ``type_name`` (registered with the type, see
+    :meth:`dominfer.logic.registry.Plugin.object_type`)."""
+    from dominfer.logic.registry import registry
+
+    return registry().object_type(type_name).model
 
 
 def disk_size(rank: int, n_disks: int) -> Vec3:

@@ -10,50 +10,19 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
 from types import MappingProxyType
-from typing import Required, TypedDict
+from typing import TYPE_CHECKING, Required, TypedDict
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dominfer.errors import LogicError, UnknownNameError
 from dominfer.logic.geometry import FloatArray, rotation_matrices
-from dominfer.logic.terms import ROOT_TYPE, Type, TypeHierarchy, check_name, check_unique
+from dominfer.logic.terms import check_name, check_unique
+
+if TYPE_CHECKING:
+    from dominfer.logic.registry import Registry
 
 IndexArray = NDArray[np.intp]
-
-MOVABLE_TYPES = ("block", "food", "plate", "pen", "paper", "disk")
-"""Object types the robot can pick up (parent ``movable``)."""
-
-FIXTURE_TYPES = ("table", "region", "sink", "stove", "bin", "peg")
-"""Object types that stay where they are (parent ``fixture``, but for ``peg``)."""
-
-OBJECT_TYPES = TypeHierarchy(
-    (
-        # A support is what a movable can be stacked on: another movable, or the base of a peg.
-        # This is the classic Towers of Hanoi encoding: on(disk, disk|peg), clear(peg).
-        Type("support", ROOT_TYPE),
-        Type("movable", "support"),
-        Type("fixture", ROOT_TYPE),
-        *(Type(t, "movable") for t in MOVABLE_TYPES),
-        Type("peg", "support"),
-        *(Type(t, "fixture") for t in FIXTURE_TYPES if t != "peg"),
-    )
-)
-"""The type hierarchy of the vocabulary; every object of a scene has one of these types.
-
-A peg's box is its base plate; its stick (of height ``on_peg``'s ``height``) rises from the
-centre of the base's top.
-"""
-
-PROPERTIES: Mapping[str, str] = MappingProxyType(
-    {
-        "temperature": "degrees Celsius",
-        "dirt": "fraction of the surface that is dirty, 0..1",
-        "ink": "fraction of the surface drawn on, 0..1",
-        "label": "fraction of the label applied, 0..1",
-    }
-)
-"""The continuous object properties a scene may carry, with their units."""
 
 _SCENE = "SceneArrays"
 
@@ -65,10 +34,17 @@ class ObjectState(TypedDict, total=False):
     size: Required[Sequence[float]]  # full box extents (x, y, z) in the object frame, metres
     position: Required[Sequence[float]]  # box centre in the world frame, metres
     quaternion: Sequence[float]  # (x, y, z, w); identity when left out
-    properties: Mapping[str, float]  # name in PROPERTIES → value; absent means "has none"
+    properties: Mapping[str, float]  # a registered property's name → value; absent: has none
 
 
 _OBJECT_KEYS = frozenset(ObjectState.__annotations__)
+
+
+def registry() -> Registry:
+    """The registry (imported late: the registry's modules import this one)."""
+    from dominfer.logic.registry import registry as loaded
+
+    return loaded()
 
 
 def _shape_text(shape: Sequence[int | str]) -> str:
@@ -140,9 +116,10 @@ class SceneArrays:
         check_unique(names, "object", _SCENE)
         if len(types) != len(names):
             raise LogicError(f"{len(names)} names but {len(types)} types", where=_SCENE)
+        reg = registry()
         for t in types:
-            if t not in OBJECT_TYPES:
-                raise UnknownNameError("type", t, OBJECT_TYPES.names)
+            if t not in reg.types:
+                raise UnknownNameError("type", t, reg.types.names)
         n_obj = len(names)
         positions = _array(self.positions, ("T", n_obj, 3), "positions")
         steps = positions.shape[0]
@@ -156,8 +133,8 @@ class SceneArrays:
             raise LogicError("gripper_width must not be negative", where=_SCENE)
         props: dict[str, FloatArray] = {}
         for key in sorted(self.properties):
-            if key not in PROPERTIES:
-                raise UnknownNameError("property", key, PROPERTIES)
+            if key not in reg.properties:
+                raise UnknownNameError("property", key, reg.properties)
             what = f"property {key!r}"
             props[key] = _array(self.properties[key], (steps, n_obj), what, allow_nan=True)
         set_ = object.__setattr__
@@ -283,14 +260,15 @@ class SceneArrays:
     def indices_of_type(self, type_name: str) -> IndexArray:
         """Indices of the objects whose type is ``type_name`` or one of its subtypes."""
         return np.array(
-            [i for i, t in enumerate(self.types) if OBJECT_TYPES.is_subtype(t, type_name)],
+            [i for i, t in enumerate(self.types) if registry().types.is_subtype(t, type_name)],
             dtype=np.intp,
         )
 
     def property(self, name: str) -> FloatArray:
         """The (T, N) values of property ``name``; all NaN when no object carries it."""
-        if name not in PROPERTIES:
-            raise UnknownNameError("property", name, PROPERTIES)
+        known = registry().properties
+        if name not in known:
+            raise UnknownNameError("property", name, known)
         values = self.properties.get(name)
         if values is None:
             return np.full((self.num_steps, self.num_objects), np.nan)

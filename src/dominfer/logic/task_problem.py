@@ -1,6 +1,6 @@
 """A TAMP problem as plain data: the objects' initial state and a goal, and its JSON file format.
 
-The sampler (:mod:`dominfer.sim.tasks`) draws these, the simulator builds worlds from them, the
+The sampler (:mod:`dominfer.logic.tasks`) draws these, the simulator builds worlds from them, the
 validation of an inferred domain runs on them and reports carry them; none of that needs a
 simulator to name one, so the type lives here, beside its one reader and one writer.
 
@@ -41,7 +41,7 @@ from dominfer.logic.domain import Domain
 from dominfer.logic.geometry import Vec3
 from dominfer.logic.object_models import TABLE_CENTER, Color, model
 from dominfer.logic.problem import Problem
-from dominfer.logic.scene import FIXTURE_TYPES, SceneArrays
+from dominfer.logic.scene import SceneArrays
 from dominfer.logic.terms import Object
 from dominfer.logic.vocabulary import Vocabulary, true_atoms
 
@@ -68,8 +68,11 @@ class ObjectSpec:
 
     @property
     def fixture(self) -> bool:
-        """True for objects that stay where they are (table, regions, sink, stove, bin, pegs)."""
-        return self.type in FIXTURE_TYPES
+        """True for objects that stay where they are (table, regions, sink, stove, bin, pegs):
+        their type is registered as a fixture."""
+        from dominfer.logic.registry import registry
+
+        return registry().object_type(self.type).fixture
 
     @property
     def quaternion(self) -> tuple[float, float, float, float]:

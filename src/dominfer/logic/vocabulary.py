@@ -1,8 +1,9 @@
 """The vocabulary shared by all tasks: the full predicate set P with classifiers, the action set A.
 
-Predicates are registered with :func:`dominfer.logic.classifiers.register_predicate` beside their
-classifiers; actions, which are signatures only (their preconditions and effects are learned), with
-:func:`register_action` below. :class:`Vocabulary` is the immutable value the stages pass around.
+Types, predicates (with their classifiers) and actions (signatures only: their preconditions and
+effects are learned) are registered through plugins (:mod:`dominfer.logic.registry`), dominfer's
+own and the user's; :meth:`Vocabulary.default` is all of them. :class:`Vocabulary` is the
+immutable value the stages pass around.
 """
 
 from __future__ import annotations
@@ -10,58 +11,21 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from dominfer.errors import LogicError, UnknownNameError
-
-# Imported for their side effect: each registers its classifiers in PREDICATE_REGISTRY.
-from dominfer.logic import classifiers_geometric, classifiers_physical  # noqa: F401
 from dominfer.logic.action import Action, State
 from dominfer.logic.atoms import Atom, Predicate
-from dominfer.logic.classifiers import PREDICATE_REGISTRY, BoolArray, PredicateSpec
+from dominfer.logic.classifiers import BoolArray, PredicateSpec
 from dominfer.logic.domain import Domain
-from dominfer.logic.scene import OBJECT_TYPES, IndexArray, SceneArrays
-from dominfer.logic.terms import Parameter, TypeHierarchy, check_unique
+from dominfer.logic.registry import registry
+from dominfer.logic.scene import IndexArray, SceneArrays
+from dominfer.logic.terms import TypeHierarchy, check_unique
 
 _FINGERPRINT_SCHEMA = "dominfer.vocabulary/1"
-
-ACTION_REGISTRY: dict[str, Action] = {}
-"""Every registered action signature by name, filled when this module is imported."""
-
-
-def register_action(name: str, parameters: Sequence[tuple[str, str]] = ()) -> Action:
-    """Register the signature of action ``name``, its typed parameters ``(name, type)``."""
-    if name in ACTION_REGISTRY:
-        raise LogicError(f"action {name!r} is registered twice")
-    action = Action(name, tuple(Parameter(p, t) for p, t in parameters))
-    for param in action.parameters:
-        if param.type not in OBJECT_TYPES:
-            raise UnknownNameError("type", param.type, OBJECT_TYPES.names)
-    ACTION_REGISTRY[name] = action
-    return action
-
-
-_O = ("o", "movable")
-register_action("pick", (_O,))
-register_action("put_down", (_O,))
-register_action("place", (_O, ("r", "region")))
-register_action("stack", (_O, ("u", "support")))
-register_action("unstack", (_O, ("u", "support")))
-register_action("put_in_sink", (_O,))
-register_action("put_on_stove", (_O,))
-register_action("put_in_bin", (_O,))
-register_action("place_on_peg", (_O, ("p", "peg")))
-register_action("wash", (_O,))
-register_action("cook", (_O,))
-register_action("draw", (("pen", "pen"), ("paper", "paper")))
-register_action("label", (("pen", "pen"), _O))
-# Distractors: skills no task needs, so that choosing actions matters.
-register_action("push", (_O,))
-register_action("rotate", (_O,))
-register_action("inspect", (_O,))
 
 
 @dataclass(frozen=True, eq=False)
@@ -138,10 +102,19 @@ class Vocabulary:
 
     @classmethod
     def default(cls) -> Vocabulary:
-        """Every registered predicate and action, with the classifiers' default parameters."""
-        return cls(
-            OBJECT_TYPES, tuple(PREDICATE_REGISTRY.values()), tuple(ACTION_REGISTRY.values())
-        )
+        """Every registered type, predicate and action (dominfer's and the loaded plugins'),
+        with the classifiers' default parameters."""
+        reg = registry()
+        return cls(reg.types, tuple(reg.predicates.values()), tuple(reg.actions.values()))
+
+    def plugins(self) -> tuple[tuple[str, str], ...]:
+        """(name, version) of the plugins other than dominfer's own that registered a type,
+        predicate or action of this vocabulary, sorted."""
+        reg = registry()
+        owners = {reg.plugin_of("type", t.name) for t in self.types.types}
+        owners |= {reg.plugin_of("predicate", s.name) for s in self.specs}
+        owners |= {reg.plugin_of("action", a.name) for a in self.actions}
+        return reg.plugin_versions(owners)
 
     # --- lookups --------------------------------------------------------------------------------
 
@@ -192,9 +165,10 @@ class Vocabulary:
         """A sha256 hex digest of the vocabulary, equal across processes and machines.
 
         Covers the types, every predicate's parameters, classifier (by qualified name) and
-        parameter values, and every action signature; not the descriptions.
+        parameter values, every action signature, and the name and version of each plugin
+        (other than dominfer's own) that registered any of them; not the descriptions.
         """
-        canonical = {
+        canonical: dict[str, object] = {
             "schema": _FINGERPRINT_SCHEMA,
             "types": [[t.name, t.parent] for t in sorted(self.types.types)],
             "predicates": [
@@ -211,6 +185,9 @@ class Vocabulary:
                 for a in self.actions
             ],
         }
+        plugins = self.plugins()
+        if plugins:  # dominfer's own vocabulary keeps the fingerprint it had before plugins
+            canonical["plugins"] = [list(p) for p in plugins]
         text = json.dumps(canonical, sort_keys=True, separators=(",", ":"), allow_nan=False)
         return hashlib.sha256(text.encode("utf-8")).hexdigest()
 

@@ -30,7 +30,7 @@ from dominfer import __version__
 from dominfer.datasets.graphs import FeatureLayout, ProblemGraphs
 from dominfer.datasets.splits import seed_fraction
 from dominfer.errors import ModelError
-from dominfer.logic.task_catalogue import is_composed, task_info
+from dominfer.logic.tasks import is_composed, task_info
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.models.calibration import Calibration, CalibrationMetrics, average_precision
 from dominfer.models.checkpoint import DatasetRef, ModelCard

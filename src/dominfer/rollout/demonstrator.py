@@ -30,12 +30,12 @@ from dominfer.logic.action_names import skill_action
 from dominfer.logic.geometry import quaternion_multiply
 from dominfer.logic.plan import Plan
 from dominfer.logic.task_problem import TaskProblem
+from dominfer.logic.tasks import sample_problem, task
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.planning.execute import TampConfig, plan_and_execute
 from dominfer.sim.motion import DEFAULT_PLANNER, PLANNERS
 from dominfer.sim.recorder import McapRecorder
 from dominfer.sim.skills import SkillResult, SkillRunner
-from dominfer.sim.tasks import sample_problem, task
 from dominfer.sim.world import Fidelity, World
 
 

@@ -30,18 +30,18 @@ from dominfer.errors import SimError
 from dominfer.logic.action import GroundAction
 from dominfer.rollout.human_files import FORMATS, Format, write_recording
 from dominfer.rollout.human_motion import HumanMotion, MotionConfig, Move, Still, synthesize
-from dominfer.rollout.human_plan import HUMAN_TASKS, Placements, place_objects
+from dominfer.rollout.human_plan import Placements, human_tasks, place_objects
 from dominfer.rollout.human_tracker import TrackerConfig, track
 
 __all__ = [
     "FORMATS",
-    "HUMAN_TASKS",
     "Format",
     "HumanConfig",
     "HumanDemo",
     "MotionConfig",
     "Placements",
     "TrackerConfig",
+    "human_tasks",
     "place_objects",
     "record_human_demo",
 ]

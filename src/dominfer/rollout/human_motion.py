@@ -25,7 +25,7 @@ from dominfer.logic.action import GroundAction
 from dominfer.logic.geometry import ArrayPose, FloatArray, Pose, quaternion_multiply
 from dominfer.logic.object_models import PEG_HEIGHT
 from dominfer.logic.task_problem import TaskProblem
-from dominfer.rollout.human_plan import GRASPS, PROCESSES, RELEASES, Placements
+from dominfer.rollout.human_plan import Placements, changed_property, grasps, releases
 
 START_NS = 1_700_000_000 * 10**9
 """The recording's first time stamp: a real clock, as a tracker's frames are stamped."""
@@ -179,13 +179,15 @@ def synthesize(
         hold(cfg.idle_s)
     hold(cfg.idle_s)
     i = 0
+    grasping, releasing = grasps(), releases()
     while i < len(steps):
         step = steps[i]
         if i:
             close = rng.random() < cfg.close_moves
             hold(rng.uniform(0.0, 0.15) if close else rng.uniform(*cfg.pause_s))
-        if step.action.name in GRASPS:
-            if i + 1 >= len(steps) or steps[i + 1].action.name not in RELEASES:
+        key = changed_property(step)
+        if step.action.name in grasping:
+            if i + 1 >= len(steps) or steps[i + 1].action.name not in releasing:
                 raise SimError(f"{step.action} is not followed by a release in the plan")
             release = steps[i + 1]
             name = step.action.objects[0]
@@ -204,9 +206,8 @@ def synthesize(
                 )
             )
             i += 2
-        elif step.action.name in PROCESSES:
+        elif key is not None:
             name = step.action.objects[0]
-            key = PROCESSES[step.action.name]
             begin = props.get(name, {}).get(key, 0.0)
             end = step.properties_after.get(name, {}).get(key, begin)
             start = len(frames)

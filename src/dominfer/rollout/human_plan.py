@@ -1,6 +1,6 @@
 """What a generated human demonstration shows: the moves of a task's reference plan.
 
-A problem is sampled (:func:`dominfer.sim.tasks.sample_problem`) and solved with the task's
+A problem is sampled (:func:`dominfer.logic.tasks.sample_problem`) and solved with the task's
 reference domain by the plan-and-execute loop at kinematic fidelity, without recording: the
 robot's skills decide where each object is put (a free spot, the top of a tower, a cell of the
 sink) and how the processes change the objects' properties. The executed steps are the ground
@@ -18,34 +18,30 @@ from dominfer.errors import SimError
 from dominfer.logic.action import GroundAction
 from dominfer.logic.action_names import skill_action
 from dominfer.logic.geometry import Pose
+from dominfer.logic.registry import registry
 from dominfer.logic.task_problem import TaskProblem
+from dominfer.logic.tasks import sample_problem, task
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.planning.execute import TampConfig, plan_and_execute
 from dominfer.sim.skills import SkillResult, SkillRunner
-from dominfer.sim.tasks import sample_problem, task
 from dominfer.sim.world import Fidelity, World
 
-GRASPS = frozenset({"pick", "unstack"})
-"""Actions that take an object into the hand."""
-RELEASES = frozenset(
-    {"put_down", "stack", "place", "put_in_sink", "put_on_stove", "put_in_bin", "place_on_peg"}
-)
-"""Actions that set the held object down somewhere."""
-PROCESSES = {"wash": "dirt", "cook": "temperature"}
-"""Actions that change a property of an object left where it is, and the property."""
-HUMAN_TASKS = (
-    "stacking",
-    "unstacking",
-    "sorting",
-    "hanoi",
-    "washing",
-    "grilling",
-    "cooking",
-    "table_cleaning",
-    "unpack_and_cook",
-    "cook_and_plate",
-)
-"""The tasks a human demonstration is generated for (every task without a held tool)."""
+
+def grasps() -> frozenset[str]:
+    """Actions that take an object into the hand (their typical effect adds ``holding``)."""
+    return frozenset(a for a, e in registry().effects.items() if e.grasps)
+
+
+def releases() -> frozenset[str]:
+    """Actions that set the held object down somewhere (their typical effect deletes
+    ``holding``)."""
+    return frozenset(a for a, e in registry().effects.items() if e.releases)
+
+
+def human_tasks() -> tuple[str, ...]:
+    """The tasks a human demonstration is generated for: those registered with
+    ``human_demo`` (dominfer's: every task without a held tool)."""
+    return tuple(name for name, t in registry().tasks.items() if t.human_demo)
 
 
 @dataclass(frozen=True)
@@ -68,12 +64,23 @@ class Placements:
     steps: tuple[Step, ...]
 
 
+def changed_property(step: Step) -> str | None:
+    """The property of the step's first object that the step changed (a wash, a cook: an
+    object worked on where it is), or None."""
+    name = step.action.objects[0] if step.action.objects else None
+    before = step.properties_before.get(name, {}) if name is not None else {}
+    after = step.properties_after.get(name, {}) if name is not None else {}
+    changed = sorted(k for k in after if after[k] != before.get(k, after[k]))
+    return changed[0] if changed else None
+
+
 def place_objects(task_name: str, n_objects: int, seed: int) -> Placements:
     """Sample the problem and run its reference plan kinematically (see the module docstring)."""
-    if task_name not in HUMAN_TASKS:
+    if task_name not in human_tasks():
+        task(task_name)  # an unknown task lists the known ones
         raise SimError(
-            f"no human demonstration of {task_name}: a held pen is not seen by a tracker of "
-            f"objects (tasks: {', '.join(HUMAN_TASKS)})"
+            f"no human demonstration of {task_name}: a held tool is not seen by a tracker of "
+            f"objects (tasks: {', '.join(human_tasks())})"
         )
     problem = sample_problem(task_name, n_objects, seed)
     domain = task(task_name).reference_domain()

@@ -1,6 +1,6 @@
 """PyBullet worlds, tasks and skills (the motion planners).
 
-- :mod:`~dominfer.sim.tasks`: the 12 tasks, ``sample_problem(task, n_objects, seed)`` and the
+- :mod:`~dominfer.logic.tasks`: the 12 tasks, ``sample_problem(task, n_objects, seed)`` and the
   hand-written reference domains (``sim/domains/*.pddl``, oracles for tests and the demonstrator).
 - :mod:`~dominfer.sim.world`: a Franka Panda at a table with a problem's objects, in DIRECT mode.
 - :mod:`~dominfer.sim.ik`, :mod:`~dominfer.sim.collision`, :mod:`~dominfer.sim.motion`: IK,

@@ -307,6 +307,11 @@ def _build_body(client: int, spec: ObjectSpec) -> int:
         vis = p.createVisualShape(
             p.GEOM_CYLINDER, radius=hx, length=2 * hz, rgbaColor=color, physicsClientId=client
         )
+    elif m.shape is Shape.MESH:  # the mesh, whose box the classifiers see, collides as its hull
+        col = p.createCollisionShape(p.GEOM_MESH, fileName=m.mesh, physicsClientId=client)
+        vis = p.createVisualShape(
+            p.GEOM_MESH, fileName=m.mesh, rgbaColor=color, physicsClientId=client
+        )
     else:  # a tray: a raised floor and four walls
         t, f = WALL_THICKNESS / 2, FLOOR_THICKNESS / 2
         wall_h = hz - f

@@ -1,6 +1,6 @@
 """Execute a plan in simulation and keep the poses, for showing a validation problem's solution.
 
-:func:`replay_plan` builds the PyBullet world of a :class:`~dominfer.sim.tasks.TaskProblem` (as
+:func:`replay_plan` builds the PyBullet world of a :class:`~dominfer.logic.tasks.TaskProblem` (as
 the TAMP validator does), runs the plan's steps with the skills at kinematic fidelity, and samples
 every object's pose, the gripper's pose and its width at a fixed rate of sim time. A step that
 fails physically ends the replay there; the goal is then checked in the simulated state, as the

@@ -17,9 +17,9 @@ from dominfer.ingest.atoms.trajectory import (
 from dominfer.log_format import ActionLabel
 from dominfer.logic.action import GroundAction
 from dominfer.logic.atoms import Atom
+from dominfer.logic.tasks import TASKS
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.rollout.demonstrator import DemoResult, record_demo
-from dominfer.sim.tasks import TASKS
 from tests.ingest.conftest_series import SECOND, ingest_file, two_cubes_log
 
 VOCAB = Vocabulary.default()

@@ -24,7 +24,7 @@ from dominfer.ingest.capture.aruco import JitterFilter, refine_edges
 from dominfer.ingest.capture.writer import CALIBRATION_TOPIC, IMAGE_TOPIC
 from dominfer.ingest.scene.scene_file import SceneEntry
 from dominfer.log_format import TF_STATIC_TOPIC, TF_TOPIC
-from dominfer.sim.tasks import task
+from dominfer.logic.tasks import task
 from tests.ingest.capture.conftest import Rendered, accuracy
 
 

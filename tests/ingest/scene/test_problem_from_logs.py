@@ -42,7 +42,7 @@ def _scenes(task: str, n: int, seed: int, folder: Path, fmt: Format = "mcap") ->
 def test_the_problem_is_the_sampled_one_seen_through_a_noisy_tracker(
     task: str, n: int, tmp_path: Path
 ) -> None:
-    from dominfer.sim.tasks import sample_problem
+    from dominfer.logic.tasks import sample_problem
 
     init, goal = _scenes(task, n, 3, tmp_path)
     made = problem_from_logs(init, goal, seed=3)

@@ -25,10 +25,10 @@ from dominfer.ingest.tables import IngestedLog
 from dominfer.log_format import GRIPPER_FRAME, SceneObject
 from dominfer.logic.action import State
 from dominfer.logic.atoms import Atom
+from dominfer.logic.tasks import TASKS
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.rollout.demonstrator import DemoConfig, DemoResult, record_demo
 from dominfer.rollout.human import Format, HumanConfig, HumanDemo, TrackerConfig, record_human_demo
-from dominfer.sim.tasks import TASKS
 from tests.ingest.conftest_series import (
     CUBE,
     IDENTITY,

@@ -5,16 +5,16 @@ import torch
 
 from dominfer.logic.atoms import Atom
 from dominfer.logic.decision import ContinuousObject, Decision
+from dominfer.logic.tasks import sample_problem
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.models.bc.features import (
     CONTINUOUS_EDGE_DIM,
-    CONTINUOUS_NODE_DIM,
     GraphLayout,
     Variant,
+    continuous_node_dim,
     name_ranks,
     policy_graph,
 )
-from dominfer.sim.tasks import sample_problem
 
 
 def decision_of(task: str, n: int, seed: int, vocabulary: Vocabulary) -> Decision:
@@ -45,7 +45,7 @@ def test_graph_widths_follow_the_layout(variant: Variant, vocabulary: Vocabulary
     incidences = 2 * logic.edge_dim
     logical_cols = len(logic.unary) + len(logic.nullary) + incidences
     expected = len(logic.types) + 2 + logic.node_dim + incidences
-    expected += logical_cols * variant.logical + CONTINUOUS_NODE_DIM * variant.continuous
+    expected += logical_cols * variant.logical + continuous_node_dim() * variant.continuous
     assert layout.node_dim == expected
 
 

@@ -6,11 +6,11 @@ import pytest
 import torch
 
 from dominfer.errors import ModelError, UnknownNameError
+from dominfer.logic.tasks import sample_problem
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.models.bc import BCTrainConfig, BCTrainResult, train_bc
 from dominfer.models.bc.train import EpochStats, _better, split_episodes
 from dominfer.rollout.policy_run import RunReason, run_policy
-from dominfer.sim.tasks import sample_problem
 from tests.models.bc.conftest import FRESH_SEEDS
 
 

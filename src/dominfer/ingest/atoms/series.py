@@ -24,7 +24,8 @@ from dominfer.logic.action import State
 from dominfer.logic.atoms import Atom
 from dominfer.logic.classifiers import BoolArray
 from dominfer.logic.geometry import FloatArray
-from dominfer.logic.scene import PROPERTIES, SceneArrays
+from dominfer.logic.registry import registry
+from dominfer.logic.scene import SceneArrays
 from dominfer.logic.vocabulary import Vocabulary
 
 IntArray = NDArray[np.int64]
@@ -135,8 +136,8 @@ def align(log: IngestedLog, config: SeriesConfig | None = None) -> tuple[IntArra
     takes its newest pose at or before the tick; before its first pose it takes its first pose
     (back-filled), and after a gap it keeps its last pose (see ``SeriesConfig.max_gap_s``).
     Properties are matched the same way per (object, property); an object without a property is
-    NaN there. Properties of objects outside the scene and names outside
-    :data:`~dominfer.logic.scene.PROPERTIES` are not classifier input and are left out.
+    NaN there. Properties of objects outside the scene, and properties no plugin registered,
+    are not classifier input and are left out.
 
     The gripper is frame ``gripper`` with property ``gripper``/``width``. A log without a gripper
     pose (a human demonstration) gets one far above the scene
@@ -181,8 +182,9 @@ def align(log: IngestedLog, config: SeriesConfig | None = None) -> tuple[IntArra
     if width is None or not has_gripper:
         width = np.full(steps, OPEN_GRIPPER_WIDTH)
     tables: dict[str, FloatArray] = {}
+    known = registry().properties
     for (obj, prop), values in sorted(properties.items()):
-        if prop in PROPERTIES and obj in names:
+        if prop in known and obj in names:
             table = tables.setdefault(prop, np.full((steps, len(names)), np.nan))
             table[:, names.index(obj)] = values
     objects = poses[: len(names)]
@@ -275,7 +277,8 @@ def _properties_at(
 ) -> dict[tuple[str, str], FloatArray]:
     """(T,) values at every tick of each (object, property) of the scene and of the gripper."""
     keep = pl.col("object").is_in([*names, GRIPPER_FRAME]) & (
-        pl.col("property").is_in(list(PROPERTIES)) | (pl.col("property") == GRIPPER_WIDTH)
+        pl.col("property").is_in(list(registry().properties))
+        | (pl.col("property") == GRIPPER_WIDTH)
     )
     samples = log.properties.filter(keep)
     if samples.height == 0:

@@ -1,7 +1,8 @@
 """The typical effects of the vocabulary's actions, and naming a change by them.
 
 Segmentation (:mod:`dominfer.ingest.segment.segmentation`) finds when something happens; this module
-says what: :data:`EFFECT_REGISTRY` holds, per action, the changes it makes (``+holding(o)``,
+says what: every action registered with a typical effect (:mod:`dominfer.logic.effects`, given to
+:meth:`dominfer.logic.registry.Plugin.action`) says the changes it makes (``+holding(o)``,
 ``-on_table(o)``, …), which of them are key (must be seen for the action to be named), the
 predicate whose switch marks the moment it happens, and the context atoms that hold before it.
 :func:`name_change` matches the change between a pre-image and a post-image against it: for
@@ -18,166 +19,30 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Literal
 
-from dominfer.errors import IngestError
 from dominfer.logic.action import GroundAction, State
 from dominfer.logic.atoms import Atom, LiftedAtom
+from dominfer.logic.effects import ActionEffect
+from dominfer.logic.registry import registry
 from dominfer.logic.vocabulary import Vocabulary
 
 GRIPPER_PREDICATES = frozenset({"holding", "hand_empty"})
 """Predicates that only a tracked gripper (or a hand seen carrying an object) makes observable."""
 
-SUPPORT_PREDICATES = ("on", "on_table", "in_region", "in_sink", "on_stove", "in_bin")
-"""Predicates saying that their first argument rests on or in something. (``on_peg`` is left
-out: a disk lifted up a peg's stick is still threaded on it.)"""
-
 HOLDING = "holding"
 
 
-# --- the effect registry -----------------------------------------------------------------------
+def support_predicates() -> frozenset[str]:
+    """Predicates saying that their first argument rests on or in something: those registered
+    with ``rests_on`` (dominfer's ``on``, ``on_table``, ``in_region``, ``in_sink``, ``on_stove``,
+    ``in_bin``, and the plugins'). (``on_peg`` is not one: a disk lifted up a peg's stick is still
+    threaded on it.)"""
+    return frozenset(registry().rests_on)
 
 
-@dataclass(frozen=True)
-class Change:
-    """An expected change: one of ``atoms`` appears (``+``) or disappears (``-``).
-
-    A ``key`` change must be observed (where it is observable) for the action to be named at all.
-    Variables that are not parameters of the action match any object.
-    """
-
-    sign: Literal["+", "-"]
-    atoms: tuple[LiftedAtom, ...]
-    key: bool = False
-
-    def __str__(self) -> str:
-        return self.sign + "|".join(str(a) for a in self.atoms) + ("!" if self.key else "")
-
-
-@dataclass(frozen=True)
-class ActionEffect:
-    """The typical effect of a vocabulary action, by which a segment is named.
-
-    ``parameters`` are the action's parameter names in order; ``event`` is the predicate whose
-    switch marks the moment the action happens; ``requires`` are atoms that hold in the
-    pre-image (context, e.g. the pen is held while drawing).
-    """
-
-    action: str
-    parameters: tuple[str, ...]
-    changes: tuple[Change, ...]
-    event: str
-    requires: tuple[LiftedAtom, ...] = ()
-    description: str = ""
-
-    @property
-    def arity(self) -> int:
-        """Number of parameters."""
-        return len(self.parameters)
-
-
-EFFECT_REGISTRY: dict[str, ActionEffect] = {}
-"""The effect signature of every action segmentation can name, in order of priority."""
-
-
-def _lifted(text: str) -> LiftedAtom:
-    name, _, rest = text.partition("(")
-    args = tuple(a.strip() for a in rest.rstrip(")").split(",") if a.strip())
-    return LiftedAtom(name.strip(), args)
-
-
-def _change(text: str) -> Change:
-    """The change written ``+on(o,u)!`` (see :func:`register_effect`)."""
-    sign, body = text[0], text[1:]
-    if sign not in "+-":
-        raise IngestError(f"effect change {text!r} must start with + or -")
-    key = body.endswith("!")
-    atoms = tuple(_lifted(a) for a in body.rstrip("!").split("|"))
-    return Change("+" if sign == "+" else "-", atoms, key)
-
-
-def register_effect(
-    action: str,
-    parameters: Sequence[str],
-    *changes: str,
-    event: str = HOLDING,
-    requires: Sequence[str] = (),
-    description: str = "",
-) -> ActionEffect:
-    """Register the typical effect of ``action`` with parameters ``parameters``.
-
-    Each change is written ``+atom`` (appears) or ``-atom`` (disappears), atoms as ``on(o,u)``;
-    ``a|b`` lists alternatives of which one suffices, and a trailing ``!`` marks a key change.
-    ``event`` is the predicate whose switch marks the moment the action happens; ``requires``
-    are atoms (same syntax) that hold in the pre-image.
-    """
-    if action in EFFECT_REGISTRY:
-        raise IngestError(f"the effect of action {action!r} is registered twice")
-    effect = ActionEffect(
-        action,
-        tuple(parameters),
-        tuple(_change(c) for c in changes),
-        event,
-        tuple(_lifted(r) for r in requires),
-        description,
-    )
-    if not any(c.key for c in effect.changes):
-        raise IngestError(f"the effect of action {action!r} has no key change")
-    EFFECT_REGISTRY[action] = effect
-    return effect
-
-
-_FROM = "on_table(o)|in_sink(o)|on_stove(o)|in_bin(o)|in_region(o,r)"
-register_effect(
-    "pick", ("o",), "+holding(o)!", "-hand_empty()", f"-{_FROM}!",
-    description="o is grasped and lifted off the table, a region, the sink, stove or bin",
-)  # fmt: skip
-register_effect(
-    "unstack", ("o", "u"), "+holding(o)!", "-hand_empty()", "-on(o,u)!", "+clear(u)",
-    description="o is grasped and lifted off the support u",
-)  # fmt: skip
-register_effect(
-    "put_down", ("o",), "-holding(o)!", "+hand_empty()", "+on_table(o)!",
-    description="held o is released onto the table",
-)  # fmt: skip
-register_effect(
-    "stack", ("o", "u"), "-holding(o)!", "+hand_empty()", "+on(o,u)!", "-clear(u)",
-    description="held o is released onto the support u",
-)  # fmt: skip
-register_effect(
-    "place", ("o", "r"), "-holding(o)!", "+hand_empty()", "+in_region(o,r)!",
-    description="held o is released into region r",
-)  # fmt: skip
-register_effect(
-    "put_in_sink", ("o",), "-holding(o)!", "+hand_empty()", "+in_sink(o)!",
-    description="held o is released into the sink",
-)  # fmt: skip
-register_effect(
-    "put_on_stove", ("o",), "-holding(o)!", "+hand_empty()", "+on_stove(o)!",
-    description="held o is released onto the stove",
-)  # fmt: skip
-register_effect(
-    "put_in_bin", ("o",), "-holding(o)!", "+hand_empty()", "+in_bin(o)!",
-    description="held o is released into the bin",
-)  # fmt: skip
-register_effect(
-    "place_on_peg", ("o", "p"), "-holding(o)!", "+hand_empty()", "+on_peg(o,p)!",
-    description="held o is threaded onto peg p",
-)  # fmt: skip
-register_effect(
-    "wash", ("o",), "+cleaned(o)!", event="cleaned", requires=("in_sink(o)",),
-    description="o in the sink becomes clean",
-)  # fmt: skip
-register_effect(
-    "cook", ("o",), "+cooked(o)!", event="cooked", requires=("on_stove(o)",),
-    description="o on the stove becomes cooked",
-)  # fmt: skip
-register_effect(
-    "draw", ("pen", "paper"), "+drawn(paper)!", event="drawn", requires=("holding(pen)",),
-    description="paper is drawn on with the held pen",
-)  # fmt: skip
-register_effect(
-    "label", ("pen", "o"), "+labeled(o)!", event="labeled", requires=("holding(pen)",),
-    description="o is labelled with the held pen",
-)  # fmt: skip
+def effects() -> Mapping[str, ActionEffect]:
+    """The typical effect of every action segmentation can name, in order of priority (the
+    order the actions were registered in)."""
+    return registry().effects
 
 
 # --- naming ------------------------------------------------------------------------------------

@@ -28,7 +28,7 @@ actions are found in the data:
    in the air or else at the move's apex, where the object is surely carried. The first action
    starts after the last calm period before it, the last ends at the first calm period after it.
 3. **Naming.** The change between a segment's pre-image and post-image is matched against
-   :data:`~dominfer.ingest.segment.action_effects.EFFECT_REGISTRY` by
+   :func:`~dominfer.ingest.segment.action_effects.effects` by
    :func:`~dominfer.ingest.segment.action_effects.name_change`.
 """
 
@@ -53,12 +53,11 @@ from dominfer.ingest.atoms.series import (
 )
 from dominfer.ingest.atoms.trajectory import LogicalTrajectory, TrajectoryStep
 from dominfer.ingest.segment.action_effects import (
-    EFFECT_REGISTRY,
     GRIPPER_PREDICATES,
     HOLDING,
-    SUPPORT_PREDICATES,
-    ActionEffect,
+    effects,
     name_change,
+    support_predicates,
 )
 from dominfer.ingest.segment.object_motion import (
     MotionThresholds,
@@ -69,12 +68,12 @@ from dominfer.ingest.segment.object_motion import (
 from dominfer.ingest.tables import IngestedLog
 from dominfer.log_format import GRIPPER_FRAME, GRIPPER_WIDTH
 from dominfer.logic.classifiers import BoolArray
+from dominfer.logic.effects import ActionEffect
 from dominfer.logic.geometry import FloatArray
 from dominfer.logic.scene import SceneArrays
 from dominfer.logic.vocabulary import Vocabulary
 
 __all__ = [
-    "EFFECT_REGISTRY",
     "GRIPPER_PREDICATES",
     "SegmentationConfig",
     "name_change",
@@ -124,8 +123,8 @@ class SegmentationConfig:
         if self.actions is not None:
             actions = tuple(self.actions)
             for name in actions:
-                if name not in EFFECT_REGISTRY:
-                    raise UnknownNameError("segmentable action", name, EFFECT_REGISTRY)
+                if name not in effects():
+                    raise UnknownNameError("segmentable action", name, effects())
             object.__setattr__(self, "actions", actions)
 
 
@@ -339,8 +338,9 @@ def _supported(series: AtomSeries, names: Sequence[str]) -> BoolArray:
     """(T, M): each object of ``names`` rests on or in something (a support atom holds)."""
     supported = np.zeros((series.num_steps, len(names)), dtype=np.bool_)
     position = {name: k for k, name in enumerate(names)}
+    rests = support_predicates()
     for i, atom in enumerate(series.atoms):
-        if atom.predicate in SUPPORT_PREDICATES and atom.objects and atom.objects[0] in position:
+        if atom.predicate in rests and atom.objects and atom.objects[0] in position:
             supported[:, position[atom.objects[0]]] |= series.values[:, i]
     return supported
 
@@ -406,19 +406,20 @@ def _hand_windows(
 
 def _effects(vocabulary: Vocabulary, config: SegmentationConfig) -> tuple[ActionEffect, ...]:
     """The registry entries in use: those of ``config.actions`` the vocabulary has."""
-    names = config.actions if config.actions is not None else tuple(EFFECT_REGISTRY)
-    effects = []
+    known = effects()
+    names = config.actions if config.actions is not None else tuple(known)
+    found = []
     for name in names:
         if name not in vocabulary.action_names:
             continue
-        effect = EFFECT_REGISTRY[name]
+        effect = known[name]
         if vocabulary.action(name).arity != effect.arity:
             raise IngestError(
                 f"action {name} takes {vocabulary.action(name).arity} arguments in the "
                 f"vocabulary but {effect.arity} in the effect registry"
             )
-        effects.append(effect)
-    return tuple(effects)
+        found.append(effect)
+    return tuple(found)
 
 
 def _displacement_rate(values: FloatArray, window: int, rate_hz: float) -> FloatArray:

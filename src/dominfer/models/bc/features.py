@@ -57,7 +57,7 @@ from torch_geometric.data import Data
 
 from dominfer.datasets.graphs import FeatureLayout, scene_graph
 from dominfer.errors import ModelError
-from dominfer.logic.decision import PROPERTY_NAMES, ContinuousState, Decision
+from dominfer.logic.decision import ContinuousState, Decision, property_names
 from dominfer.logic.object_models import TABLE_CENTER
 from dominfer.logic.vocabulary import Vocabulary
 
@@ -66,7 +66,14 @@ SIZE_SCALE = 0.1  # m: sizes are divided by this
 # Temperature in degrees Celsius maps to about 0..1 between room temperature and cooked.
 PROPERTY_OFFSET = MappingProxyType({"temperature": 20.0})
 PROPERTY_SCALE = MappingProxyType({"temperature": 80.0})
-CONTINUOUS_NODE_DIM = 3 + 6 + 3 + 2 * len(PROPERTY_NAMES)  # position, rotation, size, properties
+
+
+def continuous_node_dim() -> int:
+    """Width of an object's continuous features: position, rotation, size, and per registered
+    property its value and whether the object has it."""
+    return 3 + 6 + 3 + 2 * len(property_names())
+
+
 ORDER_NODE_DIM = 2  # first and last of its type by name
 ORDER_EDGE_DIM = 2  # next and previous of its type by name
 CONTINUOUS_EDGE_DIM = 6  # offset (3), distance, sin and cos of the relative yaw
@@ -128,7 +135,7 @@ class GraphLayout:
         if self.variant.logical:
             width += len(self.logic.unary) + len(self.logic.nullary) + 2 * self.logic.edge_dim
         if self.variant.continuous:
-            width += CONTINUOUS_NODE_DIM
+            width += continuous_node_dim()
         return width
 
     @property
@@ -180,6 +187,7 @@ def _name_order(objects: Sequence[tuple[str, str]]) -> tuple[torch.Tensor, torch
 def _continuous_nodes(objects: Sequence[tuple[str, str]], state: ContinuousState) -> torch.Tensor:
     center = np.array(TABLE_CENTER)
     rows = []
+    known = property_names()
     for name, _ in objects:
         if name not in state:
             raise ModelError(f"no continuous state for object {name!r}")
@@ -187,7 +195,7 @@ def _continuous_nodes(objects: Sequence[tuple[str, str]], state: ContinuousState
         x, y, z, w = o.quaternion
         rotation = _rotation(x, y, z, w)
         props = []
-        for key in PROPERTY_NAMES:
+        for key in known:
             value = o.properties.get(key)
             if value is None:
                 props += [0.0, 0.0]

@@ -23,7 +23,7 @@ from dominfer.errors import ModelError
 from dominfer.logic.action import GroundAction
 from dominfer.logic.action_names import skill_name
 from dominfer.logic.atoms import Atom
-from dominfer.logic.decision import PROPERTY_NAMES, ContinuousObject, Decision
+from dominfer.logic.decision import ContinuousObject, Decision, property_names
 
 
 @dataclass(frozen=True)
@@ -147,7 +147,7 @@ class _Sampler:
                 position,
                 quaternion,
                 self.sizes[name],
-                {k: v for k, v in props[name].items() if k in PROPERTY_NAMES},
+                {k: v for k, v in props[name].items() if k in property_names()},
             )
         return out
 

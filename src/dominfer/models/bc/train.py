@@ -27,7 +27,7 @@ from torch_geometric.data import Batch, Data
 
 from dominfer.datasets.dataset import Dataset
 from dominfer.errors import ModelError, UnknownNameError
-from dominfer.logic.task_catalogue import task_info
+from dominfer.logic.tasks import task_info
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.models.bc.features import GraphLayout, Variant
 from dominfer.models.bc.pairs import Pair, task_pairs
