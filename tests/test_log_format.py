@@ -19,16 +19,26 @@ from dominfer.log_format import (
     GRIPPER_FRAME,
     GRIPPER_WIDTH,
     PROPERTIES_SCHEMA,
+    ROS2_JOINT_STATE,
+    ROS2_JOINT_STATE_DEFINITION,
+    ROS2_STRING,
+    ROS2_STRING_DEFINITION,
     WORLD_FRAME,
     ActionLabel,
+    JointState,
     PoseLike,
     PropertySample,
+    RobotDescription,
     SceneInfo,
     SceneObject,
     Transform,
     as_pose,
     decode_frame_transforms,
+    decode_joint_state,
+    decode_ros2_string,
     encode_frame_transforms,
+    encode_ros2_string,
+    encode_transforms,
     json_schema_bytes,
 )
 from dominfer.logic import GroundAction
@@ -361,3 +371,130 @@ def test_log_format_imports_no_heavy_module() -> None:
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
+
+
+def test_transforms_may_each_have_their_own_parent() -> None:
+    links = [
+        (WORLD_FRAME, "link0", ((0.0, 0.0, 0.5), (0.0, 0.0, 0.0, 1.0))),
+        ("link0", "link1", ((0.0, 0.0, 0.333), (0.0, 0.0, 0.6, 0.8))),
+    ]
+    message = encode_transforms(7, links)
+    back = decode_frame_transforms(type(message).FromString(message.SerializeToString()))
+    assert [(tf.parent, tf.child, tf.pose) for tf in back] == links
+    with pytest.raises(IngestError, match="parent frame"):
+        encode_transforms(7, [("", "link1", links[1][2])])
+
+
+# --- the robot ---------------------------------------------------------------------------------
+
+
+def test_joint_state_round_trips_through_cdr() -> None:
+    state = JointState(1_500_000_001, ("j1", "finger"), (np.float64(0.25), -1))
+    assert state.positions == (0.25, -1.0)
+    assert JointState.from_cdr(state.to_cdr()) == state
+    assert decode_joint_state(state.to_cdr()) == (1_500_000_001, ("j1", "finger"), (0.25, -1.0))
+    assert JointState.from_cdr(JointState(0, (), ()).to_cdr()) == JointState(0, (), ())
+
+
+def test_joint_state_cdr_is_what_ros2_writes() -> None:
+    dynamic = pytest.importorskip("mcap_ros2._dynamic")
+    write = dynamic.serialize_dynamic(ROS2_JOINT_STATE, ROS2_JOINT_STATE_DEFINITION)
+    message = {
+        "header": {"stamp": {"sec": 2, "nanosec": 7}, "frame_id": ""},
+        "name": ["panda_joint1", "a"],
+        "position": [0.5, -0.125],
+        "velocity": [],
+        "effort": [],
+    }
+    ros = write[ROS2_JOINT_STATE](message)
+    assert JointState(2_000_000_007, ("panda_joint1", "a"), (0.5, -0.125)).to_cdr() == ros
+    # a real driver fills velocity, effort and the frame: read past them
+    full = write[ROS2_JOINT_STATE](
+        {**message, "header": {"stamp": {"sec": 2, "nanosec": 7}, "frame_id": "base"},
+         "velocity": [1.0, 2.0], "effort": [3.0, 4.0]}
+    )  # fmt: skip
+    assert decode_joint_state(full) == (2_000_000_007, ("panda_joint1", "a"), (0.5, -0.125))
+    strings = dynamic.serialize_dynamic(ROS2_STRING, ROS2_STRING_DEFINITION)
+    assert encode_ros2_string("<robot/>") == strings[ROS2_STRING]({"data": "<robot/>"})
+    assert decode_ros2_string(encode_ros2_string("<robot name='ü'/>")) == "<robot name='ü'/>"
+
+
+def test_big_endian_joint_states_are_read() -> None:
+    body = (
+        b"\x00\x00\x00\x00"  # CDR_BE
+        + (3).to_bytes(4, "big") + (5).to_bytes(4, "big")  # stamp
+        + (1).to_bytes(4, "big") + b"\x00\x00\x00\x00"  # frame_id "", padded
+        + (1).to_bytes(4, "big") + (2).to_bytes(4, "big") + b"j\x00\x00\x00"  # name ["j"]
+        + (1).to_bytes(4, "big") + np.array([0.5], ">f8").tobytes()  # 8-aligned already
+    )  # fmt: skip
+    assert decode_joint_state(body) == (3_000_000_005, ("j",), (0.5,))
+
+
+@pytest.mark.parametrize(
+    ("data", "match"),
+    [
+        (b"", "not a CDR"),
+        (b"\x00\x07\x00\x00", "not plain CDR"),
+        (JointState(1, ("a",), (1.0,)).to_cdr()[:-20], "not a CDR"),
+        (b"\x00\x01\x00\x00" + b"\xff" * 12, "not a CDR"),  # a sequence longer than the data
+    ],
+)
+def test_malformed_joint_states_are_refused(data: bytes, match: str) -> None:
+    with pytest.raises(IngestError, match=match):
+        decode_joint_state(data)
+
+
+@pytest.mark.parametrize(
+    ("args", "match"),
+    [
+        ((0, ("a", "a"), (1.0, 2.0)), "named twice"),
+        ((0, ("a",), (1.0, 2.0)), "positions must be 1 numbers"),
+        ((0, ("a",), (math.nan,)), "finite"),
+        ((-1, ("a",), (1.0,)), "at least 0"),
+        ((0, "a", (1.0,)), "sequence of joint names"),
+        ((0, ("",), (1.0,)), "joint name"),
+    ],
+)
+def test_joint_state_rejects_bad_values(args: tuple[Any, ...], match: str) -> None:
+    with pytest.raises(IngestError, match=match):
+        JointState(*args)
+
+
+def make_description() -> RobotDescription:
+    visual = '<visual><geometry><mesh filename="package://pkg/m/a.stl"/></geometry></visual>'
+    urdf = f'<robot name="r"><link name="l">{visual}</link></robot>'
+    return RobotDescription("pkg", urdf, {"m/a.stl": b"solid", "m/b.obj": b"v"}, "r.urdf")
+
+
+def test_robot_description_round_trips_through_attachments() -> None:
+    description = make_description()
+    attachments = description.attachments()
+    assert [(name, media) for name, media, _ in attachments] == [
+        ("pkg/r.urdf", "application/xml"),
+        ("pkg/m/a.stl", "model/stl"),
+        ("pkg/m/b.obj", "model/obj"),
+    ]
+    back = RobotDescription.from_attachments({n: d for n, _, d in attachments})
+    assert back == description and hash(back) == hash(description)
+    assert pickle.loads(pickle.dumps(description)) == description
+    assert 'filename="m/a.stl"' in description.relative_urdf()
+    assert RobotDescription.from_attachments({"notes.txt": b"x"}) is None
+    with pytest.raises(IngestError, match="more than one URDF"):
+        RobotDescription.from_attachments({"a/a.urdf": b"<robot/>", "b/b.urdf": b"<robot/>"})
+
+
+@pytest.mark.parametrize(
+    ("changes", "match"),
+    [
+        ({"package": "a/b"}, "package"),
+        ({"urdf": " "}, "URDF is empty"),
+        ({"urdf_name": "r.xml"}, "ending in .urdf"),
+        ({"meshes": {"../a.stl": b""}}, "relative path"),
+        ({"meshes": {"/a.stl": b""}}, "relative path"),
+        ({"meshes": {"a.stl": "text"}}, "must be bytes"),
+    ],
+)
+def test_robot_description_rejects_bad_values(changes: dict[str, Any], match: str) -> None:
+    fields = {"package": "pkg", "urdf": "<robot/>", "meshes": {}, "urdf_name": "r.urdf"}
+    with pytest.raises(IngestError, match=match):
+        RobotDescription(**{**fields, **changes})

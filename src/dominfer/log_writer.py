@@ -9,7 +9,7 @@ stage in :attr:`LogWriter.error`.
 from __future__ import annotations
 
 import importlib.util
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from contextlib import ExitStack
 from numbers import Integral
 from pathlib import Path
@@ -23,7 +23,9 @@ from dominfer.log_format import (
     ACTIONS_SCHEMA,
     ACTIONS_SCHEMA_NAME,
     ACTIONS_TOPIC,
+    CDR_ENCODING,
     GRIPPER_FRAME,
+    JOINT_STATES_TOPIC,
     JSON_ENCODING,
     JSONSCHEMA_ENCODING,
     PROPERTIES_SCHEMA,
@@ -31,15 +33,24 @@ from dominfer.log_format import (
     PROPERTIES_TOPIC,
     PROTOBUF_ENCODING,
     RECORDING_METADATA,
+    ROBOT_DESCRIPTION_TOPIC,
+    ROS2_JOINT_STATE,
+    ROS2_JOINT_STATE_DEFINITION,
+    ROS2_STRING,
+    ROS2_STRING_DEFINITION,
+    ROS2MSG_ENCODING,
     SCENE_METADATA,
     TF_STATIC_TOPIC,
     TF_TOPIC,
     WORLD_FRAME,
     ActionLabel,
+    JointState,
     PoseLike,
     PropertySample,
+    RobotDescription,
     SceneInfo,
-    encode_frame_transforms,
+    encode_ros2_string,
+    frame_transforms_bytes,
     json_schema_bytes,
 )
 
@@ -199,13 +210,13 @@ class LogWriter:
             )
         if not poses:
             raise self.error(f"{TF_TOPIC}: no poses to write at {t_ns} ns")
-        self._write_transforms(TF_TOPIC, t_ns, poses, parent)
+        self._write_transforms(TF_TOPIC, t_ns, [(parent, c, pose) for c, pose in poses.items()])
 
     def write_static_transform(
         self, t_ns: int, child: str, pose: PoseLike, *, parent: str = WORLD_FRAME
     ) -> None:
         """One ``/tf_static`` message: the fixed pose of frame ``child`` in frame ``parent``."""
-        self._write_transforms(TF_STATIC_TOPIC, t_ns, {child: pose}, parent)
+        self._write_transforms(TF_STATIC_TOPIC, t_ns, [(parent, child, pose)])
 
     def write_properties(self, sample: PropertySample) -> None:
         """One ``/properties`` message at ``sample.t_ns``."""
@@ -234,18 +245,57 @@ class LogWriter:
             ACTIONS_TOPIC, ACTIONS_SCHEMA_NAME, ACTIONS_SCHEMA, label.start_ns, label.to_json()
         )
 
+    def write_joint_state(self, state: JointState) -> None:
+        """One ``/joint_states`` message at ``state.t_ns``: ROS 2 ``sensor_msgs/msg/JointState``
+        in CDR."""
+        if not isinstance(state, JointState):
+            raise self.error(f"{JOINT_STATES_TOPIC}: expected a JointState, got {state!r}")
+        self._write_cdr(
+            JOINT_STATES_TOPIC,
+            ROS2_JOINT_STATE,
+            ROS2_JOINT_STATE_DEFINITION,
+            state.t_ns,
+            state.to_cdr(),
+        )
+
+    def write_link_transforms(
+        self, t_ns: int, transforms: Iterable[tuple[str, str, PoseLike]], *, static: bool = False
+    ) -> None:
+        """One ``/tf`` message (``static``: ``/tf_static``) of a robot's links: each
+        ``(parent, child, pose)`` the pose of a link in its parent link's frame, the root link's
+        in ``world``. A link may not take the name of a scene object, the gripper or the world.
+        """
+        topic = TF_STATIC_TOPIC if static else TF_TOPIC
+        transforms = list(transforms)
+        if not transforms:
+            raise self.error(f"{topic}: no link transforms to write at {t_ns} ns")
+        taken = sorted({child for _, child, _ in transforms} & (self._frames | {WORLD_FRAME}))
+        if taken:
+            raise self.error(
+                f"{topic}: link(s) {', '.join(map(repr, taken))} at {t_ns} ns take the name of "
+                "a scene object or a reserved frame; rename them"
+            )
+        self._write_transforms(topic, t_ns, transforms)
+
+    def write_robot_description(self, description: RobotDescription, t_ns: int) -> None:
+        """The robot's URDF as one ``/robot_description`` message at ``t_ns`` (ROS 2
+        ``std_msgs/msg/String`` in CDR), and its package (the URDF and its meshes) as
+        attachments."""
+        if not isinstance(description, RobotDescription):
+            raise self.error(f"expected a RobotDescription, got {description!r}")
+        self._write_cdr(
+            ROBOT_DESCRIPTION_TOPIC,
+            ROS2_STRING,
+            ROS2_STRING_DEFINITION,
+            t_ns,
+            encode_ros2_string(description.urdf),
+        )
+        for name, media_type, data in description.attachments():
+            self.write_attachment(name, data, media_type=media_type)
+
     def write_protobuf(self, topic: str, t_ns: int, message: Any) -> None:
         """One protobuf message (a Foxglove schema such as ``CompressedImage``) on ``topic``."""
-        writer = self._open_writer(f"{topic} message")
-        t = self._check_time(topic, t_ns)
-        name = message.DESCRIPTOR.full_name
-        schema = self._schemas.get(name)
-        if schema is None:
-            from mcap_protobuf.schema import register_schema
-
-            schema = self._schemas[name] = register_schema(writer, type(message))
-        data = message.SerializeToString()
-        self._add(topic, self._channel(topic, PROTOBUF_ENCODING, schema), t, data)
+        self._write_serialized(topic, t_ns, type(message), message.SerializeToString())
 
     def write_attachment(
         self, name: str, data: bytes, *, media_type: str = "application/octet-stream"
@@ -299,16 +349,45 @@ class LogWriter:
         self._counts[topic] = count + 1
         self._last_time[topic] = t_ns
 
+    def _write_serialized(self, topic: str, t_ns: int, message_type: Any, data: bytes) -> None:
+        """One protobuf message of ``message_type``, serialized as ``data``."""
+        writer = self._open_writer(f"{topic} message")
+        t = self._check_time(topic, t_ns)
+        name = message_type.DESCRIPTOR.full_name
+        schema = self._schemas.get(name)
+        if schema is None:
+            from mcap_protobuf.schema import register_schema
+
+            schema = self._schemas[name] = register_schema(writer, message_type)
+        self._add(topic, self._channel(topic, PROTOBUF_ENCODING, schema), t, data)
+
     def _write_transforms(
-        self, topic: str, t_ns: int, poses: Mapping[str, PoseLike], parent: str
+        self, topic: str, t_ns: int, transforms: Iterable[tuple[str, str, PoseLike]]
     ) -> None:
+        """One ``foxglove.FrameTransforms`` message, serialized by the format's own encoder
+        (the same bytes as the protobuf library's, in half the time)."""
+        from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
+
         self._open_writer(f"{topic} message")
         t = self._check_time(topic, t_ns)
         try:
-            message = encode_frame_transforms(t, poses, parent)
+            data = frame_transforms_bytes(t, transforms)
         except IngestError as exc:  # the format's check of a value the writer was given
             raise self.error(f"{topic}: {exc}") from exc
-        self.write_protobuf(topic, t, message)
+        self._write_serialized(topic, t, FrameTransforms, data)
+
+    def _write_cdr(
+        self, topic: str, schema_name: str, definition: str, t_ns: int, data: bytes
+    ) -> None:
+        writer = self._open_writer(f"{topic} message")
+        t = self._check_time(topic, t_ns)
+        schema_id = self._schemas.get(schema_name)
+        if schema_id is None:
+            schema_id = writer.register_schema(
+                name=schema_name, encoding=ROS2MSG_ENCODING, data=definition.encode("utf-8")
+            )
+            self._schemas[schema_name] = schema_id
+        self._add(topic, self._channel(topic, CDR_ENCODING, schema_id), t, data)
 
     def _write_json(
         self, topic: str, schema_name: str, schema: Mapping[str, Any], t_ns: int, data: bytes
