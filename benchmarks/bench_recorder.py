@@ -1,13 +1,18 @@
 """Write time, file size and message rate of McapRecorder for a long simulated rollout.
 
     python benchmarks/bench_recorder.py [--objects 10] [--hz 30] [--minutes 10]
-                                        [--compression zstd|lz4|none] [--keep PATH]
+                                        [--compression zstd|lz4|none] [--keep PATH] [--no-robot]
 
 Each sample writes one ``/tf`` message (every object and the gripper) and one ``/properties``
-message (gripper width, one temperature per object); an action label is written every 5 s.
-Poses are computed before the clock starts, so the time is the recorder's alone: building the
-protobuf messages, JSON encoding, chunk compression and the atomic move onto the target. The
-file is then read back once with the mcap library to check the message count and time the read.
+message (gripper width, one temperature per object); an action label is written every 5 s. The
+arm, as the demonstrator records it (``--no-robot`` leaves it out), adds its description once
+(``/robot_description`` and its meshes as attachments) and, at each sample, one
+``/joint_states`` message and one ``/tf`` message of its 9 moving links. Poses and joint
+positions are computed before the clock starts (the links' transforms from the joint positions
+are part of the recorder's work, as in the demonstrator), so the time is the recorder's alone:
+building the protobuf and CDR messages, JSON encoding, chunk compression and the atomic move
+onto the target. The file is then read back once with the mcap library to check the message
+count and time the read.
 """
 
 from __future__ import annotations
@@ -24,13 +29,17 @@ from mcap_protobuf.decoder import DecoderFactory
 from dominfer.log_format import (
     GRIPPER_FRAME,
     GRIPPER_WIDTH,
+    WORLD_FRAME,
     ActionLabel,
+    JointState,
     Pose,
     PropertySample,
     SceneInfo,
     SceneObject,
 )
+from dominfer.sim.ik import ARM_JOINT_NAMES, FINGER_JOINT_NAMES, HOME
 from dominfer.sim.recorder import McapRecorder, best_compression
+from dominfer.sim.robot_description import link_transforms, panda_description, panda_joints
 
 ACTION_PERIOD_NS = 5_000_000_000
 
@@ -56,6 +65,15 @@ def make_poses(names: list[str], n_samples: int) -> list[dict[str, Pose]]:
     return out
 
 
+def make_joints(n_samples: int) -> list[tuple[float, ...]]:
+    """Arm and finger positions that move smoothly about the home configuration."""
+    out = []
+    for i in range(n_samples):
+        arm = tuple(q + 0.3 * math.sin(0.01 * i + k) for k, q in enumerate(HOME))
+        out.append((*arm, 0.02 + 0.02 * math.sin(0.01 * i), 0.02 + 0.02 * math.sin(0.01 * i)))
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the benchmark and print its figures."""
     parser = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
@@ -64,6 +82,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--minutes", type=float, default=10.0)
     parser.add_argument("--compression", choices=["zstd", "lz4", "none"], default=None)
     parser.add_argument("--keep", type=Path, default=None, help="write here and keep the file")
+    parser.add_argument("--no-robot", dest="robot", action="store_false", help="no arm")
     args = parser.parse_args(argv)
 
     scene = make_scene(args.objects)
@@ -82,14 +101,28 @@ def main(argv: list[str] | None = None) -> int:
         for i in range(n_samples)
     ]
     compression = args.compression or best_compression()
+    names = (*ARM_JOINT_NAMES, *FINGER_JOINT_NAMES)
+    joints = make_joints(n_samples) if args.robot else []
+    description = panda_description()  # made once per process, before the clock
+    moving = tuple(j for j in panda_joints() if j.moving)
+    fixed = tuple(j for j in panda_joints() if not j.moving)
+    base = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0))
 
     with tempfile.TemporaryDirectory() as tmp:
         path = args.keep or Path(tmp) / "bench.mcap"
         next_label_ns = ACTION_PERIOD_NS
         start = time.perf_counter()
         with McapRecorder(path, scene, compression=compression) as rec:
+            if args.robot:
+                rec.write_robot_description(description, 0)
+                static = [(WORLD_FRAME, "panda_link0", base), *link_transforms(fixed, {})]
+                rec.write_link_transforms(0, static, static=True)
             for i in range(n_samples):
                 t = i * period_ns
+                if args.robot:
+                    rec.write_joint_state(JointState(t, names, joints[i]))
+                    positions = dict(zip(names, joints[i], strict=True))
+                    rec.write_link_transforms(t, link_transforms(moving, positions))
                 if t >= next_label_ns:
                     block = scene.names[(t // ACTION_PERIOD_NS) % len(scene.names)]
                     rec.write_action(
@@ -112,8 +145,8 @@ def main(argv: list[str] | None = None) -> int:
         raise SystemExit(f"wrote {rec.message_count} messages but read back {read}")
     seconds = n_samples / args.hz
     print(
-        f"{args.objects} objects + gripper, {args.hz:g} Hz, {seconds / 60:g} min "
-        f"({n_samples} samples), compression {compression}"
+        f"{args.objects} objects + gripper{' + arm' if args.robot else ''}, {args.hz:g} Hz, "
+        f"{seconds / 60:g} min ({n_samples} samples), compression {compression}"
     )
     print(f"messages          {rec.message_count:>12,}  {dict(rec.counts)}")
     print(f"write time        {write_s:>12.2f} s   ({seconds / write_s:.0f}x real time)")

@@ -8,13 +8,24 @@ from collections import defaultdict
 from pathlib import Path
 
 import pytest
+from mcap.reader import make_reader
 
 from dominfer.errors import SimError
-from dominfer.log_format import ACTIONS_TOPIC, GRIPPER_FRAME, TF_TOPIC
+from dominfer.log_format import (
+    ACTIONS_TOPIC,
+    GRIPPER_FRAME,
+    JOINT_STATES_TOPIC,
+    ROBOT_DESCRIPTION_TOPIC,
+    TF_TOPIC,
+    JointState,
+    RobotDescription,
+)
 from dominfer.logic.action import GroundAction
 from dominfer.logic.vocabulary import Vocabulary, true_atoms
 from dominfer.rollout import demonstrator
 from dominfer.rollout.demonstrator import DemoConfig, DemoResult, record_demo
+from dominfer.sim.ik import ARM_JOINT_NAMES, FINGER_JOINT_NAMES
+from dominfer.sim.robot_description import panda_description
 from dominfer.sim.skills import SkillFailure, SkillResult
 from dominfer.sim.tasks import TASKS
 from dominfer.sim.world import Fidelity
@@ -155,6 +166,27 @@ def test_bad_config_is_refused() -> None:
         DemoConfig(rate_hz=0)
 
 
+def test_the_arm_is_recorded_at_the_pose_rate_with_its_description(tmp_path: Path) -> None:
+    result = record_demo("stacking", 2, 0, tmp_path / "demo.mcap")
+    log = read_log(result.path)
+    assert {JOINT_STATES_TOPIC, ROBOT_DESCRIPTION_TOPIC} <= log.channels
+    with result.path.open("rb") as f:
+        reader = make_reader(f)
+        states = [
+            JointState.from_cdr(m.data)
+            for _, _, m in reader.iter_messages(topics=[JOINT_STATES_TOPIC])
+        ]
+        attachments = {a.name: a.data for a in reader.iter_attachments()}
+    pose_times = [t for t, _, _ in log.poses[GRIPPER_FRAME]]
+    assert [s.t_ns for s in states] == pose_times and len(states) == result.frames
+    assert {s.names for s in states} == {(*ARM_JOINT_NAMES, *FINGER_JOINT_NAMES)}
+    assert len({s.positions for s in states}) > 10  # the arm moves
+    assert RobotDescription.from_attachments(attachments) == panda_description()
+    # the links are on /tf at every sample; the scene's objects keep their own messages
+    assert [t for t, _, _ in log.poses["panda_link7"]] == pose_times
+    assert log.tf_messages == result.frames
+
+
 def test_rerun_reads_a_recorded_demo_as_transforms(tmp_path: Path) -> None:
     rerun = Path(sys.executable).with_name("rerun")
     if not rerun.exists():
@@ -164,10 +196,17 @@ def test_rerun_reads_a_recorded_demo_as_transforms(tmp_path: Path) -> None:
         rerun = Path(found)
     result = record_demo("hanoi", 2, 0, tmp_path / "hanoi.mcap")
     rrd = tmp_path / "hanoi.rrd"
+    # the log's attachments, written out, are the package its /robot_description names
+    package = tmp_path / "packages"
+    with result.path.open("rb") as f:
+        for attachment in make_reader(f).iter_attachments():
+            (package / attachment.name).parent.mkdir(parents=True, exist_ok=True)
+            (package / attachment.name).write_bytes(attachment.data)
     env = {
         **os.environ,
         "XDG_CONFIG_HOME": str(tmp_path / "config"),
         "XDG_DATA_HOME": str(tmp_path / "data"),
+        "ROS_PACKAGE_PATH": str(package),
     }
     proc = subprocess.run(
         [str(rerun), "mcap", "convert", str(result.path), "-o", str(rrd)],
@@ -180,14 +219,26 @@ def test_rerun_reads_a_recorded_demo_as_transforms(tmp_path: Path) -> None:
     import rerun.chunk
 
     counts: dict[str, int] = defaultdict(int)
+    meshes = set()
     for chunk in rerun.chunk.RrdReader(rrd).stream():
         batch = chunk.to_record_batch()
         if "Transform3D:child_frame" in batch.schema.names:
             for [child] in batch.column("Transform3D:child_frame").to_pylist():
                 counts[child] += 1
+        if "Asset3D:blob" in batch.schema.names:  # the URDF's meshes, from /robot_description
+            meshes.add(chunk.entity_path.split("/")[-2])
     for obj in result.problem.objects:
         assert counts[obj.name] == result.frames, obj.name
     assert counts[GRIPPER_FRAME] == result.frames
+    # the arm's links: the moving ones at every sample, the fixed ones once
+    for link in (f"panda_link{i}" for i in range(1, 8)):
+        assert counts[link] == result.frames, link
+    assert counts["panda_link0"] == counts["panda_hand"] == 1
+    assert meshes == {f"panda_link{i}" for i in range(8)} | {
+        "panda_hand",
+        "panda_leftfinger",
+        "panda_rightfinger",
+    }
 
 
 @pytest.mark.slow

@@ -34,7 +34,7 @@ class Log:
     )
     properties: list[PropertySample] = field(default_factory=list)
     actions: list[ActionLabel] = field(default_factory=list)
-    tf_messages: int = 0
+    tf_messages: int = 0  # those of the objects and the gripper
     channels: set[str] = field(default_factory=set)
 
     def final_scene(self) -> SceneArrays:
@@ -68,9 +68,11 @@ def read_log(path: Path) -> Log:
         summary = reader.get_summary()
         assert summary is not None
         log.channels = {c.topic for c in summary.channels.values()}
+        tracked = {*log.scene.names, GRIPPER_FRAME}
         for _, _, _, decoded in reader.iter_decoded_messages(topics=[TF_TOPIC]):
-            log.tf_messages += 1
-            for t in decode_frame_transforms(decoded):
+            transforms = decode_frame_transforms(decoded)
+            log.tf_messages += any(t.child in tracked for t in transforms)  # not the arm's links
+            for t in transforms:
                 log.poses.setdefault(t.child, []).append((t.t_ns, *t.pose))
         for _, channel, message in reader.iter_messages(topics=[PROPERTIES_TOPIC, ACTIONS_TOPIC]):
             if channel.topic == PROPERTIES_TOPIC:

@@ -12,6 +12,7 @@ from collections import defaultdict
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 from mcap.reader import make_reader
 from mcap_protobuf.decoder import DecoderFactory
@@ -22,21 +23,29 @@ from dominfer.log_format import (
     ACTIONS_TOPIC,
     GRIPPER_FRAME,
     GRIPPER_WIDTH,
+    JOINT_STATES_TOPIC,
     PROPERTIES_SCHEMA,
     PROPERTIES_TOPIC,
     RECORDING_METADATA,
+    ROBOT_DESCRIPTION_TOPIC,
+    ROS2_JOINT_STATE,
+    ROS2_STRING,
     SCENE_METADATA,
     TF_STATIC_TOPIC,
     TF_TOPIC,
     WORLD_FRAME,
     ActionLabel,
+    JointState,
     Pose,
     PropertySample,
+    RobotDescription,
     SceneInfo,
     SceneObject,
     decode_frame_transforms,
 )
+from dominfer.sim.ik import PandaArm
 from dominfer.sim.recorder import McapRecorder
+from dominfer.sim.robot_description import panda_description
 
 N_SAMPLES = 60
 PERIOD_NS = 33_333_333  # 30 Hz
@@ -212,6 +221,116 @@ def test_attachments_ride_along(tmp_path: Path) -> None:
     attachment = read_all(path)["attachments"]["red.urdf"]
     assert attachment.data == b"<robot name='red'/>"
     assert attachment.media_type == "application/xml"
+
+
+# --- the robot ---------------------------------------------------------------------------------
+
+
+def _robot() -> RobotDescription:
+    urdf = '<robot name="r"><link name="base"/></robot>'
+    return RobotDescription("pkg", urdf, {"meshes/base.stl": b"solid base"}, "r.urdf")
+
+
+def test_robot_topics_read_back_with_ros2s_own_decoder(tmp_path: Path) -> None:
+    decoders = pytest.importorskip("mcap_ros2.decoder")
+    path = tmp_path / "robot.mcap"
+    states = [JointState(i * PERIOD_NS, ("j1", "j2"), (0.1 * i, -0.01 * i)) for i in range(5)]
+    with McapRecorder(path, make_scene()) as rec:
+        rec.write_robot_description(_robot(), 0)
+        rec.write_link_transforms(0, [(WORLD_FRAME, "base", pose_at(0, "red"))], static=True)
+        for i, state in enumerate(states):
+            rec.write_joint_state(state)
+            rec.write_link_transforms(state.t_ns, [("base", "link1", pose_at(i, "blue"))])
+    with path.open("rb") as f:
+        reader = make_reader(f, decoder_factories=[decoders.DecoderFactory(), DecoderFactory()])
+        summary = reader.get_summary()
+        assert summary is not None
+        channels = {c.topic: c for c in summary.channels.values()}
+        ros2 = ((JOINT_STATES_TOPIC, ROS2_JOINT_STATE), (ROBOT_DESCRIPTION_TOPIC, ROS2_STRING))
+        for topic, name in ros2:
+            assert channels[topic].message_encoding == "cdr"
+            schema = summary.schemas[channels[topic].schema_id]
+            assert (schema.name, schema.encoding) == (name, "ros2msg")
+        decoded = list(reader.iter_decoded_messages())
+        attachments = {a.name: a.data for a in reader.iter_attachments()}
+    read = [
+        (m.log_time, tuple(d.name), tuple(d.position))
+        for _, c, m, d in decoded
+        if c.topic == JOINT_STATES_TOPIC
+    ]
+    assert read == [(s.t_ns, s.names, s.positions) for s in states]
+    [urdf] = [d.data for _, c, _, d in decoded if c.topic == ROBOT_DESCRIPTION_TOPIC]
+    assert urdf == _robot().urdf
+    assert RobotDescription.from_attachments(attachments) == _robot()
+    links = [
+        (t.parent, t.child)
+        for _, c, _, d in decoded
+        if c.topic in (TF_TOPIC, TF_STATIC_TOPIC)
+        for t in decode_frame_transforms(d)
+    ]
+    assert links == [(WORLD_FRAME, "base")] + [("base", "link1")] * len(states)
+
+
+def test_links_may_not_take_the_names_of_objects(tmp_path: Path) -> None:
+    with McapRecorder(tmp_path / "a.mcap", make_scene()) as rec:
+        for name in ("red", GRIPPER_FRAME, WORLD_FRAME):
+            with pytest.raises(SimError, match=rf"link\(s\) '{name}' .* take the name"):
+                rec.write_link_transforms(0, [("base", name, pose_at(0, "red"))])
+        with pytest.raises(SimError, match="no link transforms"):
+            rec.write_link_transforms(0, [])
+        with pytest.raises(SimError, match="expected a JointState"):
+            rec.write_joint_state((0, ("j",), (0.0,)))  # type: ignore[arg-type]
+
+
+def _chain(path: Path) -> dict[int, dict[str, Pose]]:
+    """The world pose of every link at every /tf time, composed from /tf_static and /tf."""
+    import pybullet as pb  # only for its transform arithmetic
+
+    static: dict[str, tuple[str, Pose]] = {}
+    moving: dict[int, dict[str, tuple[str, Pose]]] = defaultdict(dict)
+    for _, transforms in read_all(path)["tf_static"]:
+        static.update({t.child: (t.parent, t.pose) for t in transforms})
+    for message, transforms in read_all(path)["tf"]:
+        moving[message.log_time].update({t.child: (t.parent, t.pose) for t in transforms})
+
+    def world(frame: str, tree: dict[str, tuple[str, Pose]], frames: dict[str, Pose]) -> Pose:
+        if frame not in frames:
+            parent, (xyz, quat) = tree[frame]
+            position, orientation = pb.multiplyTransforms(*world(parent, tree, frames), xyz, quat)
+            frames[frame] = (tuple(position), tuple(orientation))  # type: ignore[assignment]
+        return frames[frame]
+
+    out = {}
+    for t, links in moving.items():
+        tree = {**static, **links}
+        frames: dict[str, Pose] = {WORLD_FRAME: ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0))}
+        out[t] = {frame: world(frame, tree, frames) for frame in tree}
+    return out
+
+
+def test_the_arm_is_recorded_as_links_that_chain_to_its_tcp(tmp_path: Path) -> None:
+    import pybullet as pb
+
+    client = pb.connect(pb.DIRECT)
+    try:
+        arm = PandaArm.load(client, (0.2, 0.1, 0.0))
+        path = tmp_path / "arm.mcap"
+        rng = np.random.default_rng(0)
+        tcps = {}
+        with McapRecorder(path, make_scene()) as rec:
+            rec.write_robot(arm, 0)
+            for i in range(3):
+                arm.set_configuration(arm.sample_configuration(rng))
+                rec.write_arm_state(i * PERIOD_NS, arm)
+                tcps[i * PERIOD_NS] = arm.tcp_pose()[0]
+    finally:
+        pb.disconnect(client)
+    chained = _chain(path)
+    assert sorted(chained) == sorted(tcps)
+    for t, tcp in tcps.items():
+        assert chained[t]["panda_grasptarget"][0] == pytest.approx(tuple(tcp), abs=1e-6)
+    attachments = {name: a.data for name, a in read_all(path)["attachments"].items()}
+    assert RobotDescription.from_attachments(attachments) == panda_description()
 
 
 # --- Rerun -------------------------------------------------------------------------------------

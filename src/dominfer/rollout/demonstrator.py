@@ -153,6 +153,7 @@ def record_demo(
         World(problem, cfg.fidelity) as world,
         McapRecorder(path, scene_info(problem, extra)) as rec,
     ):
+        rec.write_robot(world.arm, world.clock_ns)
         recorder = _FrameWriter(rec, cfg, rng)
         runner = SkillRunner(
             world, rng, on_frame=recorder, frame_hz=cfg.rate_hz, motion_planner=cfg.motion_planner
@@ -214,7 +215,8 @@ class _Steps:
 
 
 class _FrameWriter:
-    """The runner's frame hook: writes poses (with tracker noise and drops) and properties."""
+    """The runner's frame hook: writes poses (with tracker noise and drops), the arm's joint
+    states and links, and properties."""
 
     def __init__(self, recorder: McapRecorder, config: DemoConfig, rng: np.random.Generator):
         self.recorder = recorder
@@ -233,6 +235,7 @@ class _FrameWriter:
             poses[name] = (pos, quat)
         if cfg.drop_rate == 0.0 or self.rng.random() >= cfg.drop_rate:
             self.recorder.write_poses(t, poses)
+        self.recorder.write_arm_state(t, world.arm)  # the robot's own state is never dropped
         values: dict[str, dict[str, float]] = {
             name: dict(props) for name, props in world.properties.items() if props
         }

@@ -93,6 +93,7 @@ class PandaArm:
             if p.getJointInfo(body, j, physicsClientId=client)[2] != p.JOINT_FIXED
         )
         self._ik_arm_slots = [self._ik_joints.index(j) for j in self.arm_joints]
+        self.base_link = p.getBodyInfo(body, physicsClientId=client)[0].decode()
 
     @classmethod
     def load(
@@ -147,6 +148,24 @@ class PandaArm:
         """The distance between the fingers now, in metres."""
         states = p.getJointStates(self.body, self.finger_joints, physicsClientId=self.client)
         return float(states[0][0] + states[1][0])
+
+    @property
+    def state_joints(self) -> tuple[str, ...]:
+        """The joints of :meth:`joint_positions`: the 7 arm joints, then the 2 fingers."""
+        return (*ARM_JOINT_NAMES, *FINGER_JOINT_NAMES)
+
+    def joint_positions(self) -> tuple[float, ...]:
+        """The positions of :attr:`state_joints` now: radians, then metres."""
+        joints = (*self.arm_joints, *self.finger_joints)
+        states = p.getJointStates(self.body, joints, physicsClientId=self.client)
+        return tuple(float(s[0]) for s in states)
+
+    def base_pose(self) -> ArrayPose:
+        """The world pose of the base link's URDF frame (PyBullet reports its centre of mass)."""
+        com = p.getBasePositionAndOrientation(self.body, physicsClientId=self.client)
+        inertial = p.getDynamicsInfo(self.body, -1, physicsClientId=self.client)[3:5]
+        position, quaternion = p.multiplyTransforms(*com, *p.invertTransform(*inertial))
+        return np.array(position, dtype=np.float64), np.array(quaternion, dtype=np.float64)
 
     def tcp_pose(self) -> ArrayPose:
         """The TCP's world position and xyzw quaternion in the current configuration."""
