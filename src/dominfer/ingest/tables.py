@@ -4,7 +4,9 @@
   qz, qw`` — sorted by ``frame`` then ``t_ns``;
 - the **property table**: ``t_ns, object, property, value`` (the gripper's finger distance is
   object ``gripper``, property ``width``), sorted the same way;
-- an :class:`IngestedLog` holds both with the scene, the action labels and what was repaired.
+- the **joint table**: ``t_ns, joint, position`` — the robot's joint states (radians, metres),
+  from any ``JointState`` topic; empty for a log without them;
+- an :class:`IngestedLog` holds them with the scene, the action labels and what was repaired.
 
 Readers (:mod:`dominfer.ingest.read.mcap_reader`) fill an :class:`IngestedLog`; the predicate
 series (:mod:`dominfer.ingest.atoms.series`) and the logical trajectory
@@ -43,6 +45,13 @@ PROPERTY_SCHEMA: dict[str, pl.DataType] = {
 }
 """Columns of the property table."""
 
+JOINT_SCHEMA: dict[str, pl.DataType] = {
+    "t_ns": pl.Int64(),
+    "joint": pl.String(),
+    "position": pl.Float64(),
+}
+"""Columns of the joint table: time (ns), joint name, position (radians or metres)."""
+
 ATOM_SCHEMA: dict[str, pl.DataType] = {
     "atom": pl.String(),
     "predicate": pl.String(),
@@ -60,6 +69,11 @@ def empty_poses() -> pl.DataFrame:
 def empty_properties() -> pl.DataFrame:
     """A property table with no rows."""
     return pl.DataFrame(schema=PROPERTY_SCHEMA)
+
+
+def empty_joints() -> pl.DataFrame:
+    """A joint table with no rows."""
+    return pl.DataFrame(schema=JOINT_SCHEMA)
 
 
 @dataclass(frozen=True)
@@ -89,6 +103,7 @@ class IngestedLog:
     warnings: tuple[IngestWarning, ...] = field(default=())
     # how the file was read: through its summary and chunk index, or from the start
     read_method: Literal["index", "linear"] = "linear"
+    joints: pl.DataFrame = field(default_factory=empty_joints)  # JOINT_SCHEMA, by joint, t_ns
 
     @cached_property
     def frames(self) -> tuple[str, ...]:

@@ -150,8 +150,9 @@ def test_recorded_demo_reads_with_its_scene_actions_and_gripper_width(tmp_path: 
     assert [(a.action, a.start_ns, a.end_ns) for a in log.actions] == [
         (t.action, t.start_ns, t.end_ns) for t in result.transitions
     ]
-    assert set(log.frames) == set(log.scene.names) | {"gripper"}
-    per_frame = log.poses.group_by("frame").len()
+    tracked = set(log.scene.names) | {"gripper"}  # and the arm's links: test_joint_states.py
+    assert tracked <= set(log.frames)
+    per_frame = log.poses.filter(pl.col("frame").is_in(tracked)).group_by("frame").len()
     assert per_frame.get_column("len").to_list() == [result.frames] * per_frame.height
     width = log.properties.filter(pl.col("object") == "gripper", pl.col("property") == "width")
     assert width.height == result.frames
@@ -164,6 +165,8 @@ def test_recorded_demo_reads_with_its_scene_actions_and_gripper_width(tmp_path: 
             for tf in decode_frame_transforms(msg):
                 last[tf.child] = (*tf.pose[0], *tf.pose[1])
     for frame, pose in last.items():
+        if frame not in tracked:
+            continue  # a link's pose on /tf is in its parent link's frame
         final = log.poses.filter(pl.col("frame") == frame).row(-1)
         assert final[2:] == pytest.approx(pose, abs=1e-9)  # the sim's quaternions, normalized
 

@@ -62,13 +62,21 @@ from dominfer.ingest.read.transforms import (
     TransformColumns,
     resolve_world,
 )
-from dominfer.ingest.tables import POSE_SCHEMA, PROPERTY_SCHEMA, IngestedLog, IngestWarning
+from dominfer.ingest.tables import (
+    JOINT_SCHEMA,
+    POSE_SCHEMA,
+    PROPERTY_SCHEMA,
+    IngestedLog,
+    IngestWarning,
+)
 from dominfer.log_format import (
     ACTIONS_SCHEMA_NAME,
     ACTIONS_TOPIC,
     GRIPPER_FRAME,
+    JOINT_STATES_TOPIC,
     PROPERTIES_SCHEMA_NAME,
     PROPERTIES_TOPIC,
+    ROS2_JOINT_STATE,
     SCENE_METADATA,
     TF_STATIC_TOPIC,
     TF_TOPIC,
@@ -77,6 +85,7 @@ from dominfer.log_format import (
     PropertySample,
     SceneInfo,
     as_pose,
+    decode_joint_state,
 )
 from dominfer.logic.geometry import Pose
 
@@ -286,6 +295,7 @@ class _LogReader:
         self.property_rows: tuple[list[int], list[str], list[str], list[float]] = ([], [], [], [])
         self.seen_properties: dict[bytes, list[tuple[str, str, float]]] = {}
         self.actions: list[ActionLabel] = []
+        self.joint_rows: tuple[list[int], list[str], list[float]] = ([], [], [])
         self.read = 0
         self.last_time: int | None = None
         self.truncated_at: int | None = None  # the size of a file cut short
@@ -296,7 +306,7 @@ class _LogReader:
         return sorted({t for t in self.found if t in self.pose_topics or self._special(t)})
 
     def _special(self, topic: str) -> bool:
-        return topic in (self.cfg.properties_topic, self.cfg.actions_topic)
+        return topic in (self.cfg.properties_topic, self.cfg.actions_topic, JOINT_STATES_TOPIC)
 
     def metadata(self, record: Metadata) -> None:
         """A metadata record; of several with one name the last counts."""
@@ -378,6 +388,8 @@ class _LogReader:
             handler = self._json_handler(channel, schema, PROPERTIES_SCHEMA_NAME, self._property)
         elif topic == cfg.actions_topic:
             handler = self._json_handler(channel, schema, ACTIONS_SCHEMA_NAME, self._actions)
+        elif topic == JOINT_STATES_TOPIC and schema is not None and schema.name == ROS2_JOINT_STATE:
+            handler = _Handler(lambda batch: self._joint_states(batch, here), pose=False)
         elif topic in cfg.pose_topics or cfg.discover_pose_topics:
             handler = self._pose_handler(channel, schema, here)
             if handler is not None:
@@ -482,6 +494,21 @@ class _LogReader:
         _time(label.end_ns, "end_ns", here, log_time)
         self.actions.append(label)
 
+    def _joint_states(self, batch: Messages, here: Place) -> None:
+        """CDR ``sensor_msgs/msg/JointState`` messages into the joint table's rows."""
+        times, joints, positions = self.joint_rows
+        data = batch.data
+        rows = zip(batch.start.tolist(), batch.end.tolist(), batch.log_time.tolist(), strict=True)
+        for start, end, log_time in rows:
+            try:
+                stamp, names, values = decode_joint_state(data[start:end], "message")
+            except IngestError as exc:
+                raise here.error(str(exc), log_time) from None
+            t_ns = _time(stamp or log_time, "stamp", here, log_time)
+            times += [t_ns] * len(values)
+            joints += names[: len(values)]
+            positions += values
+
     # --- the result ----------------------------------------------------------------------------
 
     def finish(self, method: Literal["index", "linear"] = "linear") -> IngestedLog:
@@ -557,6 +584,9 @@ class _LogReader:
             actions=tuple(sorted(self.actions, key=lambda a: (a.start_ns, a.end_ns, a.name))),
             warnings=tuple(self.warnings),
             read_method=method,
+            joints=pl.DataFrame(
+                dict(zip(JOINT_SCHEMA, self.joint_rows, strict=True)), schema=JOINT_SCHEMA
+            ).sort("joint", "t_ns", maintain_order=True),
         )
 
     def _check_topics(self) -> None:
