@@ -48,6 +48,7 @@ def test_viz_writes_a_log_recording(demo: Path, tmp_path: Path) -> None:
     ids = recording_ids(demo)
     assert f"recording id {ids.recording_id}" in result.output
     assert "changing atoms" in result.output and "2 action segments" in result.output
+    assert "robot panda, 9 joints moved" in result.output
     assert _recordings(out) == [(ids.application_id, ids.recording_id)]
     assert {"/world/block0", "/world/gripper", "/action_segments"} <= _entities(out)
 
@@ -91,6 +92,22 @@ def test_a_corrupt_log_fails_with_exit_1(demo: Path, tmp_path: Path) -> None:
     assert result.exit_code == 1
     assert "broken.mcap" in result.output
     assert not (tmp_path / "x.rrd").exists()
+
+
+def test_a_urdf_whose_joints_are_not_the_logs_fails_naming_them(demo: Path, tmp_path: Path) -> None:
+    urdf = tmp_path / "arm.urdf"
+    urdf.write_text(
+        '<robot name="arm"><link name="a"/><link name="b"/>'
+        '<joint name="shoulder" type="continuous"><parent link="a"/><child link="b"/>'
+        '<axis xyz="0 0 1"/></joint></robot>'
+    )
+    out = tmp_path / "x.rrd"
+    result = runner.invoke(app, ["viz", str(demo), "-o", str(out), "--urdf", str(urdf)])
+    assert result.exit_code == 1
+    text = " ".join(result.output.split())
+    assert "the URDF's moving joints: shoulder" in text
+    assert "panda_joint1" in text and "panda_finger_joint2" in text
+    assert not out.exists()
 
 
 def test_usage_errors(demo: Path, tmp_path: Path) -> None:

@@ -39,7 +39,9 @@ def test_every_object_and_the_gripper_move_at_the_logs_timestamps(
 ) -> None:
     poses = ingested.log.poses
     frames = [*ingested.log.scene.names, GRIPPER_FRAME]
-    assert set(poses.get_column("frame").unique()) == set(frames)
+    robot = {f for f in poses.get_column("frame").unique() if f.startswith("panda_")}
+    assert set(poses.get_column("frame").unique()) == set(frames) | robot  # test_robot.py
+    assert not any(object_entity(link) in log_rrd.entities for link in robot)
     for frame in frames:
         entity = object_entity(frame)
         expected = poses.filter(pl.col("frame") == frame).sort("t_ns")

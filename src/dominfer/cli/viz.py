@@ -36,6 +36,12 @@ def viz(
     spawn: bool = typer.Option(
         False, "--spawn", help="Open the Rerun viewer on OUT when it is written."
     ),
+    urdf: Path | None = typer.Option(
+        None,
+        "--urdf",
+        help="The robot's URDF, to draw a real robot's log (a bag) from its joint states; "
+        "their joint names must be the URDF's. A dominfer log carries its own.",
+    ),
     scene: Path | None = SCENE,
     pose_topic: list[str] = POSE_TOPIC,
     frame_name: list[str] = FRAME_NAME,
@@ -44,7 +50,8 @@ def viz(
     """Write a Rerun recording (.rrd) of LOG, or with --inference an overlay of an inference run.
 
     A log's recording shows the world in 3D (objects as boxes with their sizes and colours, the
-    gripper, the table), one 0/1 series per ground atom that changes, grouped by predicate, and
+    gripper, the table, the robot arm drawn from its URDF and moved by the log's joint states),
+    one 0/1 series per ground atom that changes, grouped by predicate, and
     the action segments with their pre- and post-images, all on the log's clock
     (`message_log_time`, as Rerun's own MCAP import names it). Both kinds of recording carry the
     log's application id and recording id, so opening them together, or `rerun rrd merge`, shows
@@ -62,6 +69,7 @@ def viz(
                 series=SeriesConfig(rate_hz=rate, min_duration_s=min_duration),
             ),
             replay=replay,
+            urdf=urdf,
         )
     except DominferError as exc:
         raise typer.BadParameter(str(exc)) from None
@@ -82,6 +90,8 @@ def viz(
             lines = [
                 f"{s.frames} frames ({s.pose_samples} transforms), {s.atoms} changing atoms "
                 f"({s.switches} switches), {s.actions} action segments",
+                *([f"robot {s.robot}, {s.robot_joints} joints moved"] if s.robot else []),
+                *(f"note: {n}" for n in s.notes),
             ]
         else:
             overlay = write_overlay(log, inference, out, config, progress, with_import=with_import)

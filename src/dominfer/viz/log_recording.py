@@ -12,6 +12,8 @@ Entities:
   one for a frame with a single pose, such as a ``/tf_static`` transform); ``/world/gripper``
   is the gripper's pose, drawn as a palm with two fingers (``/world/gripper/fingers``) as far
   apart as the logged gripper width (no gripper for a log that tracks none);
+- ``/world/<robot>``: the robot, drawn from its URDF and moved by the log's joint states
+  (:mod:`dominfer.viz.robot`); its links are not drawn as frames of ``/world`` of their own;
 - ``/predicates/<predicate>/<a>,<b>``: one 0/1 series per ground atom whose value changes, with a
   point at the start of the series, at every switch (the interval bounds of ``atoms.parquet``)
   and at the last tick; ``/predicates/hand_empty`` for an atom without arguments;
@@ -24,7 +26,7 @@ Entities:
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import polars as pl
@@ -35,6 +37,9 @@ from dominfer.ingest.atoms.trajectory import LogicalTrajectory
 from dominfer.ingest.pipeline import IngestResult
 from dominfer.log_format import GRIPPER_FRAME, GRIPPER_WIDTH, SceneInfo
 from dominfer.logic.atoms import Atom
+
+if TYPE_CHECKING:
+    from dominfer.viz.robot import RobotModel
 
 LOG_TIMELINE = "message_log_time"
 """The timeline of the log's clock, named as Rerun's MCAP importer names it (a timestamp)."""
@@ -65,6 +70,9 @@ class LogSummary:
     atoms: int  # changing atoms with a series
     switches: int  # value changes over all those series
     actions: int  # action segments in the text log
+    robot: str | None = None  # the robot drawn (its URDF's name), None for none
+    robot_joints: int = 0  # its joints moved by the log's joint states
+    notes: tuple[str, ...] = ()  # what was left out, in words
 
 
 def log_time(t_ns: NDArray[np.int64] | list[int]) -> Any:
@@ -320,14 +328,29 @@ def scene_markdown(scene: SceneInfo, source: str) -> str:
     return "\n".join(lines) + "\n"
 
 
-def log_ingested(rec: Any, result: IngestResult) -> LogSummary:
-    """Everything of an ingested log: world, transforms, properties, predicates, actions."""
+def log_ingested(rec: Any, result: IngestResult, robot: RobotModel | None = None) -> LogSummary:
+    """Everything of an ingested log: world, transforms, properties, predicates, actions, and
+    ``robot`` (see :func:`~dominfer.viz.robot.robot_model`) moved by the log's joint states."""
     import rerun as rr
+
+    from dominfer.viz.robot import log_robot
 
     log = result.log
     gripper = GRIPPER_FRAME in log.frames  # a human demonstration tracks none
     log_scene(rec, log.scene, gripper=gripper)
-    frames, rows = log_transforms(rec, log.poses)
+    poses = log.poses
+    notes: list[str] = []
+    joints = 0
+    if robot is not None:
+        poses = poses.filter(~pl.col("frame").is_in(sorted(robot.links)))
+        joints = log_robot(rec, robot, log)
+    elif log.joints.height:
+        count = log.joints.get_column("joint").n_unique()
+        notes.append(
+            f"the log has joint states of {count} joints but no robot description: "
+            "give the robot's URDF (--urdf FILE) to draw it"
+        )
+    frames, rows = log_transforms(rec, poses)
     log_properties(rec, log.properties, gripper=gripper)
     atoms, switches = log_predicates(rec, result.series)
     actions = log_actions(rec, result.trajectory)
@@ -337,4 +360,5 @@ def log_ingested(rec: Any, result: IngestResult) -> LogSummary:
         static=True,
     )
     rec.log(TRAJECTORY_DOCUMENT, rr.TextDocument(result.trajectory.to_text()), static=True)
-    return LogSummary(frames, rows, atoms, switches, actions)
+    name = None if robot is None else robot.name
+    return LogSummary(frames, rows, atoms, switches, actions, name, joints, tuple(notes))

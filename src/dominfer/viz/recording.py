@@ -29,6 +29,7 @@ from dominfer.viz.blueprint import log_blueprint, overlay_blueprint
 from dominfer.viz.log_recording import LogSummary, log_ingested
 from dominfer.viz.recording_ids import RecordingIds, recording_ids
 from dominfer.viz.rerun_tool import convert_mcap, merge_rrds
+from dominfer.viz.robot import robot_model
 
 if TYPE_CHECKING:
     from dominfer.viz.inference_overlay import OverlaySummary
@@ -49,6 +50,9 @@ class VizConfig:
     replay_seed: int = 0
     # Replay the validation plans of a report in simulation (needs PyBullet); False skips it.
     replay: bool = True
+    # The robot's URDF, to draw a log whose joint states come from a real robot (a ROS bag);
+    # None: the URDF a dominfer log carries, if any.
+    urdf: Path | None = None
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.replay_hz) and 0 < self.replay_hz <= 1000):
@@ -67,14 +71,20 @@ class LogRecording:
 
 @contextmanager
 def recording_file(
-    out: str | Path, ids: RecordingIds, blueprint: Any, *, rerun_import: Path | None = None
+    out: str | Path,
+    ids: RecordingIds,
+    blueprint: Any,
+    *,
+    rerun_import: Path | None = None,
+    packages: Path | None = None,
 ) -> Iterator[Any]:
     """A recording stream with ``ids`` that writes to ``out`` when the block ends without error.
 
     The stream saves to a temporary file beside ``out`` (with ``blueprint`` as its default
     layout); the file replaces ``out`` only after the block ends and the stream is flushed.
     With ``rerun_import`` (a log), Rerun's own import of that MCAP file, with the same ids, is
-    merged into ``out`` as well (``rerun mcap convert`` then ``rerun rrd merge``).
+    merged into ``out`` as well (``rerun mcap convert`` then ``rerun rrd merge``), its robot's
+    meshes found in ``packages`` (see :func:`~dominfer.viz.rerun_tool.convert_mcap`).
     """
     if rerun_import is None:
         with _stream_to(Path(out), ids, blueprint) as rec:
@@ -85,7 +95,7 @@ def recording_file(
         ours = Path(tmp_dir) / "dominfer.rrd"
         with _stream_to(ours, ids, blueprint) as rec:
             yield rec
-        imported = convert_mcap(rerun_import, Path(tmp_dir) / "import.rrd", ids)
+        imported = convert_mcap(rerun_import, Path(tmp_dir) / "import.rrd", ids, packages=packages)
         merge_rrds([imported, ours], out)
 
 
@@ -133,7 +143,8 @@ def write_log_recording(
     """Ingest ``log`` and write its recording to ``out`` (3D world, predicate series, actions).
 
     ``with_import`` merges Rerun's own import of the MCAP file (its raw topics and ``/tf``) into
-    the same file.
+    the same file. The robot is drawn from ``config.urdf``, else from the URDF the log carries
+    (:mod:`dominfer.viz.robot`).
 
     Bad input raises a :class:`~dominfer.errors.DominferError` (an ``IngestError`` for a log that
     does not read); ``out`` is then left as it was.
@@ -146,8 +157,11 @@ def write_log_recording(
     if progress:
         progress(f"writing {Path(out).name}")
     extra = path if with_import else None
-    with recording_file(out, ids, log_blueprint(predicates), rerun_import=extra) as rec:
-        summary = log_ingested(rec, result)
+    with robot_model(result.log, cfg.urdf) as robot:
+        packages = None if robot is None else robot.packages
+        blueprint = log_blueprint(predicates)
+        with recording_file(out, ids, blueprint, rerun_import=extra, packages=packages) as rec:
+            summary = log_ingested(rec, result, robot)
     return LogRecording(Path(out), ids, summary, result)
 
 

@@ -41,12 +41,20 @@ def rerun_executable() -> Path:
     return Path(found)
 
 
-def _run(args: Sequence[str], what: str, timeout_s: float) -> str:
-    """Run ``rerun ARGS``; its output without colours, or VizError when it fails."""
+def _run(
+    args: Sequence[str], what: str, timeout_s: float, env: dict[str, str] | None = None
+) -> str:
+    """Run ``rerun ARGS`` (with ``env`` added to the environment); its output without
+    colours, or VizError when it fails."""
     command = [str(rerun_executable()), *args]
     try:
         done = subprocess.run(
-            command, capture_output=True, text=True, timeout=timeout_s, check=False
+            command,
+            capture_output=True,
+            text=True,
+            timeout=timeout_s,
+            check=False,
+            env=None if env is None else {**os.environ, **env},
         )
     except subprocess.TimeoutExpired:
         raise VizError(f"{what}: `rerun {args[0]}` ran longer than {timeout_s:g} s") from None
@@ -62,16 +70,27 @@ def _run(args: Sequence[str], what: str, timeout_s: float) -> str:
 
 
 def convert_mcap(
-    log: str | Path, out: str | Path, ids: RecordingIds, timeout_s: float = 600.0
+    log: str | Path,
+    out: str | Path,
+    ids: RecordingIds,
+    timeout_s: float = 600.0,
+    *,
+    packages: Path | None = None,
 ) -> Path:
     """Rerun's own import of the MCAP file ``log`` as ``out`` (.rrd), carrying ``ids``.
 
-    Written atomically: on failure ``out`` is left as it was.
+    ``packages`` is put before ``ROS_PACKAGE_PATH``, where the importer finds the meshes that
+    the log's ``/robot_description`` names (``package://…``). Written atomically: on failure
+    ``out`` is left as it was.
     """
     target = Path(out)
+    env = None
+    if packages is not None:
+        given = os.environ.get("ROS_PACKAGE_PATH")
+        env = {"ROS_PACKAGE_PATH": os.pathsep.join([str(packages), *([given] if given else [])])}
     with atomic_path(target) as tmp:
         args = ["mcap", "convert", str(log), "-o", str(tmp), *ids.convert_args()]
-        output = _run(args, f"{log}: Rerun's MCAP import", timeout_s)
+        output = _run(args, f"{log}: Rerun's MCAP import", timeout_s, env)
         # The importer reports a file it cannot read in its log and still exits with 0.
         errors = [line for line in output.splitlines() if " ERROR " in line]
         if errors:
