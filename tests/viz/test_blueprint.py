@@ -36,6 +36,8 @@ def test_the_overlay_blueprint_adds_inference_and_validation_views(tmp_path: Pat
     with recording_file(out, RecordingIds("app", "rec"), overlay_blueprint(None, 2)):
         pass
     text = _blueprint_text(out)
-    for origin in ("/world", "/predicates", "/inference/domain", "/validation/1/world"):
+    origins = ["/world", "/predicates", "/inference/domain", "/validation/1/world"]
+    origins += [f"/inference/scene_graphs/{g}" for g in ("initial", "goal", "state", "atoms")]
+    for origin in origins:
         assert f"'{origin}'" in text
     assert "/validation/2/world" not in text

@@ -193,7 +193,7 @@ class GatPrior:
         estimator = self.estimator(vocabulary)
         goal_predicates = {a.predicate for p in query.problems for a in p.goal}
         pairs = [(p.objects, p.initial, p.goal) for p in query.problems]
-        pairs += [(d.objects, d.initial, _demo_goal(d, goal_predicates)) for d in query.demos]
+        pairs += [(d.objects, d.initial, demo_goal(d, goal_predicates)) for d in query.demos]
         if not pairs:
             raise InferenceError(
                 "the gat prior scores a task from its demonstrations or validation problems, "
@@ -226,8 +226,9 @@ class GatPrior:
         return scores
 
 
-def _demo_goal(demo: DemoStates, goal_predicates: set[str]) -> State:
-    """A demonstration's goal as the estimators were trained on goals (see :class:`GatPrior`)."""
+def demo_goal(demo: DemoStates, goal_predicates: set[str]) -> State:
+    """A demonstration's goal as the estimators were trained on goals (see :class:`GatPrior`):
+    the final state's atoms of ``goal_predicates``, or without any, what the demo made true."""
     if goal_predicates:
         return frozenset(a for a in demo.final if a.predicate in goal_predicates)
     return demo.final - demo.initial

@@ -2,7 +2,8 @@
 
 A log's recording opens on the 3D world beside the action segments, with one tab of 0/1 series
 per predicate and the continuous properties; an overlay adds the inference results (the domain,
-the scores, the search trace) and one 3D view per validation problem. The overlay's blueprint
+the scores, the search trace, the scene graphs the estimator read and the demonstration's state
+at each action) and one 3D view per validation problem. The overlay's blueprint
 holds the log's views too, so whichever file of a merged recording the viewer reads last, the
 layout shows everything.
 """
@@ -34,6 +35,12 @@ SEARCH_SERIES = f"{SEARCH}/series"
 SEARCH_TIMELINE = "search_candidate"
 """Sequence timeline of the search trace: the candidate's index."""
 VALIDATION = "/validation"
+SCENE_GRAPHS = f"{INFERENCE}/scene_graphs"
+INITIAL_GRAPH = f"{SCENE_GRAPHS}/initial"
+GOAL_GRAPH = f"{SCENE_GRAPHS}/goal"
+STATE_GRAPH = f"{SCENE_GRAPHS}/state"
+"""The demonstration's state before each action, on the log's clock."""
+ATOMS_DOCUMENT = f"{SCENE_GRAPHS}/atoms"
 
 
 def validation_root(index: int) -> str:
@@ -100,6 +107,18 @@ def inference_views(validations: int) -> Any:
         rrb.TimeSeriesView(origin=SEARCH_SERIES, name="search progress"),
         name="search",
     )
+    graphs = rrb.Vertical(
+        rrb.Horizontal(
+            rrb.GraphView(origin=INITIAL_GRAPH, name="estimator input: initial state"),
+            rrb.GraphView(origin=GOAL_GRAPH, name="estimator input: goal"),
+        ),
+        rrb.Horizontal(
+            rrb.GraphView(origin=STATE_GRAPH, name="state before each action"),
+            rrb.TextDocumentView(origin=ATOMS_DOCUMENT, name="edges and atoms"),
+            column_shares=[3, 2],
+        ),
+        name="scene graphs",
+    )
     return rrb.Tabs(
         rrb.Horizontal(
             rrb.TextDocumentView(origin=DOMAIN_DOCUMENT, name="inferred domain (PDDL)"),
@@ -111,6 +130,7 @@ def inference_views(validations: int) -> Any:
             name="domain",
         ),
         search,
+        graphs,
         *replays,
         name="inference",
     )

@@ -11,7 +11,10 @@
   and whether it solved Q_v;
 - ``/validation/<i>/…`` on the duration timeline ``validation_<i>``: validation problem ``i``'s
   plan (the report's ``validation`` entries) executed in simulation: the world as boxes with
-  their transforms, the plan as a text log, the problem as a document.
+  their transforms, the plan as a text log, the problem as a document;
+- ``/inference/scene_graphs/…``: the estimator's input graphs for the log's demonstration
+  (initial state and goal) and its state before each action, on the log's clock
+  (:mod:`dominfer.viz.scene_graphs`).
 
 Reports written before the ``validation`` field existed have no plans: their overlay has no
 replays, and the summary says so.
@@ -41,6 +44,7 @@ from dominfer.viz.blueprint import (
 from dominfer.viz.log_recording import finger_centers, log_scene, object_entity
 
 if TYPE_CHECKING:
+    from dominfer.ingest.pipeline import IngestResult
     from dominfer.viz.plan_replay import Replay
     from dominfer.viz.recording import Progress, VizConfig
 
@@ -61,6 +65,7 @@ class OverlaySummary:
     candidates: int  # search-trace entries
     replays: int  # validation plans executed in simulation
     notes: tuple[str, ...]  # what was skipped or did not go as in the report, in words
+    states: int = 0  # the demonstration's states drawn as scene graphs, one per action
 
 
 # --- documents -----------------------------------------------------------------------------------
@@ -279,11 +284,27 @@ def log_validation(
     return replays, notes
 
 
+def goal_predicates(report: InferenceReport) -> set[str]:
+    """The predicates the report's validation goals state (none for a report without them)."""
+    return {a.predicate for run in report.validation or () for a in run.problem.goal}
+
+
 def log_overlay(
-    rec: Any, report: InferenceReport, config: VizConfig, progress: Progress | None = None
+    rec: Any,
+    report: InferenceReport,
+    config: VizConfig,
+    progress: Progress | None = None,
+    demo: IngestResult | None = None,
 ) -> OverlaySummary:
-    """Everything of an inference report: documents, scores, search trace, validation replays."""
+    """Everything of an inference report: documents, scores, search trace, validation replays,
+    and with ``demo`` (the log, ingested) the estimator's input graphs and its states."""
+    from dominfer.viz.scene_graphs import log_demo_graphs
+
     log_documents(rec, report)
     candidates = log_search(rec, report)
     replays, notes = log_validation(rec, report, config, progress)
-    return OverlaySummary(len(report.scores), candidates, replays, tuple(notes))
+    states = 0
+    if demo is not None:
+        log_demo_graphs(rec, demo.log.scene, demo.trajectory, goal_predicates(report))
+        states = len(demo.trajectory.steps)
+    return OverlaySummary(len(report.scores), candidates, replays, tuple(notes), states)

@@ -176,24 +176,27 @@ def write_overlay(
 ) -> OverlaySummary:
     """Write the inference results of ``report`` (report.json) for ``log`` to ``out``.
 
-    The overlay carries ``log``'s ids; it holds the inferred domain, the scores, the search trace
-    and, when the report lists them, the validation plans executed in simulation.
+    The overlay carries ``log``'s ids; it holds the inferred domain, the scores, the search trace,
+    the estimator's input graphs for ``log`` and its state at each action (``log`` is ingested
+    with ``config.ingest``) and, when the report lists them, the validation plans executed in
+    simulation.
     ``with_import`` merges Rerun's own import of ``log`` into the same file.
     """
     from dominfer.viz.inference_overlay import log_overlay, read_report
 
     cfg = config or VizConfig()
     path = Path(log)
-    if not path.is_file():
-        raise VizError("no such log file", path)
-    ids = recording_ids(path)
     value = read_report(report)
+    result = _ingest(path, cfg, progress)
+    ids = recording_ids(path)
     validations = len(value.validation or ())
+    predicates = sorted({a.predicate for a in result.series.changed_atoms()})
     if progress:
         progress(f"writing {Path(out).name}")
     extra = path if with_import else None
-    with recording_file(out, ids, overlay_blueprint(None, validations), rerun_import=extra) as rec:
-        summary = log_overlay(rec, value, cfg, progress)
+    blueprint = overlay_blueprint(predicates, validations)
+    with recording_file(out, ids, blueprint, rerun_import=extra) as rec:
+        summary = log_overlay(rec, value, cfg, progress, result)
     demos = [Path(d) for d in value.demos]
     if demos and not any(d.name == path.name for d in demos):
         listed = ", ".join(d.name for d in demos)
