@@ -102,3 +102,21 @@ def test_the_state_before_each_action_is_a_graph_on_the_logs_clock(
     scene = ingested.log.scene
     assert labels == [list(scene_graph(scene, s.pre).labels) for s in steps]
     assert labels[0] != labels[1]  # block0 left the table between the two actions
+
+
+def test_a_log_that_does_not_ingest_leaves_the_graphs_out_and_says_so(
+    report_path: Path, tmp_path: Path
+) -> None:
+    from mcap.writer import Writer
+
+    log = tmp_path / "empty.mcap"  # an MCAP file without poses or a scene: it does not ingest
+    with log.open("wb") as stream:
+        writer = Writer(stream)
+        writer.start()
+        writer.finish()
+    summary = write_overlay(log, report_path, tmp_path / "overlay.rrd")
+    assert any("scene graphs are left out" in note for note in summary.notes)
+    assert summary.states == 0
+    rrd = read_rrd(tmp_path / "overlay.rrd")
+    assert not any(e.startswith("/inference/scene_graphs") for e in rrd.entities)
+    assert "/inference/domain" in rrd.entities

@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from dominfer.atomic import atomic_path
-from dominfer.errors import VizError
+from dominfer.errors import IngestError, VizError
 from dominfer.ingest.pipeline import IngestConfig, IngestResult, ingest
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.viz.blueprint import log_blueprint, overlay_blueprint
@@ -186,17 +186,27 @@ def write_overlay(
 
     cfg = config or VizConfig()
     path = Path(log)
-    value = read_report(report)
-    result = _ingest(path, cfg, progress)
+    if not path.is_file():
+        raise VizError("no such log file", path)
     ids = recording_ids(path)
+    value = read_report(report)
     validations = len(value.validation or ())
-    predicates = sorted({a.predicate for a in result.series.changed_atoms()})
+    result: IngestResult | None = None
+    try:
+        result = _ingest(path, cfg, progress)
+    except IngestError as exc:  # the overlay still shows the report, without the log's graphs
+        skipped = f"the log's scene graphs are left out, it does not ingest: {exc}"
+    predicates = None
+    if result is not None:
+        predicates = sorted({a.predicate for a in result.series.changed_atoms()})
     if progress:
         progress(f"writing {Path(out).name}")
     extra = path if with_import else None
     blueprint = overlay_blueprint(predicates, validations)
     with recording_file(out, ids, blueprint, rerun_import=extra) as rec:
         summary = log_overlay(rec, value, cfg, progress, result)
+    if result is None:
+        summary = replace(summary, notes=(*summary.notes, skipped))
     demos = [Path(d) for d in value.demos]
     if demos and not any(d.name == path.name for d in demos):
         listed = ", ".join(d.name for d in demos)
