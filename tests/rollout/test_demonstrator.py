@@ -183,7 +183,7 @@ def test_the_arm_is_recorded_at_the_pose_rate_with_its_description(tmp_path: Pat
     assert len({s.positions for s in states}) > 10  # the arm moves
     assert RobotDescription.from_attachments(attachments) == panda_description()
     # the links are on /tf at every sample; the scene's objects keep their own messages
-    assert [t for t, _, _ in log.poses["panda_link7"]] == pose_times
+    assert [t for t, _, _ in log.links["panda_link7"]] == pose_times
     assert log.tf_messages == result.frames
 
 

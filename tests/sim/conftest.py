@@ -34,6 +34,9 @@ class Log:
     )
     properties: list[PropertySample] = field(default_factory=list)
     actions: list[ActionLabel] = field(default_factory=list)
+    links: dict[str, list[tuple[int, tuple[float, ...], tuple[float, ...]]]] = field(
+        default_factory=dict
+    )  # the arm's, each in its parent link's frame
     tf_messages: int = 0  # those of the objects and the gripper
     channels: set[str] = field(default_factory=set)
 
@@ -73,7 +76,8 @@ def read_log(path: Path) -> Log:
             transforms = decode_frame_transforms(decoded)
             log.tf_messages += any(t.child in tracked for t in transforms)  # not the arm's links
             for t in transforms:
-                log.poses.setdefault(t.child, []).append((t.t_ns, *t.pose))
+                poses = log.poses if t.child in tracked else log.links
+                poses.setdefault(t.child, []).append((t.t_ns, *t.pose))
         for _, channel, message in reader.iter_messages(topics=[PROPERTIES_TOPIC, ACTIONS_TOPIC]):
             if channel.topic == PROPERTIES_TOPIC:
                 log.properties.append(PropertySample.from_json(message.data))

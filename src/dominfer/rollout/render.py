@@ -38,6 +38,7 @@ from dominfer.errors import IngestError
 from dominfer.ingest.capture.camera import Camera
 from dominfer.ingest.scene.scene_file import Marker, SceneEntry, SceneFile
 from dominfer.log_format import (
+    GRIPPER_FRAME,
     SCENE_METADATA,
     TF_TOPIC,
     SceneInfo,
@@ -266,7 +267,8 @@ class RenderedDemo:
 
 
 def read_ground_truth(log: str | Path) -> tuple[SceneInfo, list[tuple[int, dict[str, Pose]]]]:
-    """The scene and the ``/tf`` samples of a dominfer log (time, object → world pose)."""
+    """The scene and the ``/tf`` samples of a dominfer log (time, object → world pose); the
+    arm's own ``/tf`` messages (its links, in their parents' frames) are not samples."""
     from mcap.reader import make_reader
     from mcap_protobuf.decoder import DecoderFactory
 
@@ -280,9 +282,11 @@ def read_ground_truth(log: str | Path) -> tuple[SceneInfo, list[tuple[int, dict[
         if SCENE_METADATA not in metadata:
             raise IngestError(f"{path}: no {SCENE_METADATA} metadata record")
         scene = SceneInfo.from_metadata(metadata[SCENE_METADATA])
+        tracked = {*scene.names, GRIPPER_FRAME}
         for _, _, message, decoded in reader.iter_decoded_messages(topics=[TF_TOPIC]):
             poses = {t.child: t.pose for t in decode_frame_transforms(decoded)}
-            samples.append((int(message.log_time), poses))
+            if tracked.intersection(poses):
+                samples.append((int(message.log_time), poses))
     if not samples:
         raise IngestError(f"{path}: no {TF_TOPIC} samples to render")
     return scene, samples
