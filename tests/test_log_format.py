@@ -39,6 +39,7 @@ from dominfer.log_format import (
     encode_frame_transforms,
     encode_ros2_string,
     encode_transforms,
+    frame_transforms_bytes,
     json_schema_bytes,
 )
 from dominfer.logic import GroundAction
@@ -498,3 +499,22 @@ def test_robot_description_rejects_bad_values(changes: dict[str, Any], match: st
     fields = {"package": "pkg", "urdf": "<robot/>", "meshes": {}, "urdf_name": "r.urdf"}
     with pytest.raises(IngestError, match=match):
         RobotDescription(**{**fields, **changes})
+
+
+def test_the_formats_own_encoder_writes_the_protobuf_librarys_bytes() -> None:
+    rng = np.random.default_rng(3)
+    for _ in range(500):
+        t_ns = int(rng.choice([0, 1, 999_999_999, 10**9, int(rng.integers(0, 2**62))]))
+        transforms = []
+        for k in range(int(rng.integers(0, 4))):
+            # zeros, as a joint's geometry makes them, are left out; a -0.0 is written
+            values = rng.choice([0.0, -0.0, 0.3, -1.7, float(rng.normal())], size=7)
+            quaternion = (
+                values[3:] / np.linalg.norm(values[3:]) if values[3:].any() else [0, 0, 0, 1]
+            )
+            parent = str(rng.choice(["world", "pånda_link0", "a" * 200]))
+            transforms.append((parent, f"child{k}", (tuple(values[:3]), tuple(quaternion))))
+        expected = encode_transforms(t_ns, transforms).SerializeToString()
+        assert frame_transforms_bytes(t_ns, transforms) == expected
+    with pytest.raises(IngestError, match="child frame"):
+        frame_transforms_bytes(0, [(WORLD_FRAME, " a", ((0, 0, 0), (0, 0, 0, 1)))])
