@@ -24,6 +24,7 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "dominfer"
 # atomic file helpers, the executor of parallel sweeps) sits under every row.
 ROWS: tuple[tuple[str, ...], ...] = (
     ("logic",),
+    ("plugins",),
     ("log_format", "log_writer"),
     ("ingest",),
     ("sim",),

@@ -323,6 +323,11 @@ class SceneObject:
             raise _fail(str(exc), where) from None
 
 
+PLUGINS_EXTRA = "plugins"
+"""The scene's ``extra`` key that lists the plugins a recording was made with (``name=version,…``);
+absent for a recording of dominfer's own tasks and types."""
+
+
 @dataclass(frozen=True)
 class SceneInfo:
     """The scene of a recording: its objects, the task and seed it came from, and free extras.

@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from dominfer.errors import LogicError, UnknownNameError
-from dominfer.logic.scene import OBJECT_TYPES, ObjectState, SceneArrays, rotation_matrices
+from dominfer.logic.registry import registry
+from dominfer.logic.scene import ObjectState, SceneArrays, rotation_matrices
 
 # The factories of conftest.py.
 BoxFactory = Callable[..., ObjectState]
@@ -201,7 +202,7 @@ def test_world_extents_follow_the_orientation(box: BoxFactory, quat: Quat) -> No
 
 
 def test_object_types_are_the_vocabulary_hierarchy() -> None:
-    parents = {t.name: t.parent for t in OBJECT_TYPES.types}
+    parents = {t.name: t.parent for t in registry().types.types}
     assert parents == {
         "object": None,
         "support": "object",

@@ -10,18 +10,16 @@ from collections.abc import Callable
 import numpy as np
 import pytest
 
-from dominfer.errors import LogicError, UnknownNameError
+from dominfer.errors import LogicError, PluginError, UnknownNameError
 from dominfer.logic.action import Action
 from dominfer.logic.atoms import Atom, LiftedAtom
-from dominfer.logic.classifiers import PREDICATE_REGISTRY, register_predicate
 from dominfer.logic.domain import Domain
+from dominfer.logic.registry import DOMINFER, registry
 from dominfer.logic.scene import ObjectState, SceneArrays
 from dominfer.logic.terms import Parameter
 from dominfer.logic.vocabulary import (
-    ACTION_REGISTRY,
     PredicateSeries,
     Vocabulary,
-    register_action,
     true_atoms,
 )
 
@@ -91,8 +89,8 @@ def test_default_holds_every_predicate_and_action_with_its_signature(vocab: Voca
     assert vocab.action_names == tuple(sorted(ACTIONS))
     for name, params in ACTIONS.items():
         assert vocab.action(name) == Action(name, _signature(params)), name
-    assert set(PREDICATE_REGISTRY) == set(predicates)
-    assert set(ACTION_REGISTRY) == set(ACTIONS)
+    assert set(registry().predicates) == set(predicates)
+    assert set(registry().actions) == set(ACTIONS)
 
 
 def test_default_parameter_values(vocab: Vocabulary) -> None:
@@ -219,22 +217,22 @@ def test_fingerprint_changes_with_predicates_actions_and_classifiers(vocab: Voca
 
 
 def test_registering_twice_or_mismatched_is_refused() -> None:
-    with pytest.raises(LogicError, match="registered twice"):
-        register_predicate("on", parameters=())(lambda scene, args: np.zeros((1, 0), bool))
-    with pytest.raises(LogicError, match="registered twice"):
-        register_action("pick", (("o", "movable"),))
+    with pytest.raises(PluginError, match="predicate 'on' is registered twice: by plugin 'domin"):
+        DOMINFER.predicate("on", parameters=())(lambda scene, args: np.zeros((1, 0), bool))
+    with pytest.raises(PluginError, match="action 'pick' is registered twice"):
+        DOMINFER.action("pick", (("o", "movable"),))
 
     def classify(scene: SceneArrays, args: np.ndarray, *, tol: float) -> np.ndarray:
         """A classifier whose keyword parameters do not match its registration."""
         return np.zeros((scene.num_steps, len(args)), dtype=bool)
 
-    with pytest.raises(LogicError, match="keyword parameters"):
-        register_predicate("zz_test", parameters=(("a", "movable"),), margin=0.1)(classify)
-    with pytest.raises(UnknownNameError, match="teapot"):
-        register_predicate("zz_test", parameters=(("a", "teapot"),), tol=0.1)(classify)
-    with pytest.raises(UnknownNameError, match="teapot"):
-        register_action("zz_test", (("o", "teapot"),))
-    assert "zz_test" not in PREDICATE_REGISTRY and "zz_test" not in ACTION_REGISTRY
+    with pytest.raises(PluginError, match="keyword parameters"):
+        DOMINFER.predicate("zz_test", parameters=(("a", "movable"),), margin=0.1)(classify)
+    with pytest.raises(PluginError, match="type 'teapot', which does not exist"):
+        DOMINFER.predicate("zz_test", parameters=(("a", "teapot"),), tol=0.1)(classify)
+    with pytest.raises(PluginError, match="teapot"):
+        DOMINFER.action("zz_test", (("o", "teapot"),))
+    assert "zz_test" not in registry().predicates and "zz_test" not in registry().actions
 
 
 # --- groundings and evaluation -----------------------------------------------------------------

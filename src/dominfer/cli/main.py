@@ -1,11 +1,14 @@
 """``dominfer``: one console entry point with a command per stage.
 
-Exit codes: 0 ok, 1 failure (bad input, no plan, a stage failed), 2 usage error.
+Exit codes: 0 ok, 1 failure (bad input, no plan, a stage failed), 2 usage error. ``--plugin
+FILE|MODULE`` (repeatable) loads a plugin before any command runs; it may stand anywhere on the
+command line (:func:`plugin_first` moves it in front of the command).
 """
 
 from __future__ import annotations
 
 import sys
+from collections.abc import Sequence
 
 import typer
 
@@ -32,6 +35,8 @@ app = typer.Typer(
     name="dominfer",
     help="Infer PDDL planning domains for task and motion planning from recorded demonstrations."
     "\n\nAn option that takes several values is repeated (-t stacking -t hanoi). "
+    "--plugin FILE.py|MODULE loads a plugin of your own object types, predicates, actions, "
+    "skills and tasks (repeatable; before or after the command). "
     "Exit codes: 0 ok, 1 failure (an error: … line on standard error), 2 usage error.",
     no_args_is_help=True,
     add_completion=False,
@@ -63,14 +68,47 @@ def _root(
     version: bool = typer.Option(
         False, "--version", callback=_version, is_eager=True, help="Print the version and exit."
     ),
+    plugin: list[str] = typer.Option(
+        [],
+        "--plugin",
+        help="A plugin to load: a .py file or an installed module (repeatable; also "
+        "DOMINFER_PLUGINS and installed packages' dominfer.plugins entry points).",
+    ),
 ) -> None:
     """Infer PDDL planning domains for task and motion planning from demonstrations."""
+    if plugin:
+        from dominfer.logic.plugin_loading import load_plugins
+
+        load_plugins(plugin)
+
+
+def plugin_first(argv: Sequence[str]) -> list[str]:
+    """``argv`` with every ``--plugin X`` (or ``--plugin=X``) moved in front of the command, so
+    that the option works on every command (everything after ``--`` is left as it is)."""
+    head: list[str] = []
+    rest: list[str] = []
+    i = 0
+    while i < len(argv):
+        arg = argv[i]
+        if arg == "--":
+            rest += argv[i:]
+            break
+        if arg == "--plugin" and i + 1 < len(argv):
+            head += [arg, argv[i + 1]]
+            i += 2
+            continue
+        if arg.startswith("--plugin="):
+            head.append(arg)
+        else:
+            rest.append(arg)
+        i += 1
+    return [*head, *rest]
 
 
 def main() -> None:
     """Run the CLI; a :class:`DominferError` becomes a one-line message and exit code 1."""
     try:
-        app(standalone_mode=True)
+        app(args=plugin_first(sys.argv[1:]), standalone_mode=True)
     except DominferError as exc:  # raised outside a command (a callback)
         print_error(exc)
         sys.exit(1)

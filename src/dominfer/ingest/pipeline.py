@@ -18,6 +18,8 @@ from dominfer.ingest.atoms.trajectory import LogicalTrajectory, from_labels
 from dominfer.ingest.read.mcap_reader import ReaderConfig, read_log
 from dominfer.ingest.segment.segmentation import SegmentationConfig, segment
 from dominfer.ingest.tables import IngestedLog
+from dominfer.log_format import PLUGINS_EXTRA
+from dominfer.logic.plugin_loading import parse_plugins_text, require_plugins
 from dominfer.logic.vocabulary import Vocabulary
 
 OUTPUT_FILES = ("poses.parquet", "atoms.parquet", "trajectory.json")
@@ -81,6 +83,8 @@ def ingest(
     cfg = config or IngestConfig()
     vocab = vocabulary or Vocabulary.default()
     log = read_log(path, cfg.reader)
+    if log.scene.extra.get(PLUGINS_EXTRA):  # a recording of a plugin's task needs the plugin
+        require_plugins(parse_plugins_text(log.scene.extra.get(PLUGINS_EXTRA, "")), path)
     series = evaluate(log, vocab, cfg.series)
     if log.labelled and not cfg.ignore_labels:
         trajectory = from_labels(series, log.actions)

@@ -15,10 +15,10 @@ from dominfer.logic.classifiers import BoolArray
 from dominfer.logic.registry import DOMINFER
 from dominfer.logic.scene import IndexArray, SceneArrays
 
-# --- shared geometry ---------------------------------------------------------------------------
+# --- shared geometry (also offered to plugins' classifiers, see dominfer.plugins) --------------
 
 
-def _rests_on(
+def rests_on(
     scene: SceneArrays, upper: IndexArray, lower: IndexArray, z_tol: float, xy_margin: float
 ) -> BoolArray:
     """(T, G): ``upper[g]``'s bottom is within ``z_tol`` of ``lower[g]``'s top, its centre over
@@ -30,17 +30,31 @@ def _rests_on(
     return result
 
 
-def _rests_on_any(
+def rests_on_any(
     scene: SceneArrays, objects: IndexArray, fixture_type: str, z_tol: float, xy_margin: float
 ) -> BoolArray:
     """(T, G): ``objects[g]`` rests on some object of type ``fixture_type``."""
     out = np.zeros((scene.num_steps, len(objects)), dtype=np.bool_)
     for f in scene.indices_of_type(fixture_type):
-        out |= _rests_on(scene, objects, np.full_like(objects, f), z_tol, xy_margin)
+        out |= rests_on(scene, objects, np.full_like(objects, f), z_tol, xy_margin)
     return out
 
 
-def _inside_any(
+def inside(
+    scene: SceneArrays, inner: IndexArray, outer: IndexArray, z_tol: float, xy_margin: float
+) -> BoolArray:
+    """(T, G): ``inner[g]``'s centre lies in the box of ``outer[g]`` (footprint grown by
+    ``xy_margin``, top raised by ``z_tol``)."""
+    centre = scene.positions[:, inner]
+    offset = np.abs(centre[..., :2] - scene.positions[:, outer, :2])
+    over = (offset <= scene.half_extents[:, outer, :2] + xy_margin).all(axis=-1)
+    z = centre[..., 2]
+    between = (z >= scene.bottoms[:, outer]) & (z <= scene.tops[:, outer] + z_tol)
+    result: BoolArray = over & between
+    return result
+
+
+def inside_any(
     scene: SceneArrays, objects: IndexArray, fixture_type: str, z_tol: float, xy_margin: float
 ) -> BoolArray:
     """(T, G): ``objects[g]``'s centre lies in the box of some object of type ``fixture_type``
@@ -70,7 +84,7 @@ def _inside_any(
 )
 def on(scene: SceneArrays, args: IndexArray, *, z_tol: float, xy_margin: float) -> BoolArray:
     """a rests on top of b: a's bottom at b's top height, a's centre over b's footprint."""
-    return _rests_on(scene, args[:, 0], args[:, 1], z_tol, xy_margin)
+    return rests_on(scene, args[:, 0], args[:, 1], z_tol, xy_margin)
 
 
 @DOMINFER.predicate(
@@ -82,7 +96,7 @@ def on(scene: SceneArrays, args: IndexArray, *, z_tol: float, xy_margin: float) 
 )
 def on_table(scene: SceneArrays, args: IndexArray, *, z_tol: float, xy_margin: float) -> BoolArray:
     """a rests on a table: a's bottom at the table top height, a's centre over the table."""
-    return _rests_on_any(scene, args[:, 0], "table", z_tol, xy_margin)
+    return rests_on_any(scene, args[:, 0], "table", z_tol, xy_margin)
 
 
 @DOMINFER.predicate(
@@ -98,7 +112,7 @@ def clear(scene: SceneArrays, args: IndexArray, *, z_tol: float, xy_margin: floa
     n_obj, n_mov = len(objects), len(movables)
     upper = np.tile(movables, n_obj)
     lower = np.repeat(objects, n_mov)
-    resting = _rests_on(scene, upper, lower, z_tol, xy_margin)
+    resting = rests_on(scene, upper, lower, z_tol, xy_margin)
     resting = resting.reshape(scene.num_steps, n_obj, n_mov)
     resting &= movables[np.newaxis, np.newaxis, :] != objects[np.newaxis, :, np.newaxis]
     return np.logical_not(resting.any(axis=-1))
@@ -113,7 +127,7 @@ def clear(scene: SceneArrays, args: IndexArray, *, z_tol: float, xy_margin: floa
 )
 def in_region(scene: SceneArrays, args: IndexArray, *, z_tol: float, xy_margin: float) -> BoolArray:
     """a rests in region r: a's centre over r's footprint, a's bottom at r's surface height."""
-    return _rests_on(scene, args[:, 0], args[:, 1], z_tol, xy_margin)
+    return rests_on(scene, args[:, 0], args[:, 1], z_tol, xy_margin)
 
 
 @DOMINFER.predicate(
@@ -125,7 +139,7 @@ def in_region(scene: SceneArrays, args: IndexArray, *, z_tol: float, xy_margin: 
 )
 def in_sink(scene: SceneArrays, args: IndexArray, *, z_tol: float, xy_margin: float) -> BoolArray:
     """a's centre is inside the box of a sink."""
-    return _inside_any(scene, args[:, 0], "sink", z_tol, xy_margin)
+    return inside_any(scene, args[:, 0], "sink", z_tol, xy_margin)
 
 
 @DOMINFER.predicate(
@@ -137,7 +151,7 @@ def in_sink(scene: SceneArrays, args: IndexArray, *, z_tol: float, xy_margin: fl
 )
 def on_stove(scene: SceneArrays, args: IndexArray, *, z_tol: float, xy_margin: float) -> BoolArray:
     """a rests on the top surface of a stove."""
-    return _rests_on_any(scene, args[:, 0], "stove", z_tol, xy_margin)
+    return rests_on_any(scene, args[:, 0], "stove", z_tol, xy_margin)
 
 
 @DOMINFER.predicate(
@@ -149,7 +163,7 @@ def on_stove(scene: SceneArrays, args: IndexArray, *, z_tol: float, xy_margin: f
 )
 def in_bin(scene: SceneArrays, args: IndexArray, *, z_tol: float, xy_margin: float) -> BoolArray:
     """a's centre is inside the box of a bin."""
-    return _inside_any(scene, args[:, 0], "bin", z_tol, xy_margin)
+    return inside_any(scene, args[:, 0], "bin", z_tol, xy_margin)
 
 
 @DOMINFER.predicate(

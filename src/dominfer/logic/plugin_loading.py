@@ -93,7 +93,7 @@ def _key(spec: str) -> str:
 
 
 def _is_file_spec(spec: str) -> bool:
-    return spec.endswith(".py") or os.sep in spec or "/" in spec
+    return spec.endswith(".py") or os.sep in spec or "/" in spec or Path(spec).is_dir()
 
 
 def module_name_of(path: Path) -> str:
@@ -111,11 +111,14 @@ def _load(spec: str) -> tuple[str, ...]:
     before = set(registry().plugins)
     if _is_file_spec(spec):
         path = Path(key)
+        if path.is_dir() and (path / "__init__.py").is_file():
+            path = path / "__init__.py"  # a package's folder
         if not path.is_file():
             raise PluginError(
                 f"plugin file {path} does not exist",
                 file=path,
-                hint="give --plugin the path of a .py file or the name of an installed module",
+                hint="give --plugin the path of a .py file, of a package's folder, or the name "
+                "of an installed module",
             )
         name = module_name_of(path)
         _import(name, path, spec)
@@ -151,7 +154,10 @@ def _import(module: str, path: Path | None, spec: str) -> None:
         if path is None:
             importlib.import_module(module)
             return
-        loader_spec = importlib.util.spec_from_file_location(module, path)
+        package = [str(path.parent)] if path.name == "__init__.py" else None
+        loader_spec = importlib.util.spec_from_file_location(
+            module, path, submodule_search_locations=package
+        )
         if loader_spec is None or loader_spec.loader is None:
             raise PluginError(f"cannot import {path} as a Python module", file=path)
         loaded = importlib.util.module_from_spec(loader_spec)
@@ -252,3 +258,60 @@ def _concrete_type(type_name: str) -> str:
 def plugin_name(spec: str | Path) -> tuple[str, ...]:
     """The plugins a loaded ``spec`` registered (empty if it was not loaded)."""
     return _LOADED.get(_key(str(spec)), ())
+
+
+# --- which plugins made a file ------------------------------------------------------------------
+
+
+def plugins_for(task: str | None, types: Iterable[str]) -> tuple[tuple[str, str], ...]:
+    """(name, version) of the plugins (not dominfer's own) that registered ``task`` and the
+    object ``types``: what a recording of such a problem was made with."""
+    reg = registry()
+    owners = {reg.plugin_of("type", t) for t in types}
+    if task is not None:
+        owners.add(reg.plugin_of("task", task))
+    return reg.plugin_versions(owners)
+
+
+def plugins_text(plugins: Iterable[tuple[str, str]]) -> str:
+    """``name=version,…``, the form a log's scene records its plugins in."""
+    return ",".join(f"{name}={version}" for name, version in sorted(plugins))
+
+
+def parse_plugins_text(text: str) -> tuple[tuple[str, str], ...]:
+    """The (name, version) pairs of :func:`plugins_text`'s form; PluginError if it is not."""
+    pairs = []
+    for part in (p.strip() for p in text.split(",")):
+        if not part:
+            continue
+        name, sep, version = part.partition("=")
+        if not sep or not name or not version:
+            raise PluginError(f"{text!r} does not list plugins as name=version,…")
+        pairs.append((name, version))
+    return tuple(sorted(pairs))
+
+
+def require_plugins(plugins: Iterable[tuple[str, str]], what: str | Path) -> None:
+    """A :class:`PluginError` naming the plugins of ``plugins`` that are not loaded (or are
+    loaded at another version), which ``what`` (a file) was made with."""
+    reg = registry()
+    missing = [f"{n} {v}" for n, v in plugins if n not in reg.plugins]
+    other = [
+        f"{n} {v} (loaded: {reg.plugins[n].version})"
+        for n, v in plugins
+        if n in reg.plugins and reg.plugins[n].version != v
+    ]
+    if missing:
+        verb = "is" if len(missing) == 1 else "are"
+        raise PluginError(
+            f"made with plugin(s) {', '.join(missing)}, which {verb} not loaded",
+            file=what,
+            hint="load it with --plugin FILE.py|MODULE (or DOMINFER_PLUGINS), or install the "
+            "plugin's package",
+        )
+    if other:
+        raise PluginError(
+            f"made with plugin version(s) {', '.join(other)}",
+            file=what,
+            hint="load the version it was made with",
+        )

@@ -136,7 +136,9 @@ class TaskEntry:
                 "with reference_domain=PDDL_FILE; inference and evaluation of an inferred "
                 "domain do not",
             )
-        return _parse_domain(self.reference_pddl, self.reference_source)
+        parsed = _parse_domain(self.reference_pddl, self.reference_source)
+        # the domain may declare only the types it names: problems hold the others too
+        return _with_types(parsed, registry().types)
 
 
 @functools.lru_cache(maxsize=64)
@@ -144,6 +146,25 @@ def _parse_domain(text: str, source: str) -> Domain:
     from dominfer.logic.pddl_io import domain_from_pddl
 
     return domain_from_pddl(text, source)
+
+
+@functools.lru_cache(maxsize=64)
+def _with_types(domain: Domain, types: TypeHierarchy) -> Domain:
+    from dominfer.logic.domain import Domain
+
+    if domain.types == types:
+        return domain
+    for t in domain.types.types:
+        if (
+            t.name not in types
+            or types.ancestors(t.name)[1:2] != domain.types.ancestors(t.name)[1:2]
+        ):
+            raise PluginError(
+                f"the reference domain of {domain.name!r} declares type {t.name!r} with another "
+                "parent than the registered type",
+                hint="declare the types as the plugins register them",
+            )
+    return Domain(domain.name, types, domain.predicates, domain.actions)
 
 
 @dataclass
@@ -207,7 +228,8 @@ class Registry:
 
     # --- registration (through Plugin) ----------------------------------------------------------
 
-    def _claim(self, plugin: PluginInfo, kind: str, name: str, known: Mapping[str, object]) -> None:
+    def _free(self, plugin: PluginInfo, kind: str, name: str, known: Mapping[str, object]) -> None:
+        """A PluginError unless ``name`` is free among the ``kind`` registrations ``known``."""
         if name in known:
             first = self.plugin_of(kind, name)
             raise PluginError(
@@ -215,6 +237,10 @@ class Registry:
                 plugin=plugin.name,
                 hint=f"rename the {kind} in one of them",
             )
+
+    def _claim(self, plugin: PluginInfo, kind: str, name: str, known: Mapping[str, object]) -> None:
+        """Record that ``plugin`` registers ``kind`` ``name`` (checked free)."""
+        self._free(plugin, kind, name, known)
         self.owner[(kind, name)] = plugin.name
         self.generation += 1
 
@@ -338,6 +364,7 @@ class Plugin:
         (default: whether it descends from ``fixture``); ``mass`` in kg (default 0.1 for a
         movable, 0 for a fixture)."""
         reg = self._registry
+        reg._free(self.info, "type", name, reg.object_types)
         try:
             check_name(name, "type")
         except LogicError as exc:
@@ -417,6 +444,7 @@ class Plugin:
     ) -> PredicateSpec:
         """:meth:`predicate` without the decorator; the registered spec."""
         reg = self._registry
+        reg._free(self.info, "predicate", name, reg.predicates)
         where = f"predicate {name!r}"
         try:
             predicate = Predicate(name, tuple(Parameter(p, t) for p, t in parameters))
@@ -484,6 +512,7 @@ class Plugin:
         it. Without ``effect`` segmentation never names it (labelled demos still can).
         """
         reg = self._registry
+        reg._free(self.info, "action", name, reg.actions)
         try:
             action = Action(name, tuple(Parameter(p, t) for p, t in parameters))
         except LogicError as exc:
@@ -578,6 +607,7 @@ class Plugin:
     ) -> TaskEntry:
         """:meth:`task` without the decorator; the registered entry."""
         reg = self._registry
+        reg._free(self.info, "task", info.name, reg.tasks)
         pddl, source = None, ""
         if isinstance(reference_domain, Path) or (
             isinstance(reference_domain, str) and "(" not in reference_domain

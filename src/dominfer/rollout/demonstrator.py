@@ -20,6 +20,7 @@ from dominfer.errors import SimError
 from dominfer.log_format import (
     GRIPPER_FRAME,
     GRIPPER_WIDTH,
+    PLUGINS_EXTRA,
     ActionLabel,
     PropertySample,
     SceneInfo,
@@ -29,6 +30,7 @@ from dominfer.logic.action import GroundAction, State
 from dominfer.logic.action_names import skill_action
 from dominfer.logic.geometry import quaternion_multiply
 from dominfer.logic.plan import Plan
+from dominfer.logic.plugin_loading import plugins_for, plugins_text
 from dominfer.logic.task_problem import TaskProblem
 from dominfer.logic.tasks import sample_problem, task
 from dominfer.logic.vocabulary import Vocabulary
@@ -117,12 +119,17 @@ class DemoResult:
 
 
 def scene_info(problem: TaskProblem, extra: dict[str, str] | None = None) -> SceneInfo:
-    """The ``dominfer.scene`` metadata of a problem."""
+    """The ``dominfer.scene`` metadata of a problem; its ``extra`` names the plugins (other than
+    dominfer's own) whose task and object types it has."""
+    facts = dict(extra or {})
+    plugins = plugins_for(problem.task, (o.type for o in problem.objects))
+    if plugins:
+        facts[PLUGINS_EXTRA] = plugins_text(plugins)
     return SceneInfo(
         tuple(SceneObject(o.name, o.type, o.size, o.color, o.fixture) for o in problem.objects),
         task=problem.task,
         seed=problem.seed,
-        extra=extra or {},
+        extra=facts,
     )
 
 

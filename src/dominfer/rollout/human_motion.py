@@ -20,11 +20,12 @@ import numpy as np
 
 from dominfer.errors import SimError
 from dominfer.ingest.capture.rigid import matrix_to_quaternion
-from dominfer.log_format import SceneInfo, SceneObject
+from dominfer.log_format import SceneInfo
 from dominfer.logic.action import GroundAction
 from dominfer.logic.geometry import ArrayPose, FloatArray, Pose, quaternion_multiply
 from dominfer.logic.object_models import PEG_HEIGHT
 from dominfer.logic.task_problem import TaskProblem
+from dominfer.rollout.demonstrator import scene_info
 from dominfer.rollout.human_plan import Placements, changed_property, grasps, releases
 
 START_NS = 1_700_000_000 * 10**9
@@ -128,12 +129,7 @@ class HumanMotion:
 
     def scene_info(self) -> SceneInfo:
         """The scene of the recording (objects, task and seed)."""
-        objects = tuple(
-            SceneObject(o.name, o.type, o.size, o.color, o.fixture) for o in self.problem.objects
-        )
-        return SceneInfo(
-            objects, self.problem.task, self.problem.seed, {"source": "dominfer human generator"}
-        )
+        return scene_info(self.problem, {"source": "dominfer human generator"})
 
     def fixture_poses(self) -> dict[str, Pose]:
         """The world pose of every fixture (nothing tracks them)."""

@@ -10,7 +10,14 @@ from math import hypot
 
 import numpy as np
 
-from dominfer.logic.object_models import WORKSPACE_RADIUS, WORKSPACE_X, WORKSPACE_Y, support_height
+from dominfer.logic.object_models import (
+    WORKSPACE_RADIUS,
+    WORKSPACE_X,
+    WORKSPACE_Y,
+    Shape,
+    model,
+    support_height,
+)
 from dominfer.sim.world import World
 
 GAP = 0.03  # m kept free between footprints: room for the fingers
@@ -65,9 +72,10 @@ def area_spot(world: World, held: str, area: str, rng: np.random.Generator) -> S
     spec = world.obj(area).spec
     z = world.bottom(area) + support_height(spec.type, spec.size)
     # Keep the object's whole footprint inside, walls included, where the area allows it.
-    wall = 0.012 if spec.type in ("sink", "bin") else 0.0
+    tray = model(spec.type).shape is Shape.TRAY  # the sink, the bin, a plugin's bowl
+    wall = 0.012 if tray else 0.0
     mx, my = max(ahx - hx - wall, 0.0), max(ahy - hy - wall, 0.0)
-    if spec.type in ("sink", "bin", "stove"):  # a 3×3 grid that leaves the fingers room
+    if tray or spec.type == "stove":  # a 3×3 grid that leaves the fingers room
         mx, my = min(mx, TRAY_SPACING), min(my, TRAY_SPACING)
     # Corners first, then edges, then the centre: the order that packs the most objects.
     candidates = [(ax + i * mx, ay + j * my) for i in (-1, 0, 1) for j in (-1, 0, 1)]

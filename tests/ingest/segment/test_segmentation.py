@@ -15,9 +15,9 @@ from dominfer.ingest.atoms.series import SeriesConfig, evaluate
 from dominfer.ingest.capture.tracker import import_poses
 from dominfer.ingest.scene.scene_file import read_scene, reader_config
 from dominfer.ingest.segment.segmentation import (
-    EFFECT_REGISTRY,
     GRIPPER_PREDICATES,
     SegmentationConfig,
+    effects,
     name_change,
     segment,
 )
@@ -50,7 +50,7 @@ TYPES = {
     "table": "table",
     "sink": "sink",
 }
-EFFECTS = tuple(EFFECT_REGISTRY.values())
+EFFECTS = tuple(effects().values())
 ALL = frozenset(VOCAB.predicate_names)
 
 
@@ -120,7 +120,7 @@ def test_without_a_gripper_the_hand_is_not_evidence() -> None:
 
 
 def test_the_registry_fits_the_vocabulary() -> None:
-    for name, effect in EFFECT_REGISTRY.items():
+    for name, effect in effects().items():
         action = VOCAB.action(name)
         assert effect.arity == action.arity, name
         assert any(c.key for c in effect.changes), name

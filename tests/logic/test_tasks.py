@@ -1,3 +1,5 @@
+"""The tasks at the logic level: the twelve without a simulator, their entries, their problems."""
+
 from __future__ import annotations
 
 import subprocess
@@ -6,20 +8,22 @@ import sys
 import pytest
 
 from dominfer.errors import LogicError, UnknownNameError
-from dominfer.logic import task_catalogue
-from dominfer.logic.task_catalogue import TASK_CATALOGUE, TaskInfo, add_task, is_composed, task_info
+from dominfer.logic.task_catalogue import TaskInfo
+from dominfer.logic.tasks import TASKS, is_composed, sample_problem, task, task_info
 
 
 def test_the_twelve_tasks_are_there_without_the_simulator() -> None:
     code = (
-        "import sys; from dominfer.logic.task_catalogue import TASK_CATALOGUE; "
-        "print(len(TASK_CATALOGUE), any(m.startswith('dominfer.sim') for m in sys.modules))"
+        "import sys; from dominfer.logic.tasks import TASKS, sample_problem; "
+        "sample_problem('cooking', 3, 0); "
+        "print(len(TASKS), any(m.startswith(('dominfer.sim', 'pybullet')) for m in sys.modules))"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.split() == ["12", "False"]
-    composed = {n for n, t in TASK_CATALOGUE.items() if t.composed}
+    composed = {n for n, t in TASKS.items() if t.composed}
     assert composed == {"unpack_and_cook", "cook_and_plate", "labeling"}
     assert task_info("stacking").max_objects == 12 and task_info("hanoi").min_objects == 2
+    assert task("hanoi").reference_domain().name == "hanoi"
 
 
 def test_is_composed_counts_unknown_tasks_as_basic() -> None:
@@ -32,13 +36,9 @@ def test_an_unknown_name_lists_the_known_ones() -> None:
         task_info("juggling")
 
 
-def test_a_new_task_is_added_once(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(task_catalogue, "_TASKS", dict(task_catalogue._TASKS))
-    info = TaskInfo("juggling", "Keep three balls in the air.", min_objects=3, max_objects=3)
-    assert add_task(info) is info and task_info("juggling") == info
-    assert add_task(TaskInfo("juggling", "Keep three balls in the air.", False, 3, 3)) == info
-    with pytest.raises(LogicError, match="in the catalogue already"):
-        add_task(TaskInfo("stacking", "Something else."))
+def test_object_counts_outside_the_task_s_range_are_refused() -> None:
+    with pytest.raises(LogicError, match="task stacking takes 2 to 12 objects, got 13"):
+        sample_problem("stacking", 13, 0)
 
 
 def test_an_entry_checks_its_fields() -> None:

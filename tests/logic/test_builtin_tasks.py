@@ -5,15 +5,14 @@ from math import hypot
 
 import pytest
 
-from dominfer.errors import SimError, UnknownNameError
+from dominfer.errors import LogicError, UnknownNameError
 from dominfer.logic import Atom
 from dominfer.logic.object_models import WORKSPACE_RADIUS
-from dominfer.logic.task_catalogue import TASK_CATALOGUE
+from dominfer.logic.registry import registry
 from dominfer.logic.tasks import (
     MAX_OBJECTS,
     PAPER_MAX_OBJECTS,
     TASKS,
-    reference_domain,
     sample_problem,
     task,
 )
@@ -34,10 +33,11 @@ def test_the_twelve_tasks() -> None:
         task("juggling")
 
 
-def test_every_task_of_the_catalogue_has_a_sampler_and_is_its_entry() -> None:
-    assert list(TASKS) == list(TASK_CATALOGUE)
+def test_every_task_is_the_registry_s_entry_of_dominfer_s_plugin() -> None:
+    assert list(TASKS) == list(registry().tasks)
     for name, t in TASKS.items():
-        assert t.info is TASK_CATALOGUE[name] and t.description == t.info.description
+        assert t is registry().task(name) and t.description == t.info.description
+        assert t.plugin == "dominfer" and t.reference_pddl is not None
 
 
 def test_same_seed_same_problem_other_seed_other_problem() -> None:
@@ -105,18 +105,18 @@ def test_initial_states_as_the_classifiers_see_them() -> None:
 
 
 def test_object_count_is_checked() -> None:
-    with pytest.raises(SimError, match="2 to 12 objects, got 13"):
+    with pytest.raises(LogicError, match="2 to 12 objects, got 13"):
         sample_problem("stacking", 13, 0)
-    with pytest.raises(SimError, match="2 to 9 objects, got 10"):
+    with pytest.raises(LogicError, match="2 to 9 objects, got 10"):
         sample_problem("washing", 10, 0)  # the sink holds nine
-    with pytest.raises(SimError, match="got 1"):
+    with pytest.raises(LogicError, match="got 1"):
         sample_problem("hanoi", 1, 0)
 
 
 def test_reference_domains_use_the_vocabulary() -> None:
     vocab = Vocabulary.default()
     for t in TASKS.values():
-        domain = reference_domain(t.oracle)
+        domain = t.reference_domain()
         assert domain.types == vocab.types
         for predicate in domain.predicates:
             assert predicate == vocab.predicate(predicate.name)
