@@ -103,3 +103,32 @@ def _no_home_writes(tmp_path_factory: pytest.TempPathFactory) -> Iterator[None]:
             os.environ.pop(key, None)
         else:
             os.environ[key] = value
+
+
+EXAMPLE_PLUGIN = Path(__file__).resolve().parents[1] / "examples" / "fruit_bowl" / "fruit_bowl"
+"""The example plugin's package folder (``examples/fruit_bowl``), for ``--plugin``."""
+
+
+@pytest.fixture
+def isolated_registry(monkeypatch: pytest.MonkeyPatch) -> Iterator[None]:
+    """What a test registers or loads (plugins, their modules, DOMINFER_PLUGINS) is undone after
+    it, so that no other test sees its types, predicates, actions, skills or tasks."""
+    import sys
+
+    from dominfer.logic import plugin_loading
+    from dominfer.logic.registry import registry
+
+    reg = registry()
+    saved = reg.snapshot()
+    loaded, checked = dict(plugin_loading._LOADED), set(plugin_loading._CHECKED)
+    modules = set(sys.modules)
+    monkeypatch.setenv(plugin_loading.ENV_VAR, os.environ.get(plugin_loading.ENV_VAR, ""))
+    yield
+    reg.restore(saved)
+    plugin_loading._LOADED.clear()
+    plugin_loading._LOADED.update(loaded)
+    plugin_loading._CHECKED.clear()
+    plugin_loading._CHECKED.update(checked)
+    for name in set(sys.modules) - modules:
+        if name.startswith(("dominfer_plugin_", "fruit_bowl", "bad_plugin")):
+            del sys.modules[name]

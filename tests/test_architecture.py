@@ -144,8 +144,8 @@ def test_ingest_imports_neither_the_simulator_nor_torch() -> None:
 def test_the_checker_finds_the_old_cycle_and_lazy_imports(tmp_path: Path) -> None:
     old = {
         "dominfer.sim.demonstrator": {"dominfer.planning", "dominfer.sim.world"},
-        "dominfer.planning.tamp": {"dominfer.logic.tasks"},
-        "dominfer.inference.validation": {"dominfer.logic.tasks"},
+        "dominfer.planning.tamp": {"dominfer.sim.tasks"},
+        "dominfer.inference.validation": {"dominfer.sim.tasks"},
     }
     assert violations(old) == [
         "dominfer.sim.demonstrator imports dominfer.planning, a package above its own"
@@ -165,15 +165,15 @@ def test_the_checker_finds_the_old_cycle_and_lazy_imports(tmp_path: Path) -> Non
 def test_the_checker_finds_a_model_that_runs_in_the_world() -> None:
     old = {
         "dominfer.models.bc.closed_loop": {"dominfer.sim.world", "dominfer.models.bc.policy"},
-        "dominfer.models.training": {"dominfer.logic.tasks", "dominfer.datasets.graphs"},
+        "dominfer.models.training": {"dominfer.sim.tasks", "dominfer.datasets.graphs"},
         "dominfer.models.bc.train": {"dominfer.rollout.policy_run", "dominfer.logic"},
-        "dominfer.inference.validation": {"dominfer.logic.tasks", "dominfer.models"},
+        "dominfer.inference.validation": {"dominfer.sim.tasks", "dominfer.models"},
     }
     assert violations(old) == [
         "dominfer.models.bc.closed_loop imports dominfer.sim.world: models never imports sim",
         "dominfer.models.bc.train imports dominfer.rollout.policy_run: models never imports "
         "rollout",
-        "dominfer.models.training imports dominfer.logic.tasks: models never imports sim",
+        "dominfer.models.training imports dominfer.sim.tasks: models never imports sim",
     ]
 
 

@@ -414,7 +414,9 @@ def test_exit_codes_map_to_statuses(code: int, status: PlanStatus, words: str) -
 
 # --- the warm worker ---------------------------------------------------------------------------
 
-REFERENCE_BLOCKSWORLD = Path(fd_worker.__file__).parents[1] / "sim" / "domains" / "blocksworld.pddl"
+REFERENCE_BLOCKSWORLD = (
+    Path(fd_worker.__file__).parents[1] / "logic" / "domains" / "blocksworld.pddl"
+)
 
 # The simulator's blocksworld: a type hierarchy and negative preconditions.
 SIM_PROBLEM = """(define (problem three) (:domain blocksworld)

@@ -172,17 +172,17 @@ def test_the_motion_planner_is_a_checked_option() -> None:
 def test_full_fidelity_validation_plans_with_the_chosen_motion_planner(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
-    from dominfer.sim import skills
+    from dominfer.sim import primitives
     from dominfer.sim.world import Fidelity
 
-    real = skills.plan_path
+    real = primitives.plan_path
     used: list[str] = []
 
     def spy(*args: object, **kwargs: object) -> object:  # the real planner, watched
         used.append(str(kwargs.get("planner")))
         return real(*args, **kwargs)  # type: ignore[arg-type]
 
-    monkeypatch.setattr(skills, "plan_path", spy)
+    monkeypatch.setattr(primitives, "plan_path", spy)
     problem = sample_problem("stacking", 2, 3)
     domain = task("stacking").reference_domain()
     for planner in ("rrtconnect", "bitstar"):

@@ -117,7 +117,7 @@ def test_the_scene_file_and_an_unknown_task(stacking: Placements, tmp_path: Path
     scene = read_scene(demo.scene_file)
     assert scene.task == "stacking" and scene.seed == 1
     assert [o.name for o in scene.objects] == [o.name for o in stacking.problem.objects]
-    with pytest.raises(SimError, match="held pen"):
+    with pytest.raises(SimError, match="held tool"):
         place_objects("painting", 3, 0)
     with pytest.raises(SimError, match="placements are of"):
         record_human_demo("stacking", 2, 1, tmp_path / "e.mcap", placements=stacking)

@@ -12,7 +12,7 @@ from dominfer.logic.registry import registry
 from dominfer.logic.tasks import sample_problem, task
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.planning import solve
-from dominfer.sim import skills
+from dominfer.sim import primitives
 from dominfer.sim.motion import MotionResult, plan_path
 from dominfer.sim.skills import SkillFailure, SkillRunner
 from dominfer.sim.world import Fidelity, World
@@ -177,7 +177,7 @@ def test_the_runner_names_the_motion_planner(monkeypatch: pytest.MonkeyPatch) ->
         asked.append(kwargs["planner"])
         return plan_path(*args, **kwargs)
 
-    monkeypatch.setattr(skills, "plan_path", spy)
+    monkeypatch.setattr(primitives, "plan_path", spy)
     with World(sample_problem("stacking", 3, seed=1), Fidelity.FULL) as world:
         runner = SkillRunner(world, np.random.default_rng(0), motion_planner="bitstar")
         assert runner.execute(act("pick(block0)")).success
@@ -195,3 +195,57 @@ def test_a_disk_does_not_rest_on_a_smaller_one() -> None:
         assert result.failure is SkillFailure.PRECONDITION
         assert "would overhang disk0" in result.message
         assert runner.execute(act("stack(disk1,peg_c)")).success
+
+
+# --- a plugin's skills -------------------------------------------------------------------------
+
+
+@pytest.mark.usefixtures("isolated_registry")
+def test_a_plugin_skill_composes_the_primitives_and_fails_through_them(
+    stacking: tuple[World, SkillRunner],
+) -> None:
+    from dominfer.plugins import Motion, Plugin
+
+    p = Plugin("zz_skills", version="1")
+    p.action("zz_lift", [("o", "movable")])
+    p.action("zz_refuse", [("o", "movable")])
+
+    @p.skill("zz_lift")
+    def zz_lift(m: Motion, o: str) -> None:
+        m.pick(o)
+        m.place_on_table(o)
+
+    @p.skill("zz_refuse")
+    def zz_refuse(m: Motion, o: str) -> None:
+        m.fail(SkillFailure.NO_PLACEMENT, f"nowhere to put {o}")
+
+    world, runner = stacking
+    before = snapshot(world)
+    assert runner.execute(act("zz_lift(block0)")).success
+    assert snapshot(world)["block0"] != before["block0"]
+    refused = runner.execute(act("zz_refuse(block1)"))
+    assert (
+        refused.failure is SkillFailure.NO_PLACEMENT and refused.message == "nowhere to put block1"
+    )
+
+
+@pytest.mark.usefixtures("isolated_registry")
+def test_a_plugin_skill_that_raises_something_else_names_the_plugin(
+    stacking: tuple[World, SkillRunner],
+) -> None:
+    from dominfer.plugins import Motion, Plugin
+
+    p = Plugin("zz_broken", version="1")
+    p.action("zz_oops", [("o", "movable")])
+
+    @p.skill("zz_oops")
+    def zz_oops(m: Motion, o: str) -> None:
+        raise ValueError(f"cannot reach {o}")
+
+    world, runner = stacking
+    before = snapshot(world)
+    with pytest.raises(SimError, match=r"the skill of zz_oops\(block0\) \(plugin 'zz_broken'\) "
+                       r"raised ValueError: cannot reach block0; a skill that cannot run calls "
+                       r"motion.fail"):  # fmt: skip
+        runner.execute(act("zz_oops(block0)"))
+    assert snapshot(world) == before  # the world is as it was

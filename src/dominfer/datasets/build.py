@@ -414,6 +414,7 @@ def _assemble(
         created=dt.datetime.now(dt.UTC).isoformat(timespec="seconds"),
         dominfer_version=__version__,
         vocabulary_fingerprint=vocab.fingerprint(),
+        plugins=vocab.plugins(),
         build=build_info,
         files=tuple(files),
         sources=tuple(sources),

@@ -195,6 +195,9 @@ class Manifest:
     stats: Mapping[str, Any] = field(default_factory=dict)  # timings, never fingerprinted
     fingerprint: str = ""
     format: str = DATASET_FORMAT
+    # (name, version) of the plugins (not dominfer's own) of the vocabulary that labelled it;
+    # the vocabulary fingerprint covers them, this names them for a reader that lacks one
+    plugins: tuple[tuple[str, str], ...] = ()
 
     def __post_init__(self) -> None:
         for path in (*(f.path for f in self.files), *(s.path for s in self.sources)):
@@ -235,6 +238,7 @@ class Manifest:
                 "sources": [s.to_dict() for s in self.sources],
                 "skipped": [dict(s) for s in self.skipped],
                 "stats": dict(self.stats),
+                **({"plugins": [list(p) for p in self.plugins]} if self.plugins else {}),
             },
             indent=2,
             allow_nan=False,
@@ -280,6 +284,7 @@ class Manifest:
                 stats=dict(data.get("stats", {})),
                 fingerprint=str(data["fingerprint"]),
                 format=str(fmt),
+                plugins=tuple((str(n), str(v)) for n, v in data.get("plugins", [])),
             )
         except KeyError as exc:
             raise DatasetError(f"missing key {exc}", file=source) from None

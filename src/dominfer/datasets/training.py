@@ -23,6 +23,7 @@ from dominfer.datasets.graphs import ProblemGraphs, problem_graphs
 from dominfer.datasets.splits import Split
 from dominfer.errors import DatasetError
 from dominfer.logic.atoms import Atom
+from dominfer.logic.plugin_loading import require_plugins
 from dominfer.logic.vocabulary import Vocabulary
 
 
@@ -36,6 +37,7 @@ def load_training_view(
     vocab = vocabulary or Vocabulary.default()
     chosen = Split.parse(split) if isinstance(split, str) else split
     dataset = Dataset.open(root, ref)
+    require_plugins(dataset.manifest.plugins, dataset.path / "manifest.json")
     if dataset.manifest.vocabulary_fingerprint != vocab.fingerprint():
         raise DatasetError(
             "the dataset was labelled with another vocabulary",

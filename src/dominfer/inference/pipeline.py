@@ -199,6 +199,7 @@ def infer(
         demos=[r.trajectory.source for r in ingested],
         problems=problems,
         model=model,
+        plugins=vocab.plugins(),
     )
     return InferenceResult(task, tuple(ingested), tuple(problems), scores, found, report)
 

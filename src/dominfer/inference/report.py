@@ -113,6 +113,8 @@ class InferenceReport:
     # The prior's model, for a prior that reads one (gat): folder ("default": the one shipped),
     # dataset, dataset_fingerprint, weights_sha256. Empty for the others.
     model: Mapping[str, str] = field(default_factory=dict)
+    # (name, version) of the plugins (not dominfer's own) of the vocabulary it was inferred in
+    plugins: tuple[tuple[str, str], ...] = ()
     source: str = field(default="", compare=False)  # the file it was read from, if any
 
     def __post_init__(self) -> None:
@@ -131,6 +133,7 @@ class InferenceReport:
         demos: Sequence[str],
         problems: Sequence[TaskProblem],
         model: Mapping[str, str] | None = None,
+        plugins: Sequence[tuple[str, str]] = (),
     ) -> InferenceReport:
         """The report of a search ``result`` on the validation ``problems``, in their order."""
         start = top_domain_set(scores)
@@ -188,6 +191,7 @@ class InferenceReport:
                 for i, problem in enumerate(problems)
             ),
             model=dict(model or {}),
+            plugins=tuple(plugins),
         )
 
     # --- JSON ---------------------------------------------------------------------------------
@@ -218,6 +222,8 @@ class InferenceReport:
         }
         if self.model:
             value["model"] = dict(self.model)
+        if self.plugins:
+            value["plugins"] = [list(p) for p in self.plugins]
         if self.validation is not None:
             value["validation"] = [
                 {
@@ -307,6 +313,7 @@ class InferenceReport:
             ),
             totals=r.record(Totals, data.get("totals", {}), "totals", _totals),
             model={str(k): str(v) for k, v in r.get("model", dict, {}).items()},
+            plugins=tuple((str(n), str(v)) for n, v in r.get("plugins", list, [])),
             validation=None
             if raw_validation is None
             else tuple(

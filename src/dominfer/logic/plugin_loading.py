@@ -30,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-from dominfer.errors import DominferError, LogicError, PluginError
+from dominfer.errors import DominferError, PluginError
 from dominfer.logic.registry import BUILTIN, PluginInfo, registry
 
 ENTRY_POINT_GROUP = "dominfer.plugins"
@@ -81,7 +81,7 @@ def _entry_point_spec(ep: importlib.metadata.EntryPoint) -> str:
 def _remember(spec: str) -> None:
     key = _key(spec)
     current = [s for s in os.environ.get(ENV_VAR, "").split(os.pathsep) if s]
-    if key not in (_key(s) for s in current):
+    if _module_of(key)[0] not in (_module_of(s)[0] for s in current):
         os.environ[ENV_VAR] = os.pathsep.join([*current, key])
 
 
@@ -105,38 +105,41 @@ def module_name_of(path: Path) -> str:
 
 def _load(spec: str) -> tuple[str, ...]:
     """Import the plugin of ``spec``; the names of the plugins it registered."""
-    key = _key(spec)
-    if key in _LOADED:
-        return _LOADED[key]
+    module, path = _module_of(spec)
+    if module in _LOADED:
+        return _LOADED[module]
     before = set(registry().plugins)
-    if _is_file_spec(spec):
-        path = Path(key)
-        if path.is_dir() and (path / "__init__.py").is_file():
-            path = path / "__init__.py"  # a package's folder
-        if not path.is_file():
-            raise PluginError(
-                f"plugin file {path} does not exist",
-                file=path,
-                hint="give --plugin the path of a .py file, of a package's folder, or the name "
-                "of an installed module",
-            )
-        name = module_name_of(path)
-        _import(name, path, spec)
-    else:
-        _import(key, None, spec)
+    _import(module, path, spec)
     added = tuple(n for n in registry().plugins if n not in before)
     if not added:
-        owner = _registered_by(key)
+        owner = _registered_by(module)
         if owner is None:
             raise PluginError(
-                f"{spec} defines no dominfer plugin",
+                "it defines no dominfer plugin",
                 file=spec,
                 hint="create one with plugin = dominfer.plugins.Plugin(NAME, version=...) and "
                 "register through it",
             )
         added = owner
-    _LOADED[key] = added
+    _LOADED[module] = added
     return added
+
+
+def _module_of(spec: str) -> tuple[str, Path | None]:
+    """The module a spec imports, and its file (None for an importable module's name)."""
+    if not _is_file_spec(spec):
+        return spec, None
+    path = Path(spec).expanduser().resolve()
+    if path.is_dir() and (path / "__init__.py").is_file():
+        path = path / "__init__.py"  # a package's folder
+    if not path.is_file():
+        raise PluginError(
+            f"plugin file {path} does not exist",
+            file=path,
+            hint="give --plugin the path of a .py file, of a package's folder, or the name "
+            "of an installed module",
+        )
+    return module_name_of(path), path
 
 
 def _registered_by(module: str) -> tuple[str, ...] | None:
@@ -228,21 +231,22 @@ def check_plugin(name: str) -> None:
         rows = [[2 * k + i for k in range(arity)] for i in range(2)] if arity else [[]]
         args = np.array(rows, dtype=np.intp).reshape(len(rows), arity)
         try:
-            spec.evaluate(scene, args)
-        except LogicError as exc:
-            raise PluginError(
-                f"the classifier of predicate {pred!r} breaks the classifier contract: "
-                f"{exc.args[0] if exc.args else exc}",
-                plugin=name,
-                hint="return a numpy bool array of shape (T, G): one row per time step, one "
-                "column per grounding in args",
-            ) from None
+            values = np.asarray(spec.classifier(scene, args, **spec.params))
         except Exception as exc:
             raise PluginError(
                 f"the classifier of predicate {pred!r} raised {type(exc).__name__}: {exc} "
                 "on a scene of fitting objects",
                 plugin=name,
             ) from None
+        expected = (scene.num_steps, len(args))
+        if values.shape != expected or values.dtype != np.bool_:
+            raise PluginError(
+                f"the classifier of predicate {pred!r} breaks the classifier contract: it "
+                f"returned {values.dtype} {values.shape}, expected bool {expected}",
+                plugin=name,
+                hint="return a numpy bool array of shape (T, G): one row per time step, one "
+                "column per grounding in args",
+            )
     _CHECKED.add(name)
 
 
@@ -257,7 +261,7 @@ def _concrete_type(type_name: str) -> str:
 
 def plugin_name(spec: str | Path) -> tuple[str, ...]:
     """The plugins a loaded ``spec`` registered (empty if it was not loaded)."""
-    return _LOADED.get(_key(str(spec)), ())
+    return _LOADED.get(_module_of(str(spec))[0], ())
 
 
 # --- which plugins made a file ------------------------------------------------------------------

@@ -226,6 +226,31 @@ class Registry:
             )
         )
 
+    def snapshot(self) -> Registry:
+        """A copy of what is registered now, for :meth:`restore` (tests that load plugins)."""
+        return Registry(
+            dict(self.plugins),
+            dict(self.object_types),
+            dict(self.properties),
+            dict(self.predicates),
+            list(self.rests_on),
+            dict(self.actions),
+            dict(self.effects),
+            dict(self.skills),
+            dict(self.tasks),
+            dict(self.owner),
+            self.generation,
+        )
+
+    def restore(self, saved: Registry) -> None:
+        """Put back what :meth:`snapshot` saved (a later generation, so caches recompute)."""
+        generation = max(self.generation, saved.generation) + 1
+        for name in ("plugins", "object_types", "properties", "predicates", "actions",
+                     "effects", "skills", "tasks", "owner"):  # fmt: skip
+            setattr(self, name, type(getattr(saved, name))(getattr(saved, name)))
+        self.rests_on = list(saved.rests_on)
+        self.generation = generation
+
     # --- registration (through Plugin) ----------------------------------------------------------
 
     def _free(self, plugin: PluginInfo, kind: str, name: str, known: Mapping[str, object]) -> None:
