@@ -4,6 +4,7 @@ errors of a broken plugin, each naming what is wrong and where."""
 from __future__ import annotations
 
 import os
+import shutil
 import subprocess
 import sys
 import textwrap
@@ -146,11 +147,13 @@ def test_the_environment_variable_loads_plugins_in_a_new_process() -> None:
 
 @pytest.mark.slow
 def test_the_example_installed_as_a_package_is_loaded_by_its_entry_point(tmp_path: Path) -> None:
-    target = tmp_path / "site"
+    source, target = tmp_path / "source", tmp_path / "site"
+    # a copy: pip builds in the source folder (build/, *.egg-info), never in the checkout
+    shutil.copytree(EXAMPLE_PLUGIN.parent, source, ignore=shutil.ignore_patterns("__pycache__"))
     subprocess.run(
         [sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--no-build-isolation",
          "--disable-pip-version-check", "--no-index", "--target", str(target),
-         str(EXAMPLE_PLUGIN.parent)],
+         str(source)],
         check=True, capture_output=True,
     )  # fmt: skip
     assert (target / "fruit_bowl" / "fruit_bowl.pddl").is_file()
