@@ -326,8 +326,9 @@ def test_segment_free_sees_the_wall(
 
 # --- planning with OMPL ------------------------------------------------------------------------
 
-# Short budgets for bitstar: it plans for all of optimize_time_s, or all of max_iterations.
-FAST = {"rrtconnect": {}, "bitstar": {"optimize_time_s": 0.3}}
+# Short budgets for bitstar: it plans for all of optimize_time_s, or all of max_iterations. An
+# iteration budget, not a time budget, so that a loaded machine plans the same search.
+FAST = {"rrtconnect": {}, "bitstar": {"max_iterations": 200, "optimize_time_s": 60.0}}
 
 
 def length(result: MotionResult) -> float:
@@ -434,8 +435,9 @@ def test_optimize_time_stops_bitstar(
     result = plan_path(
         checker, q_a, q_b, rng=rng, planner="bitstar", max_iterations=10**9, optimize_time_s=0.2
     )
-    assert result.ok
+    # the clock stopped it (whether it found a path in 0.2 s depends on the machine's load)
     assert 0 < result.stats.iterations < 10**9
+    assert result.stats.time_s < 10.0
 
 
 @pytest.mark.parametrize("planner", PLANNERS)
