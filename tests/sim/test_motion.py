@@ -536,8 +536,7 @@ def test_plan_to_pose_reaches_the_pose_behind_the_wall(
         rng=np.random.default_rng(0),
         q_start=q_a,
         planner=planner,
-        max_iterations=500,
-        **FAST[planner],
+        **{**FAST[planner], "max_iterations": 500},
     )
     assert result.path is not None
     np.testing.assert_array_equal(result.path[0], q_a)
