@@ -2,9 +2,9 @@
 
 Ingest's rooms follow the stages a recording goes through:
 
-- :mod:`~dominfer.ingest.read`: containers and messages — :func:`read_log` turns a log
-  (Foxglove protobuf or JSON, ROS) into an :class:`~dominfer.ingest.tables.IngestedLog` in the
-  world frame;
+- :mod:`~dominfer.ingest.read`: containers and messages — :func:`read_log` turns a log (MCAP,
+  ROS 1 bags, rosbag2; Foxglove protobuf or JSON, ROS 1 or ROS 2 messages) into an
+  :class:`~dominfer.ingest.tables.IngestedLog` in the world frame;
 - :mod:`~dominfer.ingest.atoms`: series and atoms — :func:`evaluate` runs every classifier of
   the vocabulary on one clock (an :class:`AtomSeries`), :func:`from_labels` reads the logical
   trajectory off action labels;

@@ -15,7 +15,7 @@ from pathlib import Path
 from dominfer.atomic import atomic_folder
 from dominfer.ingest.atoms.series import AtomSeries, SeriesConfig, evaluate
 from dominfer.ingest.atoms.trajectory import LogicalTrajectory, from_labels
-from dominfer.ingest.read.mcap_reader import ReaderConfig, read_log
+from dominfer.ingest.read.mcap_reader import LogPaths, ReaderConfig, read_log
 from dominfer.ingest.segment.segmentation import SegmentationConfig, segment
 from dominfer.ingest.tables import IngestedLog
 from dominfer.logic.vocabulary import Vocabulary
@@ -61,6 +61,7 @@ class IngestResult:
         lines = [
             f"{log.source}: {duration:.1f} s, {len(log.scene.objects)} objects "
             f"({len(movables)} movable: {', '.join(movables)})",
+            f"  {self.read_line()}",
             f"  atoms that changed: {len(changed)} of {len(self.series.atoms)}",
             f"  actions: {len(steps)} ({how}): "
             + ", ".join(str(s.action) for s in steps[:8])
@@ -70,14 +71,26 @@ class IngestResult:
             lines.append(f"  warning: {warning}")
         return "\n".join(lines)
 
+    def read_line(self) -> str:
+        """What was read: the container, its files, the message encodings, the joints."""
+        log = self.log
+        files = len(log.files)
+        parts = f", {files} files" if files > 1 else ""
+        joints = log.joints.get_column("joint").n_unique()
+        joined = f"; {joints} joints" if joints else ""
+        encodings = ", ".join(log.encodings) or "none"
+        return f"read: {log.container}{parts}; encodings: {encodings}{joined}"
+
 
 def ingest(
-    path: str | Path,
+    path: LogPaths,
     config: IngestConfig | None = None,
     vocabulary: Vocabulary | None = None,
 ) -> IngestResult:
-    """Read ``path``, evaluate every classifier on it, and extract its logical trajectory
-    (from the action labels when the log has them, else by segmentation)."""
+    """Read the log at ``path`` (a file or folder, or the files of one recording: see
+    :func:`~dominfer.ingest.read.mcap_reader.read_log`), evaluate every classifier on it, and
+    extract its logical trajectory (from the action labels when the log has them, else by
+    segmentation)."""
     cfg = config or IngestConfig()
     vocab = vocabulary or Vocabulary.default()
     log = read_log(path, cfg.reader)

@@ -6,7 +6,8 @@
   object ``gripper``, property ``width``), sorted the same way;
 - the **joint table**: ``t_ns, joint, position`` — the robot's joint states (radians, metres),
   from any ``JointState`` topic; empty for a log without them;
-- an :class:`IngestedLog` holds them with the scene, the action labels and what was repaired.
+- an :class:`IngestedLog` holds them with the scene, the action labels, what was repaired and
+  what was read (the container, its files, the message encodings).
 
 Readers (:mod:`dominfer.ingest.read.mcap_reader`) fill an :class:`IngestedLog`; the predicate
 series (:mod:`dominfer.ingest.atoms.series`) and the logical trajectory
@@ -95,15 +96,21 @@ class IngestWarning:
 class IngestedLog:
     """One log, read: poses in the world frame, properties, scene, labels, and what was repaired."""
 
-    source: Path
+    source: Path  # the log: its file, its folder (rosbag2), or the first of its split files
     scene: SceneInfo
     poses: pl.DataFrame  # POSE_SCHEMA, world frame, sorted by frame then t_ns
     properties: pl.DataFrame  # PROPERTY_SCHEMA, sorted by object, property, t_ns
     actions: tuple[ActionLabel, ...] = ()  # empty for a log without labels
     warnings: tuple[IngestWarning, ...] = field(default=())
-    # how the file was read: through its summary and chunk index, or from the start
+    # how the files were read: through their indexes, or from the start (one file at least)
     read_method: Literal["index", "linear"] = "linear"
     joints: pl.DataFrame = field(default_factory=empty_joints)  # JOINT_SCHEMA, by joint, t_ns
+    # the container read (dominfer.ingest.read.containers.CONTAINERS): "mcap", "ros1-bag", …
+    container: str = "mcap"
+    # every file read, in reading order (several for split bags and rosbag2 folders)
+    files: tuple[Path, ...] = ()
+    # the message encodings of the topics read ("protobuf", "json", "cdr", "ros1"), sorted
+    encodings: tuple[str, ...] = ()
 
     @cached_property
     def frames(self) -> tuple[str, ...]:

@@ -365,14 +365,14 @@ def test_a_config_is_hashable_and_frozen() -> None:
 def test_a_file_that_is_not_mcap_is_refused(tmp_path: Path) -> None:
     path = tmp_path / "notes.mcap"
     path.write_text("rosbag version 2.0")
-    with pytest.raises(IngestError, match=r"notes\.mcap: not an MCAP file.*mcap convert"):
+    with pytest.raises(IngestError, match=r"notes\.mcap: not an MCAP file.*ROS 1 bags"):
         read_log(path)
     path.write_bytes(b"")
     with pytest.raises(IngestError, match=r"notes\.mcap: the file is empty"):
         read_log(path)
     with pytest.raises(IngestError, match=r"missing\.mcap: no such file"):
         read_log(tmp_path / "missing.mcap")
-    with pytest.raises(IngestError, match="is not a file"):
+    with pytest.raises(IngestError, match=r"folder is not a rosbag2 bag .* holds no ROS 1 bags"):
         read_log(tmp_path)
 
 

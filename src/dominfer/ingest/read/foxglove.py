@@ -34,6 +34,7 @@ from dominfer.ingest.read.transforms import (
     Pose7,
     TransformColumns,
     each,
+    nth_name,
     stamp_ns,
 )
 
@@ -46,6 +47,11 @@ SCHEMAS = (FRAME_TRANSFORMS, FRAME_TRANSFORM, POSE_IN_FRAME, POSES_IN_FRAME)
 
 NAMED_SCHEMAS = (POSE_IN_FRAME, POSES_IN_FRAME)
 """Schemas whose messages do not name the object they pose: the reader names it."""
+
+
+def names_object(schema_name: str) -> bool:
+    """Whether messages of ``schema_name`` pose an object the reader must name."""
+    return schema_name in NAMED_SCHEMAS
 
 
 def decoder(
@@ -196,7 +202,7 @@ def _pb_poses_in_frame(
         t = stamp_ns(stamp.seconds, stamp.nanos, log_time)
         for i, pose in enumerate(msg.poses):
             p, q = pose.position, pose.orientation
-            add(topic, t, parent, _nth(names, i), (p.x, p.y, p.z, q.x, q.y, q.z, q.w))
+            add(topic, t, parent, nth_name(names, i), (p.x, p.y, p.z, q.x, q.y, q.z, q.w))
 
     return decode
 
@@ -288,7 +294,7 @@ def _js_poses_in_frame(
             raise IngestError(f"'poses' must be a JSON list, got {_shown(poses)}")
         t = _js_time(msg.get("timestamp"), log_time)
         for i, pose in enumerate(poses):
-            add(topic, t, parent, _nth(names, i), _js_pose(_object(pose, f"poses[{i}]")))
+            add(topic, t, parent, nth_name(names, i), _js_pose(_object(pose, f"poses[{i}]")))
 
     return decode
 
@@ -368,18 +374,6 @@ def _shown(value: object, limit: int = 80) -> str:
     except RecursionError:
         text = f"<{type(value).__name__} nested too deeply to show>"
     return text if len(text) <= limit else text[: limit - 3] + "..."
-
-
-def _nth(names: str | tuple[str, ...], i: int) -> str:
-    """The object name of the i-th pose of a PosesInFrame message."""
-    if isinstance(names, str):
-        return f"{names}_{i}"
-    if i >= len(names):
-        raise IngestError(
-            f"the message holds more than the {len(names)} poses named for this topic "
-            f"({', '.join(names)}); name them all in ReaderConfig.frame_names"
-        )
-    return names[i]
 
 
 _Maker = Callable[[Callable[[bytes], Any], int, "str | tuple[str, ...]", TransformColumns], Decoder]

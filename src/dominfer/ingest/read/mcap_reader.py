@@ -1,15 +1,24 @@
-"""Read an MCAP log into an :class:`~dominfer.ingest.tables.IngestedLog`.
+"""Read a robot log, of any container, into an :class:`~dominfer.ingest.tables.IngestedLog`.
 
-:func:`read_log` gives the poses of every frame in the world frame, the continuous properties,
-the action labels (when the log has them), the scene and what was repaired on the way.
+:func:`read_log` is the one entry for every container (:mod:`dominfer.ingest.read.containers`:
+MCAP, ROS 1 bags, rosbag2 folders and ``.db3`` files, found by their content): each container's
+records (:mod:`~dominfer.ingest.read.mcap_records`, :mod:`~dominfer.ingest.read.rosbag1`,
+:mod:`~dominfer.ingest.read.rosbag2`) reach the same handlers here, the same transform tree,
+checks and tables. It gives the poses of every frame in the world frame, the continuous
+properties, the joint states, the action labels (when the log has them), the scene, what was
+repaired on the way, and what was read (container, files, encodings).
 
 Accepted pose messages, on the topics of :class:`ReaderConfig` and on any other topic whose
 schema is one of them:
 
 - Foxglove ``foxglove.FrameTransforms``, ``FrameTransform``, ``PoseInFrame`` and
   ``PosesInFrame``, in protobuf or JSON (:mod:`dominfer.ingest.read.foxglove`);
-- ROS 2 ``tf2_msgs/msg/TFMessage`` and ``geometry_msgs/msg/PoseStamped`` in CDR
+- ROS ``tf2_msgs/TFMessage``, ``geometry_msgs/TransformStamped``, ``PoseStamped``,
+  ``PoseWithCovarianceStamped`` and ``PoseArray``, in ROS 1's serialization or ROS 2's CDR
   (:mod:`dominfer.ingest.read.ros`).
+
+Every topic of ``sensor_msgs/JointState`` fills the joint table. Properties and labels are
+dominfer's JSON, as JSON messages or as the text of a ROS ``std_msgs/String``.
 
 Each sample is stamped with the message's own timestamp (the log time when that is zero) and
 chained up the transform tree to the world frame (:mod:`dominfer.ingest.read.transforms`).
@@ -17,11 +26,11 @@ chained up the transform tree to the world frame (:mod:`dominfer.ingest.read.tra
 Bad input stops with an :class:`~dominfer.errors.IngestError` naming the file, the topic, the
 frame and the time, and saying what to do; where the data can still be used it is repaired and
 reported as an :class:`~dominfer.ingest.tables.IngestWarning` (see
-:mod:`dominfer.ingest.read.pose_checks`). A file that is not MCAP, or damaged inside, is an error. A
-file cut short (a recording that crashed: no closing magic) is read as far as it is intact,
-with a warning saying where it ends, unless ``ReaderConfig(truncated="error")``. An intact file
-is read through its summary and chunk index; one whose index is damaged is read from the start,
-with a warning (:mod:`dominfer.ingest.read.mcap_records`; ``IngestedLog.read_method`` says which).
+:mod:`dominfer.ingest.read.pose_checks`). A file that is no log, or damaged inside, is an error. A
+file cut short (a recording that crashed: an MCAP file without its closing magic, a bag without
+its index) is read as far as it is intact, with a warning saying where it ends, unless
+``ReaderConfig(truncated="error")``. An intact file is read through its index; one whose index
+is damaged is read from the start, with a warning (``IngestedLog.read_method`` says which).
 What one log may make the reader allocate is bounded by ``ReaderConfig.max_chunk_bytes`` and
 ``max_samples``, and stamps must lie between 1970 and 2262 (int64 nanoseconds). Nothing is ever
 written.
@@ -30,8 +39,9 @@ written.
 from __future__ import annotations
 
 import math
+import os
 import re
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
@@ -43,8 +53,8 @@ from mcap.records import Channel, Metadata, Schema
 from numpy.typing import NDArray
 
 from dominfer.errors import IngestError
-from dominfer.ingest.read import foxglove, ros
-from dominfer.ingest.read.mcap_records import MAX_TIME_NS, Messages, ScanLimits, scan
+from dominfer.ingest.read import containers, foxglove, ros
+from dominfer.ingest.read.mcap_records import MAX_TIME_NS, Messages, ScanLimits
 from dominfer.ingest.read.places import Place
 from dominfer.ingest.read.pose_checks import (
     check_time_order,
@@ -73,10 +83,8 @@ from dominfer.log_format import (
     ACTIONS_SCHEMA_NAME,
     ACTIONS_TOPIC,
     GRIPPER_FRAME,
-    JOINT_STATES_TOPIC,
     PROPERTIES_SCHEMA_NAME,
     PROPERTIES_TOPIC,
-    ROS2_JOINT_STATE,
     SCENE_METADATA,
     TF_STATIC_TOPIC,
     TF_TOPIC,
@@ -85,11 +93,15 @@ from dominfer.log_format import (
     PropertySample,
     SceneInfo,
     as_pose,
-    decode_joint_state,
 )
 from dominfer.logic.geometry import Pose
 
-ACCEPTED = ", ".join(foxglove.SCHEMAS) + " (protobuf or json); " + ", ".join(ros.SCHEMAS) + " (cdr)"
+ACCEPTED = (
+    ", ".join(foxglove.SCHEMAS)
+    + " (protobuf or json); "
+    + ", ".join(t.replace("/msg/", "/") for t in ros.POSE_TYPES)
+    + " (ros1 or cdr)"
+)
 """The pose messages the reader accepts, in words."""
 SCENE_HINT = (
     "pass a scene file with --scene (dominfer.ingest.scene.scene_file; in Python: "
@@ -245,27 +257,35 @@ def _name(value: object, what: str) -> str:
     return value
 
 
-def read_log(path: str | Path, config: ReaderConfig | None = None) -> IngestedLog:
-    """The log at ``path`` read with ``config`` (default :class:`ReaderConfig`).
+LogPaths = str | os.PathLike[str] | Sequence[str | os.PathLike[str]]
+"""One log's path, or the paths of its files (split bags)."""
+
+
+def read_log(path_or_paths: LogPaths, config: ReaderConfig | None = None) -> IngestedLog:
+    """The log at ``path_or_paths`` read with ``config`` (default :class:`ReaderConfig`).
+
+    The log is a file (MCAP, ROS 1 bag, ``.db3``), a rosbag2 folder, a folder of a ROS 1
+    recording's split bags, or several files of one kind read as one recording (split bags);
+    its container is found by content (:mod:`dominfer.ingest.read.containers`).
 
     The pose table holds every frame whose chain of parents reaches the world frame (scene
     objects, the gripper, cameras, …), in the world frame, sorted by frame then time; a frame
     posed only by static transforms gets one row, at the log's first pose time.
 
-    IngestError for a file that is not a readable MCAP log, has no usable pose topic, no scene
+    IngestError for a path that is not a readable log, has no usable pose topic, no scene
     (neither the ``dominfer.scene`` record nor ``config.scene``), or poses that cannot be
     trusted (see the module docstring).
     """
     cfg = ReaderConfig() if config is None else config
-    source = Path(path)
-    place = Place(source)
-    if not source.is_file():
-        what = "is not a file" if source.exists() else "no such file"
-        raise place.error(what, hint="pass the path of one .mcap log")
-    log = _LogReader(place, cfg)
-    with source.open("rb") as stream:
-        found = scan(stream, place, log, ScanLimits(max_chunk_bytes=cfg.max_chunk_bytes))
-    return log.finish(found.method)
+    if isinstance(path_or_paths, str | os.PathLike):
+        paths = [Path(path_or_paths)]
+    else:
+        paths = [Path(p) for p in path_or_paths]
+    found = containers.recording(paths)
+    log = _LogReader(Place(found.source), cfg)
+    method, files = found.read(log, ScanLimits(max_chunk_bytes=cfg.max_chunk_bytes))
+    log.place = log.log_place
+    return log.finish(method, found.container, files)
 
 
 # --- the records -------------------------------------------------------------------------------
@@ -281,21 +301,24 @@ class _Handler:
 
 
 class _LogReader:
-    """Takes the records of one file and turns them into an IngestedLog."""
+    """Takes the records of one log's files and turns them into an IngestedLog."""
 
     def __init__(self, place: Place, config: ReaderConfig) -> None:
-        self.place = place
+        self.log_place = place  # the log: its file, folder, or first file
+        self.place = place  # the file being read
         self.cfg = config
         self.columns = TransformColumns()
+        self.joints = ros.JointColumns()
         self.handlers: dict[int, _Handler | None] = {}
         self.found: dict[str, str] = {}  # topic → "schema (encoding)", every topic seen
+        self.read_topics: set[str] = set()  # topics with a handler
+        self.encodings: set[str] = set()  # message encodings of the topics read
         self.pose_topics: set[str] = set()
         self.unsupported: dict[str, str] = {}  # pose topics whose schema is not accepted
         self.metadata_records: dict[str, dict[str, str]] = {}
         self.property_rows: tuple[list[int], list[str], list[str], list[float]] = ([], [], [], [])
         self.seen_properties: dict[bytes, list[tuple[str, str, float]]] = {}
         self.actions: list[ActionLabel] = []
-        self.joint_rows: tuple[list[int], list[str], list[float]] = ([], [], [])
         self.read = 0
         self.last_time: int | None = None
         self.truncated_at: int | None = None  # the size of a file cut short
@@ -303,10 +326,7 @@ class _LogReader:
 
     def topics_to_read(self) -> list[str]:
         """The topics of the channels that have a handler."""
-        return sorted({t for t in self.found if t in self.pose_topics or self._special(t)})
-
-    def _special(self, topic: str) -> bool:
-        return topic in (self.cfg.properties_topic, self.cfg.actions_topic, JOINT_STATES_TOPIC)
+        return sorted(self.read_topics)
 
     def metadata(self, record: Metadata) -> None:
         """A metadata record; of several with one name the last counts."""
@@ -345,24 +365,18 @@ class _LogReader:
                 "raise ReaderConfig.max_samples to read it",
             )
 
-    def index_unusable(self, why: str) -> None:
+    def index_unusable(self, why: str, hint: str) -> None:
         """The file is whole, but its index is not: it is read from the start."""
-        self.warnings.append(
-            self.place.warning(
-                f"the file's index cannot be used ({why}): read from the start instead, "
-                "which is slower; `mcap recover FILE -o FIXED.mcap` writes a new index"
-            )
-        )
+        self.warnings.append(self.place.warning(f"the file's index cannot be used ({why}): {hint}"))
 
-    def truncated(self, size: int) -> None:
+    def truncated(self, size: int, hint: str) -> None:
         """The file ends before its closing records."""
         place = self.place
         if self.cfg.truncated == "error":
             raise place.error(
-                f"the file is truncated: it ends at byte {size} without MCAP's closing records "
+                f"the file is truncated: it ends at byte {size} without its closing records "
                 f"(last intact message at log time {self.last_time} ns)",
-                hint="read what is intact with ReaderConfig(truncated='recover'), or "
-                "`mcap recover FILE -o FIXED.mcap`",
+                hint=hint,
             )
         self.truncated_at = size
         self.warnings.append(
@@ -388,8 +402,8 @@ class _LogReader:
             handler = self._json_handler(channel, schema, PROPERTIES_SCHEMA_NAME, self._property)
         elif topic == cfg.actions_topic:
             handler = self._json_handler(channel, schema, ACTIONS_SCHEMA_NAME, self._actions)
-        elif topic == JOINT_STATES_TOPIC and schema is not None and schema.name == ROS2_JOINT_STATE:
-            handler = _Handler(lambda batch: self._joint_states(batch, here), pose=False)
+        elif schema is not None and ros.canonical(schema.name) == ros.JOINT_STATE:
+            handler = self._joint_handler(channel, schema, here)
         elif topic in cfg.pose_topics or cfg.discover_pose_topics:
             handler = self._pose_handler(channel, schema, here)
             if handler is not None:
@@ -399,6 +413,9 @@ class _LogReader:
         else:
             handler = None
         self.handlers[channel.id] = handler
+        if handler is not None:
+            self.read_topics.add(topic)
+            self.encodings.add(channel.message_encoding)
 
     def _pose_handler(
         self, channel: Channel, schema: Schema | None, here: Place
@@ -406,7 +423,7 @@ class _LogReader:
         topic = channel.topic
         names = self.cfg.frame_names.get(topic) or topic.strip("/").rsplit("/", 1)[-1]
         named = schema is not None and (
-            schema.name in foxglove.NAMED_SCHEMAS or ros.canonical(schema.name) in ros.NAMED_SCHEMAS
+            foxglove.names_object(schema.name) or ros.names_object(schema.name)
         )
         if named and not names:
             raise here.error(
@@ -416,15 +433,42 @@ class _LogReader:
             )
         code = self.columns.topic_code(topic)
         encoding = channel.message_encoding
+        problem = self._definition_problem(channel, schema)
+        if problem is not None:
+            self.unsupported[topic] = f"{self.found[topic]}, but {problem}"
+            return None
         try:
             decode = foxglove.decoder(encoding, schema, code, names, self.columns)
             if decode is None:
-                name = names if isinstance(names, str) else names[0]
-                decode = ros.decoder(encoding, schema, code, name, self.columns)
+                decode = ros.pose_decoder(encoding, schema, code, names, self.columns)
         except IngestError as exc:
             raise here.error(str(exc)) from None
         if decode is None:
             return None
+        return self._checked(decode, schema, here, pose=True)
+
+    def _definition_problem(self, channel: Channel, schema: Schema | None) -> str | None:
+        """What makes a ROS 1 connection's messages not the type they are named (its MD5)."""
+        kind = None if schema is None else ros.canonical(schema.name)
+        if kind is None:
+            return None
+        md5 = channel.metadata.get("md5sum")
+        return ros.definition_problem(kind, channel.message_encoding, md5)
+
+    def _joint_handler(self, channel: Channel, schema: Schema, here: Place) -> _Handler | None:
+        problem = self._definition_problem(channel, schema)
+        decode = ros.joint_decoder(channel.message_encoding, schema, self.joints)
+        if problem is not None or decode is None:
+            why = problem or f"its encoding {channel.message_encoding!r} is not read"
+            described = self.found[channel.topic]
+            self.warnings.append(here.warning(f"carries {described}, but {why}: skipped"))
+            return None
+        return self._checked(decode, schema, here, pose=False)
+
+    def _checked(
+        self, decode: BatchDecoder, schema: Schema | None, here: Place, pose: bool
+    ) -> _Handler:
+        """A handler running ``decode``, its errors placed ``here`` at the message's time."""
         schema_name = "" if schema is None else schema.name
 
         def handle(batch: Messages) -> None:
@@ -441,7 +485,7 @@ class _LogReader:
                     "the file's schema differs from Foxglove's",
                 ) from None
 
-        return _Handler(handle, pose=True)
+        return _Handler(handle, pose=pose)
 
     def _json_handler(
         self,
@@ -451,7 +495,19 @@ class _LogReader:
         take: Callable[[Messages, Place], None],
     ) -> _Handler | None:
         here = self.place.at(topic=channel.topic)
-        if channel.message_encoding != "json" or (schema is not None and schema.name != expected):
+        encoding = channel.message_encoding
+        if ros.is_string(encoding, schema) and self._definition_problem(channel, schema) is None:
+
+            def text(batch: Messages) -> None:  # dominfer's JSON as a ROS std_msgs/String
+                try:
+                    payloads = ros.string_payloads(batch, encoding)
+                except MessageError as failed:
+                    log_time = int(batch.log_time[failed.index])
+                    raise here.error(str(failed.error), log_time) from None
+                take(payloads, here)
+
+            return _Handler(text, pose=False)
+        if encoding != "json" or (schema is not None and schema.name != expected):
             self.warnings.append(
                 here.warning(f"carries {self.found[channel.topic]}, not {expected} (json): skipped")
             )
@@ -494,33 +550,25 @@ class _LogReader:
         _time(label.end_ns, "end_ns", here, log_time)
         self.actions.append(label)
 
-    def _joint_states(self, batch: Messages, here: Place) -> None:
-        """CDR ``sensor_msgs/msg/JointState`` messages into the joint table's rows."""
-        times, joints, positions = self.joint_rows
-        data = batch.data
-        rows = zip(batch.start.tolist(), batch.end.tolist(), batch.log_time.tolist(), strict=True)
-        for start, end, log_time in rows:
-            try:
-                stamp, names, values = decode_joint_state(data[start:end], "message")
-            except IngestError as exc:
-                raise here.error(str(exc), log_time) from None
-            t_ns = _time(stamp or log_time, "stamp", here, log_time)
-            times += [t_ns] * len(values)
-            joints += names[: len(values)]
-            positions += values
-
     # --- the result ----------------------------------------------------------------------------
 
-    def finish(self, method: Literal["index", "linear"] = "linear") -> IngestedLog:
-        """The log read so far (through the file's ``method``), checked and resolved into the
-        world frame."""
+    def finish(
+        self,
+        method: Literal["index", "linear"] = "linear",
+        container: str = "mcap",
+        files: tuple[Path, ...] = (),
+    ) -> IngestedLog:
+        """The log read so far (its ``files`` of ``container``, through their ``method``),
+        checked and resolved into the world frame."""
         # poses of garbage size (1e300 m) overflow to inf on the way and are refused or carried
         # as they are; numpy's warnings about it would only print where a library must not
         with np.errstate(over="ignore", invalid="ignore"):
-            return self._finish(method)
+            return self._finish(method, container, files)
 
-    def _finish(self, method: Literal["index", "linear"]) -> IngestedLog:
-        cfg, place = self.cfg, self.place
+    def _finish(
+        self, method: Literal["index", "linear"], container: str, files: tuple[Path, ...]
+    ) -> IngestedLog:
+        cfg, place = self.cfg, self.log_place
         self._check_topics()
         scene = self._scene()
         raw = self.columns.arrays()
@@ -584,9 +632,10 @@ class _LogReader:
             actions=tuple(sorted(self.actions, key=lambda a: (a.start_ns, a.end_ns, a.name))),
             warnings=tuple(self.warnings),
             read_method=method,
-            joints=pl.DataFrame(
-                dict(zip(JOINT_SCHEMA, self.joint_rows, strict=True)), schema=JOINT_SCHEMA
-            ).sort("joint", "t_ns", maintain_order=True),
+            joints=self._joint_table(),
+            container=container,
+            files=files,
+            encodings=tuple(sorted(self.encodings)),
         )
 
     def _check_topics(self) -> None:
@@ -662,6 +711,14 @@ class _LogReader:
                 "ReaderConfig(gripper_frame=...))",
             )
         return {(GRIPPER_FRAME if f == given else f): tr for f, tr in trajectories.items()}
+
+    def _joint_table(self) -> pl.DataFrame:
+        joints = self.joints
+        table = pl.DataFrame(
+            {"t_ns": joints.t_ns, "joint": joints.joint, "position": joints.position},
+            schema=JOINT_SCHEMA,
+        )
+        return table.sort("joint", "t_ns", maintain_order=True)
 
     def _property_table(self) -> pl.DataFrame:
         times, objects, properties, values = self.property_rows

@@ -51,6 +51,14 @@ _CHUNK_HEAD = struct.Struct("<QQQI")  # start time, end time, uncompressed size,
 _DAMAGED = (
     "`mcap doctor FILE` shows the damage and `mcap recover FILE -o FIXED.mcap` saves what is intact"
 )
+TRUNCATED = (
+    "read what is intact with ReaderConfig(truncated='recover'), or "
+    "`mcap recover FILE -o FIXED.mcap`"
+)
+NO_INDEX = (
+    "read from the start instead, which is slower; `mcap recover FILE -o FIXED.mcap` writes a "
+    "new index"
+)
 
 IntArray = NDArray[np.int64]
 
@@ -80,9 +88,14 @@ class Messages:
 
 
 class RecordSink(Protocol):
-    """What takes the records of a file."""
+    """What takes the records of a file (of any container: their topics come as MCAP channel
+    and schema records, their messages as :class:`Messages`)."""
 
-    last_time: int | None  # log time of the last message taken, for error messages
+    place: Place  # the file being read, set by whoever reads it
+
+    @property
+    def last_time(self) -> int | None:
+        """Log time of the last message taken, for error messages."""
 
     def channel(self, channel: Channel, schema: Schema | None) -> None:
         """A channel, before any of its messages."""
@@ -96,11 +109,13 @@ class RecordSink(Protocol):
     def topics_to_read(self) -> list[str]:
         """The topics whose messages are wanted, once every channel is known."""
 
-    def truncated(self, size: int) -> None:
-        """The file ends at byte ``size``, before its closing records."""
+    def truncated(self, size: int, hint: str) -> None:
+        """The file ends at byte ``size``, before its closing records; ``hint`` says how to
+        recover the rest (in the container's tools)."""
 
-    def index_unusable(self, why: str) -> None:
-        """The file is whole but its index cannot be used (``why``): it is read from the start."""
+    def index_unusable(self, why: str, hint: str) -> None:
+        """The file is whole but its index cannot be used (``why``): it is read from the start;
+        ``hint`` says how to repair the index."""
 
 
 @dataclass(frozen=True)
@@ -130,19 +145,23 @@ class _DamageError(Exception):
 
 
 def scan(
-    stream: IO[bytes], place: Place, sink: RecordSink, limits: ScanLimits | None = None
+    stream: IO[bytes],
+    place: Place,
+    sink: RecordSink,
+    limits: ScanLimits | None = None,
+    ids: int = 0,
 ) -> Scan:
-    """Feed the records of the seekable binary ``stream`` (the file at ``place``) to ``sink``."""
+    """Feed the records of the seekable binary ``stream`` (the file at ``place``) to ``sink``;
+    ``ids`` is added to every channel id (files read into one log keep their channels apart)."""
     bounds = limits or ScanLimits()
+    if ids:
+        sink = _Renumbered(sink, ids)
     stream.seek(0)
     head = stream.read(len(MAGIC))
     if not head:
         raise place.error("the file is empty", hint="the recorder wrote nothing")
     if head != MAGIC:
-        raise place.error(
-            f"not an MCAP file: it starts with {head!r}",
-            hint="convert ROS 1 bags and ROS 2 .db3 bags with `mcap convert` first",
-        )
+        raise place.error(f"not an MCAP file: it starts with {head!r}")
     size = stream.seek(0, io.SEEK_END)
     stream.seek(size - len(MAGIC))
     complete = size >= 2 * len(MAGIC) and stream.read(len(MAGIC)) == MAGIC
@@ -151,7 +170,7 @@ def scan(
         try:
             index = reader.index()
         except _DamageError as exc:
-            sink.index_unusable(f"{exc.what} (at byte {exc.offset})")
+            sink.index_unusable(f"{exc.what} (at byte {exc.offset})", NO_INDEX)
             index = None
         if index is not None:
             try:
@@ -234,11 +253,58 @@ def _scan_linear(reader: _Reader, complete: bool, place: Place, sink: RecordSink
                 sink.last_time,
                 _DAMAGED,
             ) from None
-        sink.truncated(size)
+        sink.truncated(size, TRUNCATED)
         return result
     if not complete:  # the closing records are whole and only the last magic is cut
-        sink.truncated(size)
+        sink.truncated(size, TRUNCATED)
     return result
+
+
+class _Renumbered:
+    """A sink's view of a file whose channel ids are ``ids`` higher than the file says."""
+
+    def __init__(self, sink: RecordSink, ids: int) -> None:
+        self.sink = sink
+        self.ids = ids
+
+    @property
+    def last_time(self) -> int | None:
+        return self.sink.last_time
+
+    @property
+    def place(self) -> Place:
+        return self.sink.place
+
+    @place.setter
+    def place(self, value: Place) -> None:
+        self.sink.place = value
+
+    def channel(self, channel: Channel, schema: Schema | None) -> None:
+        renumbered = Channel(
+            id=channel.id + self.ids,
+            schema_id=channel.schema_id,
+            topic=channel.topic,
+            message_encoding=channel.message_encoding,
+            metadata=channel.metadata,
+        )
+        self.sink.channel(renumbered, schema)
+
+    def metadata(self, record: Metadata) -> None:
+        self.sink.metadata(record)
+
+    def messages(self, batch: Messages) -> None:
+        self.sink.messages(
+            Messages(batch.data, batch.channel + self.ids, batch.log_time, batch.start, batch.end)
+        )
+
+    def topics_to_read(self) -> list[str]:
+        return self.sink.topics_to_read()
+
+    def truncated(self, size: int, hint: str) -> None:
+        self.sink.truncated(size, hint)
+
+    def index_unusable(self, why: str, hint: str) -> None:
+        self.sink.index_unusable(why, hint)
 
 
 # --- records -----------------------------------------------------------------------------------

@@ -55,6 +55,20 @@ def stamp_ns(seconds: int, nanos: int, log_time: int) -> int:
     return t
 
 
+def nth_name(names: str | tuple[str, ...], i: int) -> str:
+    """The object name of the i-th pose of a message holding several (a Foxglove PosesInFrame,
+    a ROS PoseArray): ``names[i]``, or ``name_i`` when one name is given."""
+    if isinstance(names, str):
+        return f"{names}_{i}"
+    if i >= len(names):
+        raise IngestError(
+            f"the message holds more than the {len(names)} poses named for this topic "
+            f"({', '.join(names)}); name them all with --frame-name TOPIC=A,B,… (in Python: "
+            "ReaderConfig.frame_names)"
+        )
+    return names[i]
+
+
 class MessageError(Exception):
     """Message ``index`` of a batch did not decode: ``error`` says why (an IngestError, or the
     AttributeError or TypeError of a protobuf schema without the fields a decoder reads)."""
