@@ -409,7 +409,7 @@ class _LogReader:
             if handler is not None:
                 self.pose_topics.add(topic)
             elif topic in cfg.pose_topics:
-                self.unsupported[topic] = described
+                self.unsupported.setdefault(topic, described)
         else:
             handler = None
         self.handlers[channel.id] = handler

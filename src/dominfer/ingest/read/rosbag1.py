@@ -127,7 +127,7 @@ class Bag:
             raise self._error(exc) from None
         if self.index_pos == 0:
             self.unusable = "the bag has no index: its recorder did not close it"
-        elif self.index_pos >= self.size:
+        elif self.index_pos > self.size:
             self.unusable = f"its index, at byte {self.index_pos}, lies past the end of the file"
             self.cut = True
         else:
@@ -198,7 +198,9 @@ class Bag:
                 connections[conn] = (channel, schema)
                 sink.channel(channel, schema)
 
-        for op, fields, data_at, length, offset in self._records():
+        # a whole bag's index, at its end, is known to be damaged: the chunks come before it
+        end = self.index_pos if self.index_pos and not self.cut else self.size
+        for op, fields, data_at, length, offset in self._records(end):
             if op == _CHUNK:
                 data = self._chunk_data(fields, data_at, length, offset)
                 batch = self._split(data, offset, None, connections, define)
@@ -241,10 +243,11 @@ class Bag:
         fields = _fields(header, offset)
         return _op(fields, offset), fields, data_at, length, data_at + length
 
-    def _records(self) -> Iterator[tuple[int, dict[bytes, bytes], int, int, int]]:
-        """Every record after the bag header, as :meth:`_record` gives it."""
+    def _records(self, end: int) -> Iterator[tuple[int, dict[bytes, bytes], int, int, int]]:
+        """Every record after the bag header that starts before byte ``end``, as
+        :meth:`_record` gives it."""
         offset = self._after_header
-        while offset < self.size:
+        while offset < end:
             op, fields, data_at, length, after = self._record(offset)
             yield op, fields, data_at, length, offset
             offset = after

@@ -168,6 +168,9 @@ def _scan_db3(path: Path, sink: RecordSink, place: Place, ids: int) -> None:
     try:
         reader.open()
     except (ReaderError, apsw.Error) as exc:
+        cause = exc.__cause__ if isinstance(exc, ReaderError) else exc
+        if isinstance(cause, apsw.CorruptError):
+            raise place.error(f"the database is damaged ({cause})", hint=_DAMAGED_DB) from None
         raise place.error(
             f"not a rosbag2 database ({_first_line(exc)})",
             hint="is this a rosbag2 .db3 file? SQLite storage holds tables topics and messages",
