@@ -303,6 +303,12 @@ def test_the_gripper_frame_can_be_renamed(tmp_path: Path) -> None:
     assert log.properties.row(0) == (0, "gripper", "width", 0.04)
 
 
+def test_a_gripper_frame_the_log_lacks_leaves_its_gripper_as_it_is(tmp_path: Path) -> None:
+    path = write_steady(tmp_path / "log.mcap", n=30)  # a gripper frame called gripper
+    log = read_log(path, ReaderConfig(gripper_frame="panda_hand"))
+    assert log.frames == ("block0", "gripper")
+
+
 def test_only_configured_topics_are_read_without_discovery(tmp_path: Path) -> None:
     path, _ = write_reference(tmp_path / "log.mcap", "json", "pose")
     with pytest.raises(IngestError, match=r"no pose topic: none of /tf, /tf_static"):

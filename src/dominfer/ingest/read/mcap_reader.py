@@ -610,9 +610,13 @@ class _LogReader:
                 )
             )
         trajectories = self._renamed(tree.trajectories)
+        # the places are the log's frames: the gripper's under its name in the log, if renamed
+        log_names = (
+            {GRIPPER_FRAME: cfg.gripper_frame} if cfg.gripper_frame in tree.trajectories else {}
+        )
         gap_warnings(
             trajectories,
-            {f: places[self._log_name(f)] for f in trajectories},
+            {f: places[log_names.get(f, f)] for f in trajectories},
             round(cfg.max_gap_s * 1e9),
             self.warnings,
         )
@@ -695,9 +699,6 @@ class _LogReader:
             raise self.place.error(
                 f"{SCENE_METADATA}: a number is too large ({exc})", hint=hint
             ) from None
-
-    def _log_name(self, frame: str) -> str:
-        return self.cfg.gripper_frame if frame == GRIPPER_FRAME else frame
 
     def _renamed(self, trajectories: dict[str, PoseTrack]) -> dict[str, PoseTrack]:
         """``trajectories`` with the gripper's frame called ``gripper``."""
