@@ -101,3 +101,69 @@ def test_ingest_options_change_the_result(logs: Path, tmp_path: Path) -> None:
     a = pl.read_parquet(tmp_path / "a" / "atoms.parquet")
     b = pl.read_parquet(tmp_path / "b" / "atoms.parquet")
     assert a.get_column("t_start_ns").to_list() != b.get_column("t_start_ns").to_list()
+
+
+# --- robot logs of other containers --------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def bags(logs: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The stacking demo as a robot's recorder writes it: split ROS 1 bags (the blocks tracked
+    in one PoseArray, the gripper called tracked_hand) with a scene file beside them, and a
+    rosbag2 folder."""
+    from dominfer.ingest import read_log
+    from dominfer.ingest.scene.scene_file import SceneFile, write_scene
+    from tests.ingest.read.bags import POSE_ARRAY, content_of, write_container
+
+    folder = tmp_path_factory.mktemp("bags")
+    log = read_log(logs / "stacking.mcap")
+    write_container(content_of(log), "rosbag2-sqlite3", folder / "rosbag2")
+    content = content_of(log)
+    messages = []
+    for t, topic, value in content.messages:
+        if topic == "/tf":
+            blocks = [(p, q) for _, child, p, q in value if child.startswith("block")]
+            messages.append((t, "/tracker/blocks", ("world", blocks)))
+            renamed = {"gripper": "tracked_hand"}
+            value = [
+                ("world", renamed.get(c, c), p, q)
+                for _, c, p, q in value
+                if c not in {"block0", "block1"}
+            ]
+        messages.append((t, topic, value))
+    content.messages = messages
+    content.types["/tracker/blocks"] = POSE_ARRAY
+    write_container(content, "ros1-bag", folder / "split" / "demo.bag", parts=2)
+    write_scene(SceneFile.from_info(log.scene), folder / "scene.yaml")
+    return folder
+
+
+def test_ingest_reads_split_bags_as_one_log_with_the_reading_options(
+    logs: Path, bags: Path, tmp_path: Path
+) -> None:
+    parts = [str(bags / "split" / f"demo_{i}.bag") for i in (0, 1)]
+    options = ["--scene", str(bags / "scene.yaml"), "--gripper-frame", "tracked_hand"]
+    named = ["--frame-name", "/tracker/blocks=block0,block1"]
+    result = runner.invoke(app, ["ingest", "--print", *parts, *options, *named])
+    assert result.exit_code == 0, result.output
+    expected = runner.invoke(app, ["ingest", "--print", str(logs / "stacking.mcap")])
+    steps = [line for line in result.output.splitlines() if "[label]" in line]
+    assert steps == [line for line in expected.output.splitlines() if "[label]" in line]
+    assert len(steps) == 2
+    assert "read: ros1-bag, 2 files; encodings: ros1" in result.output
+    unnamed = runner.invoke(app, ["ingest", "--print", *parts, *options])  # blocks_0, blocks_1
+    assert unnamed.exit_code == 1
+    assert "no pose at all for object(s) block0, block1" in unnamed.output
+
+
+def test_ingest_writes_a_folder_of_containers_one_log_each(bags: Path, tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    scene = ["--scene", str(bags / "scene.yaml")]
+    named = ["--frame-name", "/tracker/blocks=block0,block1", "--gripper-frame", "tracked_hand"]
+    result = runner.invoke(app, ["ingest", str(bags), "--out", str(out), *scene, *named])
+    assert result.exit_code == 0, result.output
+    assert sorted(p.name for p in out.iterdir()) == ["demo", "rosbag2"]
+    assert "read: rosbag2-sqlite3; encodings: cdr" in result.output
+    for name in ("demo", "rosbag2"):
+        trajectory = json.loads((out / name / "trajectory.json").read_text())
+        assert [s["action"].split("(")[0] for s in trajectory["steps"]] == ["pick", "stack"]

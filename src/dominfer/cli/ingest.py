@@ -1,7 +1,9 @@
-"""``dominfer ingest``: MCAP logs into pose tables, atom intervals and logical trajectories."""
+"""``dominfer ingest``: robot logs (MCAP, ROS 1 bags, rosbag2) into pose tables, atom intervals
+and logical trajectories."""
 
 from __future__ import annotations
 
+import os
 import traceback
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -19,19 +21,31 @@ if TYPE_CHECKING:
 
 
 def _one(
-    path: Path, config: IngestConfig, out: Path | None, several: bool, print_only: bool
+    paths: tuple[Path, ...], config: IngestConfig, out: Path | None, several: bool, print_only: bool
 ) -> None:
-    """Ingest one log and print or write what it gave."""
+    """Ingest one log (a file or folder, or the split files of one recording) and print or
+    write what it gave."""
     from dominfer.ingest.pipeline import ingest, write_outputs
 
-    result = ingest(path, config)
+    result = ingest(paths[0] if len(paths) == 1 else paths, config)
     if print_only:
         typer.echo(result.trajectory.to_text(), nl=False)
+        typer.echo(f"  {result.read_line()}")
         return
     target = out or Path()
-    written = write_outputs(result, target / path.stem if several else target)
+    written = write_outputs(result, target / _name(paths) if several else target)
     typer.echo(result.summary())
     typer.echo(f"  wrote {', '.join(str(p) for p in written)}")
+
+
+def _name(paths: tuple[Path, ...]) -> str:
+    """The output folder of a log: its file's or folder's name without the suffix; of split
+    files, what their names share (``demo`` of ``demo_0.bag``, ``demo_1.bag``)."""
+    if len(paths) == 1:
+        return paths[0].stem
+    stems = [p.stem for p in paths]
+    shared = os.path.commonprefix(stems).rstrip("_-. ")  # noqa: RUF071 - names, not paths
+    return shared or paths[0].stem
 
 
 def _unexpected(path: Path, exc: Exception) -> str:
@@ -45,7 +59,12 @@ def _unexpected(path: Path, exc: Exception) -> str:
 
 
 def ingest(
-    logs: list[Path] = typer.Argument(..., help="MCAP logs, or folders of them.", exists=True),
+    logs: list[Path] = typer.Argument(
+        ...,
+        help="Logs (MCAP files, ROS 1 bags, rosbag2 folders, .db3 files), or folders of them. "
+        "ROS 1 bags given together, or in one folder, are the split bags of one recording.",
+        exists=True,
+    ),
     out: Path | None = typer.Option(
         None, "--out", "-o", help="Output folder (one subfolder per log for several logs)."
     ),
@@ -66,20 +85,28 @@ def ingest(
 ) -> None:
     """Read logs, evaluate every predicate over time, extract the logical trajectories.
 
-    For each log it writes poses.parquet, atoms.parquet (atom intervals) and trajectory.json, and
+    A log's container is found by its content: an MCAP file (Foxglove protobuf or JSON, ROS 1 or
+    ROS 2 messages), a ROS 1 bag (or the split bags of one recording, read as one log), a
+    rosbag2 folder (metadata.yaml with .db3 or .mcap files) or a bare .db3 file. For each log it
+    writes poses.parquet, atoms.parquet (atom intervals) and trajectory.json, and
     prints a summary. A bad log is reported and skipped, and so is a log that makes dominfer fail
     unexpectedly (a bug: the message says so); the exit code is then 1.
     """
     from dominfer.ingest.atoms.series import SeriesConfig
     from dominfer.ingest.pipeline import IngestConfig
+    from dominfer.ingest.read.containers import find_logs
 
     if out is None and not print_only:
         raise typer.BadParameter("give --out DIR, or --print to write nothing", param_hint="--out")
-    files: list[Path] = []
-    for path in logs:
-        files.extend(sorted(path.rglob("*.mcap")) if path.is_dir() else [path])
+    try:
+        files = find_logs(logs)
+    except DominferError as exc:
+        raise typer.BadParameter(str(exc), param_hint="LOGS") from None
     if not files:
-        raise typer.BadParameter("no .mcap files found", param_hint="LOGS")
+        raise typer.BadParameter(
+            "no logs found (MCAP files, ROS 1 bags, rosbag2 folders, .db3 files)",
+            param_hint="LOGS",
+        )
     try:
         config = IngestConfig(
             reader=log_reader(scene, pose_topic, frame_name, gripper_frame),
@@ -100,18 +127,18 @@ def ingest(
         disable=not several,
     ) as progress:
         bar = progress.add_task("ingest", total=len(files))
-        for path in files:
+        for paths in files:
             try:
-                _one(path, config, out, several, print_only)
+                _one(paths, config, out, several, print_only)
             except DominferError as exc:
                 failed += 1
                 print_error(exc, console=console)
             except OSError as exc:  # the output could not be written
                 failed += 1
-                print_error(f"{path}: {exc}", console=console)
+                print_error(f"{paths[0]}: {exc}", console=console)
             except Exception as exc:  # a bug: report it and go on with the other logs
                 failed += 1
-                print_error(_unexpected(path, exc), console=console)
+                print_error(_unexpected(paths[0], exc), console=console)
             progress.advance(bar)
     if failed:
         raise failure(f"{failed} of {len(files)} logs failed")

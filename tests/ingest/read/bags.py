@@ -59,17 +59,25 @@ TYPES = {
 }
 
 
-def _type(topic: str) -> str:
-    """The message type of ``topic``: poses on any topic not named in TYPES."""
-    return TYPES.get(topic, TYPES[TF_TOPIC])
+POSE_ARRAY = "geometry_msgs/msg/PoseArray"
 
 
 @dataclass
 class Content:
-    """What a log holds, message by message: ``(log time, topic, value)`` in time order."""
+    """What a log holds, message by message: ``(log time, topic, value)`` in time order.
+
+    A value is what a topic's type (:data:`TYPES`, or ``types``) needs: a TFMessage's list of
+    :data:`Transform`, a JointState's ``(names, positions)``, a String's text, a PoseArray's
+    ``(frame_id, [(position, quaternion), …])`` (not in ``ros1-mcap``).
+    """
 
     messages: list[tuple[int, str, Any]] = field(default_factory=list)
     scene: SceneInfo | None = None
+    types: dict[str, str] = field(default_factory=dict)  # topic → type, beside TYPES
+
+    def type_of(self, topic: str) -> str:
+        """The message type of ``topic``: a TFMessage where nothing else says."""
+        return self.types.get(topic) or TYPES.get(topic, TYPES[TF_TOPIC])
 
 
 def content_of(
@@ -167,24 +175,27 @@ def ros1_typestore() -> Any:
     return store
 
 
-def _ros1_message(store: Any, topic: str, value: Any, seq: int, t_ns: int) -> Any:
-    """A rosbags message object of ``topic``'s type."""
-    types = store.types
-    if _type(topic) == TYPES[TF_TOPIC]:
-        return types[_type(topic)](
-            [_transform_stamped(types, item, t_ns, seq, ros1=True) for item in value]
-        )
-    if topic == JOINT_TOPIC:
+def _message(types: Any, kind: str, value: Any, t_ns: int, seq: int, ros1: bool) -> Any:
+    """A rosbags message object of type ``kind`` holding ``value`` (see :class:`Content`)."""
+    if kind == TYPES[TF_TOPIC]:
+        return types[kind]([_transform_stamped(types, item, t_ns, seq, ros1) for item in value])
+    if kind == TYPES[JOINT_TOPIC]:
         names, positions = value
         empty = np.zeros(0, dtype=np.float64)
-        return types[_type(topic)](
-            _header(types, t_ns, "", seq, ros1=True),
-            names,
-            np.asarray(positions, dtype=np.float64),
-            empty,
-            empty,
+        header = _header(types, t_ns, "", seq, ros1)
+        return types[kind](header, names, np.asarray(positions, dtype=np.float64), empty, empty)
+    if kind == POSE_ARRAY:
+        frame, poses = value
+        return types[kind](
+            _header(types, t_ns, frame, seq, ros1),
+            [
+                types["geometry_msgs/msg/Pose"](
+                    types["geometry_msgs/msg/Point"](*p), types["geometry_msgs/msg/Quaternion"](*q)
+                )
+                for p, q in poses
+            ],
         )
-    return types[_type(topic)](value)
+    return types[kind](value)
 
 
 def _header(types: Any, t_ns: int, frame: str, seq: int, ros1: bool) -> Any:
@@ -222,13 +233,14 @@ def _ros1_bags(
         with writer:
             connections: dict[str, Any] = {}
             for seq, (t, topic, value) in enumerate(messages[cuts[part] : cuts[part + 1]]):
+                kind = content.type_of(topic)
                 if topic not in connections:
                     latched = 1 if topic == TF_STATIC_TOPIC else None
                     connections[topic] = writer.add_connection(
-                        topic, _type(topic), typestore=store, callerid="/recorder", latching=latched
+                        topic, kind, typestore=store, callerid="/recorder", latching=latched
                     )
-                msg = _ros1_message(store, topic, value, seq, t)
-                writer.write(connections[topic], t, store.serialize_ros1(msg, _type(topic)))
+                msg = _message(store.types, kind, value, t, seq, ros1=True)
+                writer.write(connections[topic], t, store.serialize_ros1(msg, kind))
         paths.append(path)
     return paths
 
@@ -240,7 +252,7 @@ def _ros1_mcap(content: Content, out: Path) -> None:
 
     store = ros1_typestore()
     classes: dict[str, Any] = {}
-    for kind in set(TYPES.values()):
+    for kind in {content.type_of(topic) for _, topic, _ in content.messages}:
         text, _ = store.generate_msgdef(kind)
         classes.update(dynamic.generate_dynamic(kind.replace("/msg/", "/"), text))
 
@@ -252,7 +264,7 @@ def _ros1_mcap(content: Content, out: Path) -> None:
         if content.scene is not None:
             writer.add_metadata(SCENE_METADATA, content.scene.to_metadata())
         for seq, (t, topic, value) in enumerate(content.messages):
-            if _type(topic) == TYPES[TF_TOPIC]:
+            if content.type_of(topic) == TYPES[TF_TOPIC]:
                 msg = classes["tf2_msgs/TFMessage"](
                     transforms=[
                         classes["geometry_msgs/TransformStamped"](
@@ -266,7 +278,7 @@ def _ros1_mcap(content: Content, out: Path) -> None:
                         for parent, child, position, quaternion in value
                     ]
                 )
-            elif topic == JOINT_TOPIC:
+            elif content.type_of(topic) == TYPES[JOINT_TOPIC]:
                 names, positions = value
                 msg = classes["sensor_msgs/JointState"](
                     header=header(t, "", seq), name=names, position=positions
@@ -293,25 +305,11 @@ def _rosbag2(content: Content, out: Path, storage: Literal["sqlite3", "mcap"]) -
     with writer:
         connections: dict[str, Any] = {}
         for t, topic, value in content.messages:
+            kind = content.type_of(topic)
             if topic not in connections:
-                connections[topic] = writer.add_connection(topic, _type(topic), typestore=store)
-            if _type(topic) == TYPES[TF_TOPIC]:
-                msg = types[_type(topic)](
-                    [_transform_stamped(types, item, t, 0, ros1=False) for item in value]
-                )
-            elif topic == JOINT_TOPIC:
-                names, positions = value
-                empty = np.zeros(0, dtype=np.float64)
-                msg = types[_type(topic)](
-                    _header(types, t, "", 0, ros1=False),
-                    names,
-                    np.asarray(positions, dtype=np.float64),
-                    empty,
-                    empty,
-                )
-            else:
-                msg = types[_type(topic)](value)
-            writer.write(connections[topic], t, store.serialize_cdr(msg, _type(topic)))
+                connections[topic] = writer.add_connection(topic, kind, typestore=store)
+            msg = _message(types, kind, value, t, 0, ros1=False)
+            writer.write(connections[topic], t, store.serialize_cdr(msg, kind))
 
 
 def written(paths: Sequence[Path]) -> str | Path | list[Path]:
@@ -322,4 +320,5 @@ def written(paths: Sequence[Path]) -> str | Path | list[Path]:
 def ros1_message_bytes(topic: str, value: Any, t_ns: int = SECOND, seq: int = 0) -> bytes:
     """One message of ``topic`` (see :class:`Content`) in ROS 1's serialization, by rosbags."""
     store = ros1_typestore()
-    return bytes(store.serialize_ros1(_ros1_message(store, topic, value, seq, t_ns), _type(topic)))
+    kind = Content().type_of(topic)
+    return bytes(store.serialize_ros1(_message(store.types, kind, value, t_ns, seq, True), kind))

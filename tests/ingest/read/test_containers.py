@@ -15,7 +15,7 @@ from polars.testing import assert_frame_equal
 
 from dominfer.errors import IngestError
 from dominfer.ingest import IngestConfig, IngestResult, ingest, read_log
-from dominfer.ingest.read.containers import find_recordings, recording
+from dominfer.ingest.read.containers import find_logs
 from dominfer.ingest.read.mcap_reader import ReaderConfig
 from dominfer.ingest.scene.scene_file import read_scene, reader_config
 from dominfer.ingest.tables import JOINT_SCHEMA, IngestedLog
@@ -220,25 +220,23 @@ def test_a_rosbag2_folder_carries_its_scene_and_is_read_through_its_metadata(
         read_log(db3)  # the .db3 file alone has no scene
 
 
-def test_find_recordings_groups_what_dominfer_ingest_reads(sim_demo: Demo, tmp_path: Path) -> None:
+def test_find_logs_groups_what_dominfer_ingest_reads(sim_demo: Demo, tmp_path: Path) -> None:
     bags = _write(sim_demo, "ros1-bag", tmp_path / "split", parts=2)
     (rosbag2,) = _write(sim_demo, "rosbag2-mcap", tmp_path / "r2")
     (single,) = _write(sim_demo, "ros1-mcap", tmp_path / "one")
     shutil.copy(sim_demo.path, tmp_path / "one" / "dominfer.mcap")
     (tmp_path / "one" / "notes.txt").write_text("not a log")
-    found = find_recordings([tmp_path])
-    assert [(r.container, [f.name for f in r.files]) for r in found] == [
-        ("mcap", ["demo.mcap"]),
-        ("mcap", ["dominfer.mcap"]),
-        ("rosbag2-mcap", [f.name for f in recording([rosbag2]).files]),
-        ("ros1-bag", ["demo_0.bag", "demo_1.bag"]),
+    assert find_logs([tmp_path]) == [
+        (single,),
+        (tmp_path / "one" / "dominfer.mcap",),
+        (rosbag2,),
+        tuple(bags),
     ]
-    assert found[2].source == rosbag2 and found[3].source == tmp_path / "split"
-    given = find_recordings([*bags, single])  # the bags given together are one recording
-    assert [(r.container, r.files) for r in given] == [
-        ("ros1-bag", tuple(bags)),
-        ("mcap", (single,)),
-    ]
+    # the bags given together are one recording; any other file given is a log of its own
+    notes = tmp_path / "one" / "notes.txt"
+    assert find_logs([*bags, single, notes]) == [tuple(bags), (single,), (notes,)]
+    with pytest.raises(IngestError, match="no such file or folder"):
+        find_logs([tmp_path / "gone"])
 
 
 # --- what is no log ----------------------------------------------------------------------------

@@ -14,8 +14,8 @@ A log is one path (a file, or a rosbag2 folder), or several files of one kind re
 recording: the split bags of ``rosbag record --split`` (or any ROS 1 bags in one folder), split
 MCAP or ``.db3`` files. Several files are read one after another in the order of their start
 times, where their index says it, else in the order given; their topics are merged.
-:func:`find_recordings` says which logs a list of paths and folders holds, as ``dominfer
-ingest`` reads them.
+:func:`find_logs` says which logs a list of paths and folders holds, as ``dominfer ingest``
+reads them.
 """
 
 from __future__ import annotations
@@ -112,39 +112,37 @@ def recording(paths: Sequence[Path]) -> Recording:
     return Recording(paths[0], kinds[paths[0]], tuple(paths))
 
 
-def find_recordings(paths: Sequence[Path]) -> list[Recording]:
-    """The logs ``paths`` hold, as ``dominfer ingest`` reads them: each MCAP and ``.db3`` file
-    given is a log; the ROS 1 bags given are one recording; a folder is walked: a rosbag2 folder
-    is a log, each MCAP and ``.db3`` file another, and the ROS 1 bags of each folder one
-    recording. IngestError for a path that does not exist or a file that is no log."""
-    found: list[Recording] = []
+def find_logs(paths: Sequence[Path]) -> list[tuple[Path, ...]]:
+    """The logs ``paths`` hold, each as the paths :func:`recording` takes, as ``dominfer
+    ingest`` reads them: each file given is a log (one that is no log fails when it is read),
+    except the ROS 1 bags given, which are one recording; a folder is walked: a rosbag2 folder
+    is a log, each MCAP and ``.db3`` file another, the ROS 1 bags of each folder one recording,
+    and other files are left out. IngestError for a path that does not exist."""
+    found: list[tuple[Path, ...]] = []
     bags: list[Path] = []
     for path in paths:
         if path.is_dir():
             found.extend(_walk(path))
         elif path.is_file():
-            kind = file_kind(path)
-            if kind is None and path.name == rosbag2.METADATA:
-                found.append(_one(path.parent))
-            elif kind == "ros1-bag":
+            if file_kind(path) == "ros1-bag":
                 bags.append(path)
             else:
-                found.append(Recording(path, kind or _not_a_log(path), (path,)))
+                found.append((path,))
         else:
             raise _missing(path, "pass logs, rosbag2 folders, or folders of logs")
     if bags:
-        found.insert(0, Recording(bags[0], "ros1-bag", tuple(bags)))
+        found.insert(0, tuple(bags))
     return found
 
 
-def _walk(folder: Path) -> list[Recording]:
+def _walk(folder: Path) -> list[tuple[Path, ...]]:
     """The logs under ``folder``, sorted by path."""
-    found: list[Recording] = []
+    found: list[tuple[Path, ...]] = []
     for root, dirs, names in os.walk(folder):
         here = Path(root)
         dirs.sort()
         if rosbag2.METADATA in names:
-            found.append(_rosbag2(here))
+            found.append((here,))
             dirs.clear()  # a rosbag2 folder's files are its own
             continue
         bags = []
@@ -154,10 +152,10 @@ def _walk(folder: Path) -> list[Recording]:
             if kind == "ros1-bag":
                 bags.append(path)
             elif kind is not None:
-                found.append(Recording(path, kind, (path,)))
+                found.append((path,))
         if bags:
-            found.append(Recording(here if len(bags) > 1 else bags[0], "ros1-bag", tuple(bags)))
-    return sorted(found, key=lambda r: r.source)
+            found.append(tuple(bags))
+    return sorted(found)
 
 
 def _one(path: Path) -> Recording:
