@@ -4,12 +4,15 @@
         [--memory-gib 4] [--keep DIR]
 
 Builds a few small seed logs (a pick-and-stack scene: protobuf with zstd, labelled and not, JSON
-with lz4, ROS 2, without chunks), then makes N mutants of them: byte flips, random bytes,
-truncation, span deletion, duplication and insertion, splices of two logs; and structured edits
-written as proper logs: NaN and infinite poses, zero and unnormalized quaternions, time going
-back, duplicated messages, objects vanishing, stamps decades off or beyond 2262, wrong message
-and schema encodings, garbage payloads and descriptors, deeply nested and malformed JSON in the
-scene, /properties and /actions, bad labels; and empty, text and random non-MCAP files.
+with lz4, ROS 2, without chunks; ROS 1 bags uncompressed, bz2 and lz4 and a rosbag2 .db3 file,
+written with rosbags' writers), then makes N mutants of them: byte flips, random bytes,
+truncation, span deletion, duplication and insertion, splices of two logs, record lengths of
+MCAP and bag records set large; and structured edits written as proper logs: NaN and infinite
+poses, zero and unnormalized quaternions, time going back, duplicated messages, objects
+vanishing, stamps decades off or beyond 2262, wrong message and schema encodings (a bag's
+definition MD5), garbage payloads and descriptors, deeply nested and malformed JSON in the
+scene, /properties and /actions, bad labels; rosbag2 folders whose metadata.yaml is mutated;
+and empty, text and random files, and files of a container's magic bytes alone.
 
 Each mutant is ingested (``dominfer.ingest.ingest``, then ``write_outputs``) in a fresh process
 (forked, at most ``--jobs`` at a time) under a wall-clock limit and an address-space limit, and
@@ -55,8 +58,8 @@ class Spec:
     ticks: list[tuple[int, dict[str, Pose]]]  # (time, frame → pose) per /tf message
     widths: list[tuple[int, float]]  # gripper width samples
     labels: list[tuple[str, tuple[str, ...], int, int]] = field(default_factory=list)
-    fmt: str = "protobuf"  # protobuf | json | ros2
-    compression: str = "zstd"  # zstd | lz4 | none
+    fmt: str = "protobuf"  # protobuf | json | ros2 | ros1-bag | db3
+    compression: str = "zstd"  # zstd | lz4 | none (MCAP); none | bz2 | lz4 (bags)
     chunked: bool = True
     chunk_size: int = 4096
     scene: dict[str, str] | None = None  # the dominfer.scene record; None: the default scene
@@ -133,12 +136,24 @@ def seeds() -> dict[str, Spec]:
         "json-lz4": replace(base, fmt="json", compression="lz4"),
         "ros2": replace(base, fmt="ros2", compression="lz4", labels=[]),
         "protobuf-unchunked": replace(base, chunked=False, compression="none"),
+        "ros1-bag": replace(base, fmt="ros1-bag", compression="none", chunk_size=2048),
+        "ros1-bag-bz2": replace(base, fmt="ros1-bag", compression="bz2", labels=[]),
+        "ros1-bag-lz4": replace(base, fmt="ros1-bag", compression="lz4", chunk_size=2048),
+        "db3": replace(base, fmt="db3", compression="none"),
     }
 
 
+SCENELESS = ("ros1-bag", "db3")
+"""Formats without a scene record: their cases are read with the seeds' scene given."""
+
+
 def write(spec: Spec, path: Path) -> None:
-    """Write ``spec`` as an MCAP log at ``path``."""
+    """Write ``spec`` as a log at ``path``: MCAP, a ROS 1 bag or a rosbag2 .db3 file."""
     from mcap.writer import CompressionType, Writer
+
+    if spec.fmt in SCENELESS:
+        _write_ros(spec, path)
+        return
 
     compression = {
         "zstd": CompressionType.ZSTD,
@@ -263,6 +278,101 @@ def _split(t_ns: int) -> tuple[int, int]:
     return t_ns // SECOND, t_ns % SECOND
 
 
+def _write_ros(spec: Spec, path: Path) -> None:
+    """``spec`` as a ROS 1 bag or a rosbag2 .db3 file, by rosbags' writers; poses, properties and
+    labels as ROS messages (TFMessage, and dominfer's JSON in std_msgs/String)."""
+    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+    ros1 = spec.fmt == "ros1-bag"
+    tf_type, text = "tf2_msgs/msg/TFMessage", "std_msgs/msg/String"
+    store = get_typestore(Stores.ROS1_NOETIC if ros1 else Stores.ROS2_HUMBLE)
+    if ros1:
+        store.register(get_types_from_msg("geometry_msgs/TransformStamped[] transforms", tf_type))
+    types = store.types
+    serialize = store.serialize_ros1 if ros1 else store.serialize_cdr
+
+    def tf_message(i: int, t: int, poses: dict[str, Pose]) -> bytes:
+        items = []
+        for f, (p, q) in poses.items():
+            sec, nanosec = _split(_stamp(spec, i, f, t))
+            stamp = types["builtin_interfaces/msg/Time"](sec, nanosec)
+            header = (
+                types["std_msgs/msg/Header"](i, stamp, "world")
+                if ros1
+                else types["std_msgs/msg/Header"](stamp, "world")
+            )
+            transform = types["geometry_msgs/msg/Transform"](
+                types["geometry_msgs/msg/Vector3"](*p), types["geometry_msgs/msg/Quaternion"](*q)
+            )
+            items.append(types["geometry_msgs/msg/TransformStamped"](header, f, transform))
+        return bytes(serialize(types[tf_type](items), tf_type))
+
+    def string(body: bytes) -> bytes:
+        return bytes(serialize(types[text](body.decode("utf-8", "replace")), text))
+
+    messages: list[tuple[str, int, bytes]] = []
+    for i, (t, poses) in enumerate(spec.ticks):
+        payload = tf_message(i, t, poses)
+        if spec.payload is not None:
+            payload = spec.payload(i, payload)
+        log_time = spec.log_times.get(i, t)
+        messages += [("/tf", log_time, payload)] * (2 if i in spec.duplicate else 1)
+    for t, width in spec.widths:
+        body = json.dumps({"t_ns": t, "values": {"gripper": {"width": width}}}).encode()
+        messages.append(("/properties", t, string(body)))
+    end = spec.ticks[-1][0]
+    messages += [("/properties", end, string(raw)) for raw in spec.properties_raw]
+    for name, arguments, start, stop in spec.labels:
+        body = json.dumps(
+            {"name": name, "arguments": list(arguments), "start_ns": start, "end_ns": stop}
+        ).encode()
+        messages.append(("/actions", start, string(body)))
+    messages += [("/actions", 0, string(raw)) for raw in spec.actions_raw]
+    kinds = {"/tf": tf_type, "/properties": text, "/actions": text}
+    if ros1:
+        _write_bag(spec, path, store, kinds, messages)
+    else:
+        _write_db3(path, store, kinds, messages)
+
+
+def _write_bag(
+    spec: Spec, path: Path, store: Any, kinds: dict[str, str], messages: list[Any]
+) -> None:
+    from rosbags.rosbag1 import Writer
+
+    path.unlink(missing_ok=True)
+    writer = Writer(path)
+    if spec.compression != "none":
+        writer.set_compression(getattr(Writer.CompressionFormat, spec.compression.upper()))
+    writer.chunk_threshold = spec.chunk_size
+    with writer:
+        connections = {}
+        for topic, kind in kinds.items():
+            definition, md5 = store.generate_msgdef(kind)
+            if topic == "/tf" and spec.encoding is not None:  # "wrong encoding": another layout
+                md5 = "0" * 32
+            if topic == "/tf" and spec.schema_data is not None:
+                definition = spec.schema_data(definition.encode()).decode("utf-8", "replace")
+            connections[topic] = writer.add_connection(topic, kind, msgdef=definition, md5sum=md5)
+        for topic, log_time, data in messages:
+            writer.write(connections[topic], log_time, data)
+
+
+def _write_db3(path: Path, store: Any, kinds: dict[str, str], messages: list[Any]) -> None:
+    from rosbags.rosbag2 import Writer
+
+    with tempfile.TemporaryDirectory() as tmp:
+        with Writer(Path(tmp) / "bag", version=9) as writer:
+            connections = {
+                topic: writer.add_connection(topic, kind, typestore=store)
+                for topic, kind in kinds.items()
+            }
+            for topic, log_time, data in messages:
+                writer.write(connections[topic], log_time, data)
+        (db3,) = (Path(tmp) / "bag").glob("*.db3")
+        shutil.copy(db3, path)
+
+
 # --- mutations ---------------------------------------------------------------------------------
 
 
@@ -324,6 +434,26 @@ def _length_field(rng: random.Random, data: bytes, _: bytes) -> bytes:
     return bytes(out)
 
 
+def _bag_length_field(rng: random.Random, data: bytes, _: bytes) -> bytes:
+    """A bag record's 4-byte header or data length (at a random record boundary) set large."""
+    if not data.startswith(b"#ROSBAG"):
+        return _length_field(rng, data, data)
+    out = bytearray(data)
+    pos, fields = 13, []
+    while pos + 8 <= len(out):
+        (head,) = struct.unpack_from("<I", out, pos)
+        if pos + 8 + head > len(out):
+            break
+        (length,) = struct.unpack_from("<I", out, pos + 4 + head)
+        fields += [pos, pos + 4 + head]
+        pos += 8 + head + length
+    if not fields:
+        return data
+    at = rng.choice(fields)
+    out[at : at + 4] = struct.pack("<I", rng.choice((2**32 - 1, 2**31, len(data), 0, 1)))
+    return bytes(out)
+
+
 BYTE_MUTATIONS: dict[str, Bytes] = {
     "flip bits": _flip,
     "random bytes": _random_bytes,
@@ -333,6 +463,7 @@ BYTE_MUTATIONS: dict[str, Bytes] = {
     "insert bytes": _insert,
     "splice": _splice,
     "record length": _length_field,
+    "bag record length": _bag_length_field,
 }
 
 
@@ -537,7 +668,31 @@ OTHER_FILES: dict[str, Callable[[random.Random], bytes]] = {
     "text file": lambda rng: b"rosbag version 2.0\n" * rng.randrange(1, 50),
     "random file": lambda rng: rng.randbytes(rng.randrange(1, 4096)),
     "magic only": lambda rng: b"\x89MCAP0\r\n" * rng.choice((1, 2)),
+    "bag magic only": lambda rng: b"#ROSBAG V2.0\n" + rng.randbytes(rng.choice((0, 4, 64))),
+    "sqlite header only": lambda rng: b"SQLite format 3\x00" + bytes(rng.choice((0, 84, 4080))),
 }
+
+
+def _metadata_case(rng: random.Random, written: dict[str, bytes], folder: Path) -> Path:
+    """A rosbag2 folder: the .db3 seed, and a metadata.yaml whose text is mutated."""
+    folder.mkdir()
+    (folder / "bag_0.db3").write_bytes(written["db3"])
+    text = (
+        "rosbag2_bagfile_information:\n"
+        "  version: 9\n"
+        "  storage_identifier: sqlite3\n"
+        "  relative_file_paths:\n"
+        "    - bag_0.db3\n"
+        "  compression_format: ''\n"
+        "  compression_mode: ''\n"
+        "  custom_data:\n"
+        + "".join(f"    dominfer.scene.{k}: {json.dumps(v)}\n" for k, v in scene_record().items())
+    ).encode()
+    for _ in range(rng.choice((1, 1, 2, 4))):
+        kind = rng.choice(sorted(set(BYTE_MUTATIONS) - {"record length", "bag record length"}))
+        text = BYTE_MUTATIONS[kind](rng, text, b"  - ../../etc/passwd\n  version: 99\n") or text
+    (folder / "metadata.yaml").write_bytes(text)
+    return folder
 
 
 def make_case(
@@ -545,10 +700,12 @@ def make_case(
 ) -> tuple[str, str, Path]:
     """Mutant ``i``: ``(kind, seed log, path)``."""
     rng = random.Random(seed * 1_000_003 + i)
-    path = folder / f"case{i}.mcap"
+    path = folder / f"case{i}.log"  # found by its content, whatever its name
     roll = rng.random()
     base = rng.choice(sorted(specs))
-    if roll < 0.03:
+    if roll < 0.02:
+        return "rosbag2 metadata", "db3", _metadata_case(rng, written, folder / f"case{i}")
+    if roll < 0.05:
         kind = rng.choice(sorted(OTHER_FILES))
         path.write_bytes(OTHER_FILES[kind](rng))
         return kind, "-", path
@@ -575,15 +732,18 @@ def make_case(
 # --- running -----------------------------------------------------------------------------------
 
 
-def run_case(path: Path, out: Path, memory: int, conn: Connection) -> None:
-    """In the child: ingest ``path``, write its outputs, send back the outcome."""
+def run_case(path: Path, out: Path, memory: int, scene: bool, conn: Connection) -> None:
+    """In the child: ingest ``path`` (with the seeds' scene given, if ``scene``), write its
+    outputs, send back the outcome."""
     if memory:
         resource.setrlimit(resource.RLIMIT_AS, (memory, memory))
     from dominfer.errors import DominferError
-    from dominfer.ingest import ingest, write_outputs
+    from dominfer.ingest import IngestConfig, ReaderConfig, ingest, write_outputs
+    from dominfer.log_format import SceneInfo
 
     try:
-        result = ingest(path)
+        given = SceneInfo.from_metadata(scene_record()) if scene else None
+        result = ingest(path, IngestConfig(reader=ReaderConfig(scene=given)))
         write_outputs(result, out)
         conn.send(("ok", ""))
     except DominferError as exc:
@@ -630,8 +790,8 @@ def main() -> None:
         specs = seeds()
         written = {}
         for name, spec in specs.items():
-            write(spec, folder / f"{name}.mcap")
-            written[name] = (folder / f"{name}.mcap").read_bytes()
+            write(spec, folder / f"{name}.log")
+            written[name] = (folder / f"{name}.log").read_bytes()
         running: list[Running] = []
         next_case = 0
         shown = 0
@@ -643,7 +803,13 @@ def main() -> None:
                 failures.append(f"case {job.index} ({job.kind} of {job.base}): {outcome} {detail}")
                 if args.keep is not None:
                     args.keep.mkdir(parents=True, exist_ok=True)
-                    shutil.copy(job.path, args.keep / f"{outcome}-{job.index}.mcap")
+                    kept = args.keep / f"{outcome}-{job.index}"
+                    if job.path.is_dir():
+                        shutil.copytree(job.path, kept)
+                    else:
+                        shutil.copy(job.path, kept)
+            if job.path.is_dir():
+                shutil.rmtree(job.path, ignore_errors=True)
             job.path.unlink(missing_ok=True)
             shutil.rmtree(folder / f"out{job.index}", ignore_errors=True)
 
@@ -652,7 +818,9 @@ def main() -> None:
                 kind, base, path = make_case(next_case, args.seed, specs, written, folder)
                 receive, send = context.Pipe(duplex=False)
                 out = folder / f"out{next_case}"
-                process = context.Process(target=run_case, args=(path, out, memory, send))
+                # a ROS container's case is read with the scene; a rosbag2 folder carries its own
+                scene = base in specs and specs[base].fmt in SCENELESS and not path.is_dir()
+                process = context.Process(target=run_case, args=(path, out, memory, scene, send))
                 process.start()
                 send.close()
                 running.append(

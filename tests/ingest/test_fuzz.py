@@ -1,5 +1,8 @@
 """Fuzzing ingest in the suite: mutated bytes of generated logs end as a result or an IngestError.
 
+The seeds are an MCAP log of dominfer's recorder, a JSON one, ROS 1 bags (uncompressed and lz4)
+and a rosbag2 ``.db3`` file, these written by rosbags' writers.
+
 A bounded run (a few seconds); ``benchmarks/fuzz_ingest.py N`` runs many more mutants, with
 structured edits too, each in its own process with a time limit.
 """
@@ -15,11 +18,13 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from dominfer.errors import DominferError
-from dominfer.ingest import IngestConfig, ingest, write_outputs
+from dominfer.ingest import IngestConfig, ingest, read_log, write_outputs
 from dominfer.ingest.atoms.series import SeriesConfig
+from dominfer.ingest.read.mcap_reader import ReaderConfig
 from dominfer.log_format import ActionLabel, PropertySample, SceneInfo, SceneObject
 from dominfer.sim.recorder import McapRecorder
 from tests.ingest.conftest import SECOND, LogWriter
+from tests.ingest.read.bags import content_of, write_container
 
 SCENE = SceneInfo(
     (
@@ -34,6 +39,8 @@ DOWN = (1.0, 0.0, 0.0, 0.0)
 ID = (0.0, 0.0, 0.0, 1.0)
 # a short clock keeps every example fast, whatever the mutation does to the times
 CONFIG = IngestConfig(series=SeriesConfig(rate_hz=10.0, max_ticks=5_000))
+# ROS containers hold no scene record
+BAG_CONFIG = IngestConfig(reader=ReaderConfig(scene=SCENE), series=CONFIG.series)
 
 
 def _poses(k: int) -> dict[str, tuple[tuple[float, float, float], tuple[float, ...]]]:
@@ -49,8 +56,10 @@ def _poses(k: int) -> dict[str, tuple[tuple[float, float, float], tuple[float, .
 
 
 @pytest.fixture(scope="module")
-def seeds() -> Iterator[list[bytes]]:
-    """A recorder log (protobuf, zstd, labels, properties) and a JSON log (lz4)."""
+def seeds() -> Iterator[list[tuple[bytes, IngestConfig]]]:
+    """A recorder log (protobuf, zstd, labels, properties), a JSON log (lz4), and the recorder
+    log as ROS 1 bags (uncompressed, lz4) and as a rosbag2 .db3 file (labels and properties as
+    std_msgs/String), each with the config that reads it."""
     with tempfile.TemporaryDirectory() as tmp:
         recorded = Path(tmp) / "recorded.mcap"
         with McapRecorder(recorded, SCENE, chunk_size=2048) as rec:
@@ -64,7 +73,16 @@ def seeds() -> Iterator[list[bytes]]:
             for k in range(30):
                 items = [("world", f, p, q) for f, (p, q) in _poses(k).items()]
                 w.transforms("/tf", k * SECOND // 10, items)  # type: ignore[arg-type]
-        yield [recorded.read_bytes(), json_log.read_bytes()]
+        content = content_of(read_log(recorded))
+        (bag,) = write_container(content, "ros1-bag", Path(tmp) / "plain.bag")
+        (lz4,) = write_container(content, "ros1-bag", Path(tmp) / "lz4.bag", compression="lz4")
+        (folder,) = write_container(content, "rosbag2-sqlite3", Path(tmp) / "rosbag2")
+        (db3,) = folder.glob("*.db3")
+        yield [
+            (recorded.read_bytes(), CONFIG),
+            (json_log.read_bytes(), CONFIG),
+            *((p.read_bytes(), BAG_CONFIG) for p in (bag, lz4, db3)),
+        ]
 
 
 def _mutate(data: bytes, edits: list[tuple[str, int, int]]) -> bytes:
@@ -99,25 +117,29 @@ _edit = st.tuples(
     deadline=None,
     suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
 )
-@given(which=st.integers(0, 1), edits=st.lists(_edit, min_size=1, max_size=3))
+@given(which=st.integers(0, 4), edits=st.lists(_edit, min_size=1, max_size=3))
 def test_a_mutated_log_ingests_or_is_an_ingest_error(
-    seeds: list[bytes], which: int, edits: list[tuple[str, int, int]]
+    seeds: list[tuple[bytes, IngestConfig]], which: int, edits: list[tuple[str, int, int]]
 ) -> None:
+    data, config = seeds[which]
     with tempfile.TemporaryDirectory() as tmp:
-        path = Path(tmp) / "mutant.mcap"
-        path.write_bytes(_mutate(seeds[which], edits))
+        path = Path(tmp) / "mutant.log"  # found by its content
+        path.write_bytes(_mutate(data, edits))
         try:
-            result = ingest(path, CONFIG)
+            result = ingest(path, config)
         except DominferError:
             return  # any other exception fails the test
         written = write_outputs(result, Path(tmp) / "out")
         assert all(p.stat().st_size > 0 for p in written)
 
 
-def test_the_seeds_ingest_whole(seeds: list[bytes], tmp_path: Path) -> None:
-    for i, data in enumerate(seeds):
-        path = tmp_path / f"{i}.mcap"
+def test_the_seeds_ingest_whole(seeds: list[tuple[bytes, IngestConfig]], tmp_path: Path) -> None:
+    containers = []
+    for i, (data, config) in enumerate(seeds):
+        path = tmp_path / f"{i}.log"
         path.write_bytes(data)
-        result = ingest(path, CONFIG)
+        result = ingest(path, config)
+        containers.append(result.log.container)
         assert result.log.read_method == "index" and result.log.warnings == ()
         assert result.series.changed_atoms()
+    assert containers == ["mcap", "mcap", "ros1-bag", "ros1-bag", "db3"]

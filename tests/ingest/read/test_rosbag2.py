@@ -110,3 +110,22 @@ def test_metadata_naming_what_is_not_read_is_an_error(tmp_path: Path) -> None:
     )
     with pytest.raises(IngestError, match="compressed by file with 'lz4'"):
         read_log(db3.parent)
+
+
+@pytest.mark.parametrize(
+    ("column", "value"),
+    [
+        ("name", "CAST(x'ff2f7466' AS TEXT)"),  # not UTF-8
+        ("offered_qos_profiles", "'- 5'"),  # YAML, but no QoS profile
+        ("name", "x'2f7466'"),  # bytes, not a name
+    ],
+)
+def test_a_topics_table_rosbags_cannot_read_is_an_ingest_error(
+    column: str, value: str, tmp_path: Path
+) -> None:
+    db3 = _db3(tmp_path)
+    with sqlite3.connect(db3) as db:
+        db.execute(f"UPDATE topics SET {column} = {value}")
+    db.close()
+    with pytest.raises(IngestError, match=r"bag\.db3: (the database cannot be read|the topics)"):
+        read_log(db3, ReaderConfig(scene=SCENE))

@@ -317,7 +317,14 @@ def _cdr_tf(topic: int, columns: TransformColumns) -> Callable[[bytes, int], Non
     """TFMessage in CDR: the hot path of a ROS 2 bag's /tf."""
     topics, times = columns.topic.append, columns.t_ns.append
     parents, children = columns.parents.append, columns.children.append
-    values, code = columns.values.extend, columns.frame_code
+    values = columns.values.extend
+    codes: dict[bytes, int] = {}
+
+    def code(name: bytes) -> int:
+        found = codes.get(name)
+        if found is None:
+            found = codes[name] = columns.frame_code(str(name, "utf-8"))
+        return found
 
     def read(data: bytes, log_time: int) -> None:
         layout = _cdr(data)
@@ -329,22 +336,22 @@ def _cdr_tf(topic: int, columns: TransformColumns) -> Callable[[bytes, int], Non
             sec, nanosec = stamp(data, pos)
             (n,) = u32(data, pos + 8)
             pos += 12
-            parent = str(data[pos : pos + n - 1], "utf-8")
+            parent = data[pos : pos + n - 1]
             pos = (pos + n + 3) & ~3
             (n,) = u32(data, pos)
             pos += 4
-            child = str(data[pos : pos + n - 1], "utf-8")
+            child = data[pos : pos + n - 1]
             pos += n
             pos += (4 - pos) % 8
+            found = pose(data, pos)  # past the end of a message cut short: struct.error
+            pos += 56
             if not parent or not child:
-                raise _no_frames(parent, child)
-            t, found = stamp_ns(sec, nanosec, log_time), pose(data, pos)
+                raise _no_frames(str(parent, "utf-8"), str(child, "utf-8"))
             topics(topic)
-            times(t)
+            times(stamp_ns(sec, nanosec, log_time))
             parents(code(parent))
             children(code(child))
             values(found)
-            pos += 56
 
     return read
 

@@ -167,6 +167,7 @@ def _scan_db3(path: Path, sink: RecordSink, place: Place, ids: int) -> None:
     reader = Sqlite3Reader(path)
     try:
         reader.open()
+        connections = list(reader.connections)
     except (ReaderError, apsw.Error) as exc:
         cause = exc.__cause__ if isinstance(exc, ReaderError) else exc
         if isinstance(cause, apsw.CorruptError):
@@ -175,12 +176,18 @@ def _scan_db3(path: Path, sink: RecordSink, place: Place, ids: int) -> None:
             f"not a rosbag2 database ({_first_line(exc)})",
             hint="is this a rosbag2 .db3 file? SQLite storage holds tables topics and messages",
         ) from None
+    except Exception as exc:  # rosbags parses the database's text (QoS YAML, names): anything
+        raise _unreadable(place, exc, None) from None
     formats = {MessageDefinitionFormat.MSG: "ros2msg", MessageDefinitionFormat.IDL: "ros2idl"}
     try:
-        connections = list(reader.connections)
         for conn in connections:
-            gid = ids + conn.id
             encoding = getattr(conn.ext, "serialization_format", "")
+            fields = (conn.topic, conn.msgtype, encoding)
+            if not all(isinstance(f, str) for f in fields) or type(conn.id) is not int:
+                raise place.error(
+                    f"the topics table holds a row that is no topic: {fields!r}", hint=_DAMAGED_DB
+                )
+            gid = ids + conn.id
             schema = Schema(
                 id=gid,
                 name=conn.msgtype,
@@ -194,13 +201,32 @@ def _scan_db3(path: Path, sink: RecordSink, place: Place, ids: int) -> None:
         topics = set(sink.topics_to_read())
         wanted = [c for c in connections if c.topic in topics]
         if wanted:
-            _feed_rows(reader.messages(wanted), ids, sink, place)
-    except apsw.Error as exc:
-        raise place.error(
-            f"the database cannot be read ({_first_line(exc)})", sink.last_time, _DAMAGED_DB
-        ) from None
+            _feed_rows(_rows(reader.messages(wanted), place, sink), ids, sink, place)
     finally:
         reader.close()
+
+
+def _rows(
+    rows: Iterator[tuple[Any, Any, Any]], place: Place, sink: RecordSink
+) -> Iterator[tuple[Any, Any, Any]]:
+    """``rows`` of rosbags' reader, whatever it raises reading a damaged database an
+    IngestError (the sink's own errors pass through: they are raised outside this generator)."""
+    while True:
+        try:
+            row = next(rows)
+        except StopIteration:
+            return
+        except Exception as exc:  # apsw's errors, text that is not UTF-8, …
+            raise _unreadable(place, exc, sink.last_time) from None
+        yield row
+
+
+def _unreadable(place: Place, exc: Exception, t_ns: int | None) -> IngestError:
+    return place.error(
+        f"the database cannot be read ({type(exc).__name__}: {_first_line(exc)})",
+        t_ns,
+        _DAMAGED_DB,
+    )
 
 
 def _feed_rows(
