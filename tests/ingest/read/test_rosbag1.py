@@ -191,3 +191,58 @@ def test_an_empty_bag_has_no_pose_topic(tmp_path: Path) -> None:
         pass
     with pytest.raises(IngestError, match=r"empty\.bag: no pose topic"):
         read_log(path, CONFIG)
+
+
+def _record(fields: list[tuple[bytes, bytes]], data: bytes) -> bytes:
+    header = b"".join(len(k + b"=" + v).to_bytes(4, "little") + k + b"=" + v for k, v in fields)
+    return len(header).to_bytes(4, "little") + header + len(data).to_bytes(4, "little") + data
+
+
+@pytest.mark.parametrize(
+    "order",
+    [(b"conn", b"op", b"time"), (b"op", b"conn", b"time"), (b"time", b"conn", b"op")],
+)
+def test_message_records_are_read_whatever_their_field_order(
+    order: tuple[bytes, ...], tmp_path: Path
+) -> None:
+    """rosbag (C++) writes a record's fields sorted by name, rosbags op first; others may not."""
+    from tests.ingest.read.bags import ros1_message_bytes, ros1_typestore
+
+    definition, md5 = ros1_typestore().generate_msgdef("tf2_msgs/msg/TFMessage")
+    connection = [
+        (b"topic", b"/tf"),
+        (b"type", b"tf2_msgs/TFMessage"),
+        (b"md5sum", md5.encode()),
+        (b"message_definition", definition.encode()),
+    ]
+    records = _record(
+        [(b"op", b"\x07"), (b"conn", bytes(4)), (b"topic", b"/tf")],
+        b"".join(len(k + b"=" + v).to_bytes(4, "little") + k + b"=" + v for k, v in connection),
+    )
+    for k in range(5):
+        t = (100 + k) * SECOND
+        values = {
+            b"op": b"\x02",
+            b"conn": bytes(4),
+            b"time": (t // SECOND).to_bytes(4, "little") + bytes(4),
+        }
+        body = ros1_message_bytes("/tf", [("world", "block0", (0.1 * k, 0.0, 0.02), ID)], t)
+        records += _record([(name, values[name]) for name in order], body)
+    chunk = _record(
+        [
+            (b"op", b"\x05"),
+            (b"compression", b"none"),
+            (b"size", len(records).to_bytes(4, "little")),
+        ],
+        records,
+    )
+    header = _record(
+        [(b"op", b"\x03"), (b"index_pos", bytes(8)), (b"conn_count", bytes(4)),
+         (b"chunk_count", bytes(4))],
+        b" " * 4000,
+    )  # fmt: skip
+    path = tmp_path / "handmade.bag"
+    path.write_bytes(b"#ROSBAG V2.0\n" + header + chunk)
+    log = read_log(path, CONFIG)  # no index: read from the start
+    assert log.poses.get_column("x").to_list() == pytest.approx([0.0, 0.1, 0.2, 0.3, 0.4])
+    assert log.poses.get_column("t_ns").to_list() == [(100 + k) * SECOND for k in range(5)]
