@@ -246,3 +246,15 @@ def test_message_records_are_read_whatever_their_field_order(
     log = read_log(path, CONFIG)  # no index: read from the start
     assert log.poses.get_column("x").to_list() == pytest.approx([0.0, 0.1, 0.2, 0.3, 0.4])
     assert log.poses.get_column("t_ns").to_list() == [(100 + k) * SECOND for k in range(5)]
+
+
+def test_an_index_pointing_at_no_chunk_is_read_around(
+    bag: Path, whole: IngestedLog, tmp_path: Path
+) -> None:
+    data = bag.read_bytes()
+    at = data.index(b"chunk_pos=", _index_pos(data)) + len(b"chunk_pos=")
+    moved = data[:at] + (4096 + 13 + 1).to_bytes(8, "little") + data[at + 8 :]
+    log = read_log(_copy(bag, tmp_path, moved), CONFIG)
+    assert log.read_method == "linear"
+    assert_frame_equal(log.poses, whole.poses)
+    assert "index cannot be used" in log.warnings[0].what

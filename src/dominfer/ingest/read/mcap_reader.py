@@ -121,8 +121,9 @@ class ReaderConfig:
     discover_pose_topics: bool = True
     # Pose topics whose transforms hold for all time, as ROS 2's /tf_static.
     static_topics: tuple[str, ...] = (TF_STATIC_TOPIC,)
-    # Object name of each PoseInFrame / PoseStamped topic (default: the topic's last path
-    # element); a tuple names a PosesInFrame topic's poses in order (default: "<name>_<i>").
+    # Object name of each PoseInFrame / PoseStamped / PoseWithCovarianceStamped topic (default:
+    # the topic's last path element); a tuple names a PosesInFrame / PoseArray topic's poses in
+    # order (default: "<name>_<i>").
     frame_names: Mapping[str, str | tuple[str, ...]] = field(default_factory=dict)
     # Topic of the continuous properties (dominfer.PropertySample JSON).
     properties_topic: str = PROPERTIES_TOPIC

@@ -180,11 +180,7 @@ class Bag:
         for chunk in index.chunks:
             if not chunk.connections & wanted:
                 continue
-            op, fields, data_at, length, _ = self._record(chunk.offset)
-            if op != _CHUNK:
-                raise _DamageError(
-                    f"the index points at byte {chunk.offset}, which holds no chunk", chunk.offset
-                )
+            _, fields, data_at, length, _ = self._record(chunk.offset)  # a chunk: see _index
             data = self._chunk_data(fields, data_at, length, chunk.offset)
             batch = self._split(data, chunk.offset, wanted, index.connections, None)
             if len(batch):
@@ -294,6 +290,11 @@ class Bag:
             if not self._after_header <= chunk.offset < self.index_pos:
                 raise _DamageError(
                     f"a chunk info points at byte {chunk.offset}, outside the chunks",
+                    chunk.offset,
+                )
+            if self._record(chunk.offset)[0] != _CHUNK:
+                raise _DamageError(
+                    f"a chunk info points at byte {chunk.offset}, which holds no chunk",
                     chunk.offset,
                 )
         return _Index(connections, tuple(sorted(chunks, key=lambda c: c.offset)))
