@@ -57,8 +57,6 @@ TYPES = {
     ACTIONS_TOPIC: "std_msgs/msg/String",
     JOINT_TOPIC: "sensor_msgs/msg/JointState",
 }
-
-
 POSE_ARRAY = "geometry_msgs/msg/PoseArray"
 
 
