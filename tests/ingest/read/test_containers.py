@@ -285,3 +285,15 @@ def test_several_files_of_different_kinds_are_not_one_recording(
         read_log([bag, sim_demo.path])
     with pytest.raises(IngestError, match="no such file or folder"):
         read_log([bag, tmp_path / "gone.bag"])
+
+
+def test_every_container_is_named_as_the_reader_names_it(sim_demo: Demo, tmp_path: Path) -> None:
+    from dominfer.ingest.read.containers import CONTAINERS as READ
+
+    named = set()
+    for container in CONTAINERS:
+        paths = _write(sim_demo, container, tmp_path / container)
+        named.add(read_log(written(paths), sim_demo.config).container)
+    (db3,) = (tmp_path / "rosbag2-sqlite3" / "rosbag2-sqlite3").glob("*.db3")
+    named.add(read_log(db3, sim_demo.config).container)
+    assert named == set(READ)

@@ -41,7 +41,6 @@ READ = (
     "read are MCAP files, ROS 1 bags (#ROSBAG V2.0), rosbag2 folders (metadata.yaml with .db3 "
     "or .mcap files) and rosbag2 .db3 files"
 )
-_FILE_KINDS = ("mcap", "ros1-bag", "db3")
 _IDS = 1 << 32  # channel ids of each file of a recording start a multiple of this apart
 
 Method = Literal["index", "linear"]
