@@ -192,7 +192,7 @@ def main() -> None:
         )
         ros = [
             (name, path, ros_rows(path, log.scene))
-            for name, path in (("ROS 1 bag", bag), (".db3", rosbag2))
+            for name, path in (("ROS 1 bag", bag), ("rosbag2 .db3", rosbag2))
         ]
     base, base_cpu = rows[0][2], rows[0][3]
     print(
