@@ -303,6 +303,12 @@ def test_the_gripper_frame_can_be_renamed(tmp_path: Path) -> None:
     assert log.properties.row(0) == (0, "gripper", "width", 0.04)
 
 
+def test_a_gripper_frame_the_log_lacks_leaves_its_gripper_as_it_is(tmp_path: Path) -> None:
+    path = write_steady(tmp_path / "log.mcap", n=30)  # a gripper frame called gripper
+    log = read_log(path, ReaderConfig(gripper_frame="panda_hand"))
+    assert log.frames == ("block0", "gripper")
+
+
 def test_only_configured_topics_are_read_without_discovery(tmp_path: Path) -> None:
     path, _ = write_reference(tmp_path / "log.mcap", "json", "pose")
     with pytest.raises(IngestError, match=r"no pose topic: none of /tf, /tf_static"):
@@ -365,14 +371,14 @@ def test_a_config_is_hashable_and_frozen() -> None:
 def test_a_file_that_is_not_mcap_is_refused(tmp_path: Path) -> None:
     path = tmp_path / "notes.mcap"
     path.write_text("rosbag version 2.0")
-    with pytest.raises(IngestError, match=r"notes\.mcap: not an MCAP file.*mcap convert"):
+    with pytest.raises(IngestError, match=r"notes\.mcap: not an MCAP file.*ROS 1 bags"):
         read_log(path)
     path.write_bytes(b"")
     with pytest.raises(IngestError, match=r"notes\.mcap: the file is empty"):
         read_log(path)
     with pytest.raises(IngestError, match=r"missing\.mcap: no such file"):
         read_log(tmp_path / "missing.mcap")
-    with pytest.raises(IngestError, match="is not a file"):
+    with pytest.raises(IngestError, match=r"folder is not a rosbag2 bag .* holds no ROS 1 bags"):
         read_log(tmp_path)
 
 
