@@ -97,7 +97,7 @@ def ingest(
     vocab = vocabulary or Vocabulary.default()
     log = read_log(path, cfg.reader)
     if log.scene.extra.get(PLUGINS_EXTRA):  # a recording of a plugin's task needs the plugin
-        require_plugins(parse_plugins_text(log.scene.extra.get(PLUGINS_EXTRA, "")), path)
+        require_plugins(parse_plugins_text(log.scene.extra[PLUGINS_EXTRA]), log.files[0])
     series = evaluate(log, vocab, cfg.series)
     if log.labelled and not cfg.ignore_labels:
         trajectory = from_labels(series, log.actions)
