@@ -185,9 +185,10 @@ def _import(module: str, path: Path | None, spec: str) -> None:
 
 def _failed(spec: str, exc: BaseException) -> PluginError:
     """The error of a plugin whose import raised ``exc``: what, and the line it came from."""
-    frames = traceback.extract_tb(exc.__traceback__)
+    # walk_tb, not extract_tb: libraries set sys.tracebacklimit, which extract_tb obeys
+    frames = list(traceback.walk_tb(exc.__traceback__))
     last = frames[-1] if frames else None
-    where = f" (line {last.lineno} of {last.filename})" if last is not None else ""
+    where = f" (line {last[1]} of {last[0].f_code.co_filename})" if last is not None else ""
     return PluginError(
         f"importing it raised {type(exc).__name__}: {exc}{where}",
         file=spec,
