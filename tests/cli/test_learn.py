@@ -69,7 +69,7 @@ def test_out_and_report_are_written(files: tuple[Path, list[Path]], tmp_path: Pa
     learned = read_domain(out)
     assert "(define" not in stdout and f"; wrote {out} and {report}" in stdout
     value = json.loads(report.read_text())
-    assert value["schema"] == "dominfer.learn-report/2"
+    assert value["schema"] == "dominfer.learn-report/3"
     assert value["sources"] == [str(p) for p in traces]
     stack = value["actions"]["stack"]
     assert stack["instances"] > 0
@@ -105,7 +105,7 @@ def test_truth_prints_precision_and_recall(files: tuple[Path, list[Path]], tmp_p
         "correct": 3,
     }
     assert value["score"]["precision"] == value["score"]["recall"] == 1.0
-    assert value["schema"] == "dominfer.learn-report/2"
+    assert value["schema"] == "dominfer.learn-report/3"
 
 
 def test_a_bad_trajectory_names_its_place_and_writes_nothing(

@@ -13,6 +13,8 @@ class Step:
     action: GroundAction
     pre: frozenset[Atom]
     post: frozenset[Atom]
+    pre_unknown: frozenset[Atom] = frozenset()
+    post_unknown: frozenset[Atom] = frozenset()
 
 
 def test_evidence_breaks_ties_in_the_priority_list() -> None:

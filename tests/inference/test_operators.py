@@ -21,6 +21,8 @@ class Step:
     action: GroundAction
     pre: State
     post: State
+    pre_unknown: State = frozenset()
+    post_unknown: State = frozenset()
 
 
 def atoms(*texts: str) -> State:

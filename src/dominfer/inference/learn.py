@@ -16,14 +16,24 @@ What the generator keeps, and why (see :mod:`dominfer.inference.operators` for t
   the intersection; a fact implied by the rest (Hanoi's ``smaller ?from ?disc``) or that held by
   luck in few states goes. Static relations that the traces show to matter (``smaller ?to
   ?disc``) are kept: they stop the learned action where the true one cannot apply.
-- **add and delete effects**: what changed the same way in every instance. On traces of a STRIPS
-  domain these are exactly the true effects that change the state.
+- **add and delete effects**: read as STRIPS effects, what changed that way at some instance and
+  never contradicted one (an add effect false after an instance, a delete effect true after).
+  On traces of a STRIPS domain these are exactly the true effects that change the state.
 - **negative preconditions** (``"needed"``): ``not p`` where the rest of the precondition does not
   already rule p out in every observed state: no ``(not (holding ?x))`` beside ``(handempty)``,
   but lights' ``(not (broken ?l))``, which nothing else implies.
 - instances whose arguments repeat (``stack(a, a)``) are skipped: they cannot be lifted without
   guessing which parameter an object stands for. An action never demonstrated keeps its bare
   signature (applicable everywhere, no effect) and is reported with 0 instances.
+
+**Partial observations.** Trajectories read with ``observability="partial"``
+(:mod:`dominfer.logic.trajectory_file`) carry the atoms of each state that were not observed.
+The literals their neighbours decide are filled in by inertia first
+(:mod:`dominfer.inference.completion`); what stays unknown neither confirms nor refutes a
+literal: a precondition is kept when some instance saw it and none refuted it, an effect when
+some instance saw the change and none contradicted it. A kept literal that every instance
+observed is certain; one that some instance did not observe is uncertain, and the report lists
+those apart (:attr:`~dominfer.inference.operators.LiteralSupport.certain`).
 
 :func:`compare` scores a learned domain against a true one, per action and per part (positive and
 negative preconditions, add and delete effects), as action-model learners are compared: precision
@@ -40,6 +50,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from dominfer.errors import InferenceError, LogicError
+from dominfer.inference.completion import complete
 from dominfer.inference.necessity import Observations, slot_fits, typed_fits
 from dominfer.inference.operators import (
     PARTS,
@@ -69,7 +80,7 @@ __all__ = [
     "score_text",
 ]
 
-LEARN_REPORT_SCHEMA = "dominfer.learn-report/2"
+LEARN_REPORT_SCHEMA = "dominfer.learn-report/3"
 """The ``schema`` field of the learning report's JSON."""
 
 
@@ -116,11 +127,16 @@ def learn_from_trajectories(
             raise InferenceError(
                 f"trajectory {i} does not fit domain {domain.name}: {exc}"
             ) from exc
+    config = config or LearnConfig()
     types = {o.name: o.type for t in trajectories for o in t.objects}
+    episodes: list[Sequence[Transition]] = [t.steps for t in trajectories]
+    if config.inertia:
+        episodes = complete(episodes)
     observations = Observations.from_steps(
-        [(t.objects, t.steps) for t in trajectories], typed_fits(types, domain.types)
+        [(t.objects, steps) for t, steps in zip(trajectories, episodes, strict=True)],
+        typed_fits(types, domain.types),
     )
-    steps = [step for t in trajectories for step in t.steps]
+    steps = [step for episode in episodes for step in episode]
     return _learn(domain, steps, len(trajectories), name, config, observations)
 
 
@@ -139,6 +155,9 @@ def learn_from_transitions(
     Atoms over predicates the domain does not declare are ignored; an action the domain does not
     declare is an :class:`InferenceError`.
     """
+    config = config or LearnConfig()
+    if config.inertia:
+        (transitions,) = complete([transitions])
     fits = slot_fits(
         transitions,
         {p.name: p.types for p in domain.predicates},
@@ -370,8 +389,9 @@ def learn_report(
     score: DomainScore | None = None,
 ) -> dict[str, Any]:
     """The JSON value of the learning report: the configuration; per action, the instances seen
-    and skipped, the literals kept (as PDDL) with the instances that support each, and what the
-    observed states pruned; with ``score`` (from :func:`compare`), precision and recall per action
+    and skipped, the literals kept (as PDDL) with the instances that support each and, for the
+    uncertain ones, the instances that did not observe them, and what the observed states
+    pruned; with ``score`` (from :func:`compare`), precision and recall per action
     and part with the raw counts, their averages, and the actions left unscored."""
     config = result.config
     actions: dict[str, Any] = {}
@@ -385,6 +405,11 @@ def learn_report(
             entry[part] = _literals(getattr(e.learned, part))
         entry["support"] = {
             part: {s.atom.to_pddl(): s.held for s in e.support if s.part == part} for part in PARTS
+        }
+        # the kept literals that some instance did not observe, with how many did not
+        entry["uncertain"] = {
+            part: {s.atom.to_pddl(): s.unknown for s in e.support if s.part == part and s.unknown}
+            for part in PARTS
         }
         entry["redundant"] = {
             "preconditions": _literals(e.redundant),
@@ -411,6 +436,8 @@ def learn_report(
             "tolerant_from": config.tolerant_from,
             "significance": config.significance,
             "drop_implied": config.drop_implied,
+            "chances": config.chances,
+            "inertia": config.inertia,
         },
         "actions": actions,
     }
@@ -476,6 +503,9 @@ def learn_summary(result: LearnResult, score: DomainScore | None = None) -> tupl
         redundant = len(e.redundant) + len(e.redundant_negative)
         if redundant:
             line += f" ({redundant} redundant literal(s) dropped)"
+        uncertain = sum(not s.certain for s in e.support)
+        if uncertain:
+            line += f"; {uncertain} uncertain (unobserved in some instance)"
         if score is not None and e.action not in score.unobserved:
             line += "; " + score_text(score.action(e.action))
         lines.append(line)

@@ -16,6 +16,16 @@ precondition matter:
   chances would all miss the k with probability ``(m / (m + k)) ** n``, the literal's *chance*.
   A small chance says the literal is needed; a large one that the observations cannot tell.
 
+Partial observations (:attr:`~dominfer.inference.operators.Transition.pre_unknown`) take part as
+they are: a view keeps the lifted atoms whose truth was not observed apart (``View.unknown``), a
+view where the rest of the precondition is not known to hold is no chance at all, and one where
+only the literal is unknown counts neither for it nor against it (``Chances.unseen``).
+
+How untaken chances count depends on the demonstrator (:data:`CHANCE_MODELS`): a random walker
+(``"uniform"``) would have taken the action anywhere it applied, so every untaken view is a
+chance; a purposeful one (``"purposeful"``: plans, people) takes an action for what it changes,
+so a view where the action would have changed nothing is no chance.
+
 :mod:`dominfer.inference.operators` drops redundant literals and asks for a small chance only of
 a negative precondition on an atom the action does not add.
 
@@ -28,10 +38,11 @@ from __future__ import annotations
 from collections import Counter
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
+from functools import cache
 from typing import Protocol
 
 from dominfer.logic.action import Action, GroundAction, State
-from dominfer.logic.atoms import LiftedAtom
+from dominfer.logic.atoms import Atom, LiftedAtom
 from dominfer.logic.terms import ROOT_TYPE, Object, TypeHierarchy
 
 Fits = Callable[[str, str], bool]
@@ -39,6 +50,9 @@ Fits = Callable[[str, str], bool]
 
 MAX_VIEWS = 200_000
 """Views enumerated per action before the enumeration gives up (see :func:`views`)."""
+
+CHANCE_MODELS = ("uniform", "purposeful")
+"""How untaken views count as chances (module docstring)."""
 
 
 class _Step(Protocol):
@@ -53,16 +67,23 @@ class _Step(Protocol):
     @property
     def post(self) -> State: ...
 
+    @property
+    def pre_unknown(self) -> State: ...
+
 
 @dataclass(frozen=True, eq=False)
 class DecisionPoint:
-    """A distinct pre-state, how often it was a decision point, what was chosen there, and the
-    objects present."""
+    """A distinct pre-state (the atoms observed true, and those not observed), how often it was
+    a decision point, what was chosen there, and the objects present."""
 
     state: State
     objects: tuple[str, ...]
     visits: int
     taken: Mapping[GroundAction, int]
+    unknown: State = frozenset()
+
+
+_Key = tuple[State, State, tuple[str, ...]]  # a decision point: true, unknown, objects
 
 
 @dataclass(frozen=True, eq=False)
@@ -80,21 +101,22 @@ class Observations:
     ) -> Observations:
         """Decision points of ``episodes``: each a sequence of steps with the episode's objects,
         or ``None`` for the objects each step names."""
-        visits: Counter[tuple[State, tuple[str, ...]]] = Counter()
-        taken: dict[tuple[State, tuple[str, ...]], Counter[GroundAction]] = {}
+        visits: Counter[_Key] = Counter()
+        taken: dict[_Key, Counter[GroundAction]] = {}
         for objects, steps in episodes:
             names = None if objects is None else tuple(sorted(o.name for o in objects))
             for step in steps:
                 here = names
                 if here is None:
                     named = {o for a in (*step.pre, *step.post) for o in a.objects}
+                    named.update(o for a in step.pre_unknown for o in a.objects)
                     here = tuple(sorted(named | set(step.action.objects)))
-                key = (step.pre, here)
+                key = (step.pre, step.pre_unknown, here)
                 visits[key] += 1
                 taken.setdefault(key, Counter())[step.action] += 1
         points = tuple(
-            DecisionPoint(state, objs, count, dict(taken[(state, objs)]))
-            for (state, objs), count in visits.items()
+            DecisionPoint(state, objs, count, dict(taken[(state, unknown, objs)]), unknown)
+            for (state, unknown, objs), count in visits.items()
         )
         return cls(points, fits)
 
@@ -128,7 +150,7 @@ def slot_fits(
             slots.setdefault(o, set()).add(t)
 
     for step in steps:
-        for atom in (*step.pre, *step.post):
+        for atom in (*step.pre, *step.post, *step.pre_unknown):
             note(atom.objects, predicate_types.get(atom.predicate))
         note(step.action.objects, action_types.get(step.action.name))
 
@@ -141,11 +163,18 @@ def slot_fits(
 @dataclass(frozen=True)
 class View:
     """An action's parameters bound at a decision point: the lifted atoms that hold, how often
-    the point was visited, and how often the action was taken with that binding there."""
+    the point was visited, how often the action was taken with that binding there, and the
+    lifted atoms whose truth was not observed."""
 
     atoms: frozenset[LiftedAtom]
     visits: int
     taken: int
+    unknown: frozenset[LiftedAtom] = frozenset()
+
+    def changes(self, add: frozenset[LiftedAtom], delete: frozenset[LiftedAtom]) -> bool:
+        """Whether an action with these effects could change something here: an add effect
+        not known to hold, or a delete effect (that it does not also add) not known false."""
+        return bool(add - self.atoms) or bool((delete - add) & (self.atoms | self.unknown))
 
 
 def _bindings(
@@ -196,19 +225,29 @@ def views(
     out: list[View] = []
     for point in observations.points:
         atoms = [a for a in point.state if a.predicate in predicates]
+        unknown = [a for a in point.unknown if a.predicate in predicates]
         for binding in _bindings(signature, point, core, observations.fits):
             if len(out) >= MAX_VIEWS:
                 return None
             inverse = {o: p for p, o in binding.items()}
-            lifted = frozenset(
-                LiftedAtom(a.predicate, tuple(inverse[o] for o in a.objects))
-                for a in atoms
-                if all(o in inverse for o in a.objects)
-            )
             args = tuple(binding[p.name] for p in signature.parameters)
             taken = point.taken.get(GroundAction(signature.name, args), 0)
-            out.append(View(lifted, point.visits, taken))
+            out.append(View(_lift(atoms, inverse), point.visits, taken, _lift(unknown, inverse)))
     return out
+
+
+def _lift(atoms: Iterable[Atom], inverse: Mapping[str, str]) -> frozenset[LiftedAtom]:
+    return frozenset(
+        _lifted(a.predicate, tuple(inverse[o] for o in a.objects))
+        for a in atoms
+        if all(o in inverse for o in a.objects)
+    )
+
+
+@cache
+def _lifted(predicate: str, variables: tuple[str, ...]) -> LiftedAtom:
+    """One lifted atom per name and variables: views build the same ones over and over."""
+    return LiftedAtom(predicate, variables)
 
 
 @dataclass(frozen=True)
@@ -218,6 +257,7 @@ class Chances:
     within: int  # visits of views where the whole precondition held
     taken: int  # instances among them
     against: int  # untaken visits of views where the rest held and the literal did not
+    unseen: int = 0  # visits of views where the rest held and the literal was not observed
 
     @property
     def redundant(self) -> bool:
@@ -239,28 +279,38 @@ def chances(
     positive: bool,
     positives: frozenset[LiftedAtom],
     negatives: frozenset[LiftedAtom] = frozenset(),
+    effects: tuple[frozenset[LiftedAtom], frozenset[LiftedAtom]] | None = None,
 ) -> Chances:
     """The views for and against ``literal``, a positive or a negative precondition, given the
-    rest of the precondition (``positives``, ``negatives``)."""
-    m = n = k = 0
+    rest of the precondition (``positives``, ``negatives``): only views where the rest is known
+    to hold count, and one where the literal was not observed is ``unseen``. With ``effects``
+    (the action's add and delete effects), a view where the action would change nothing is no
+    chance (the ``"purposeful"`` model)."""
+    m = n = k = unseen = 0
     for view in views:
-        if not positives <= view.atoms or negatives & view.atoms:
+        if not positives <= view.atoms or negatives & (view.atoms | view.unknown):
             continue
-        if (literal in view.atoms) == positive:  # the whole precondition holds
+        if effects is not None and not view.changes(*effects):
+            continue
+        if literal in view.unknown:
+            unseen += view.visits - view.taken
+        elif (literal in view.atoms) == positive:  # the whole precondition holds
             m += view.visits
             n += view.taken
         else:
             k += view.visits - view.taken
-    return Chances(m, n, k)
+    return Chances(m, n, k, unseen)
 
 
 def holds_everywhere(observations: Observations, signature: Action, atom: LiftedAtom) -> bool:
     """Whether ``atom`` holds under every distinct, type-fitting binding of its variables at
-    every decision point: a static fact of every object, about which the views say nothing."""
+    every decision point where it was observed: a static fact of every object, about which the
+    views say nothing."""
     variables = sorted(set(atom.variables))
     partial = Action(signature.name, tuple(p for p in signature.parameters if p.name in variables))
     for point in observations.points:
         for binding in _bindings(partial, point, (), observations.fits):
-            if atom.ground(binding) not in point.state:
+            ground = atom.ground(binding)
+            if ground not in point.state and ground not in point.unknown:
                 return False
     return True

@@ -49,13 +49,14 @@ only on ω and the data.
 from __future__ import annotations
 
 import math
-from collections import Counter
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, replace
 from typing import Protocol
 
 from dominfer.errors import InferenceError
+from dominfer.inference.completion import complete
 from dominfer.inference.necessity import (
+    CHANCE_MODELS,
     Observations,
     View,
     chances,
@@ -112,9 +113,18 @@ class LearnConfig:
     # A negative precondition on an atom the action does not add (seen, but never before an
     # instance) is kept when chance would explain that with a probability below this.
     significance: float = 0.05
-    # Drop positive preconditions that the rest implies in every observed state, unless the
-    # action deletes them or they hold of every object.
+    # Drop positive preconditions over static predicates (no step changes them) that the rest
+    # implies in every observed state, unless the action deletes them, they hold of every
+    # object, or they name a parameter the rest does not.
     drop_implied: bool = True
+    # How untaken chances count (necessity.CHANCE_MODELS): "uniform" for random walks, where an
+    # action not taken where it applied is evidence; "purposeful" for plans and people, who take
+    # an action for what it changes: no negative precondition on an atom the action does not
+    # add, and a view where the action would have changed nothing is no chance.
+    chances: str = "uniform"
+    # Fill literals that were not observed by inertia where the demonstrations decide them
+    # (inference.completion) before learning; nothing changes on fully observed steps.
+    inertia: bool = True
 
     def __post_init__(self) -> None:
         if self.negatives not in NEGATIVE_RULES:
@@ -128,6 +138,10 @@ class LearnConfig:
             raise InferenceError(f"tolerant_from must be at least 1, got {self.tolerant_from}")
         if not 0.0 < self.significance < 1.0:
             raise InferenceError(f"significance must be in (0, 1), got {self.significance}")
+        if self.chances not in CHANCE_MODELS:
+            raise InferenceError(
+                f"unknown chance model {self.chances!r}: use {', '.join(CHANCE_MODELS)}"
+            )
 
     def required(self, instances: int) -> int:
         """How many of ``instances`` a literal must hold in to be kept."""
@@ -139,11 +153,19 @@ class LearnConfig:
 @dataclass(frozen=True, order=True)
 class LiteralSupport:
     """A kept literal and the instances that support it: those where it held before (a positive
-    precondition), was false before (a negative one), or changed that way (an effect)."""
+    precondition), was false before (a negative one), or changed that way (an effect); and those
+    that did not observe it. A literal every instance observed is **certain**; one kept because
+    no instance refuted it while only some saw it is **uncertain**."""
 
     part: str  # one of PARTS
     atom: LiftedAtom
     held: int
+    unknown: int = 0  # instances where its truth was not observed
+
+    @property
+    def certain(self) -> bool:
+        """Every instance observed the literal (none left it unknown)."""
+        return self.unknown == 0
 
 
 @dataclass(frozen=True)
@@ -162,10 +184,17 @@ class OperatorEvidence:
     # positive preconditions it implies, negated add effects it rules out
     redundant: frozenset[LiftedAtom] = frozenset()
     redundant_negative: frozenset[LiftedAtom] = frozenset()
+    # effects that nothing observed either way (every instance left them unknown or open): the
+    # demonstrations cannot say the action does not change them
+    unseen_effects: frozenset[LiftedAtom] = frozenset()
 
     def support_of(self, part: str, atom: LiftedAtom) -> int:
         """The instances that support ``atom`` in ``part`` (0 when it was not learned)."""
         return next((s.held for s in self.support if (s.part, s.atom) == (part, atom)), 0)
+
+    def uncertain(self, part: str) -> frozenset[LiftedAtom]:
+        """The learned literals of ``part`` that some instance did not observe."""
+        return frozenset(s.atom for s in self.support if s.part == part and not s.certain)
 
 
 def _lift(state: State, binding: Mapping[str, str], keep: frozenset[str]) -> frozenset[LiftedAtom]:
@@ -183,6 +212,82 @@ def observations_of(transitions: Sequence[Transition]) -> Observations:
     return Observations.from_steps([(None, transitions)], lambda _obj, _type: True)
 
 
+_TRUE, _FALSE, _UNKNOWN = "T", "F", "?"
+
+
+@dataclass
+class _Tally:
+    """One lifted literal over an action's instances: those that confirm it, refute it, leave it
+    open (consistent, not confirmed) or did not observe it."""
+
+    confirmed: int = 0
+    refuted: int = 0
+    consistent: int = 0
+    unknown: int = 0
+
+    def kept(self, config: LearnConfig) -> bool:
+        """Confirmed at least once and refuted no more often than ``config.support`` allows of
+        the instances that observed it: an unknown observation neither confirms nor refutes."""
+        seen = self.confirmed + self.refuted + self.consistent
+        return self.confirmed > 0 and seen - self.refuted >= config.required(seen)
+
+
+@dataclass(frozen=True)
+class _Instance:
+    """One demonstrated instance: its binding of the parameters and the three-valued images."""
+
+    parameters: Mapping[str, str]  # parameter name → object
+    pre: State
+    post: State
+    pre_unknown: State
+    post_unknown: State
+
+    def value(self, atom: LiftedAtom, before: bool) -> str:
+        ground = atom.ground(self.parameters)
+        true, unknown = (self.pre, self.pre_unknown) if before else (self.post, self.post_unknown)
+        return _TRUE if ground in true else _UNKNOWN if ground in unknown else _FALSE
+
+
+def _tallies(
+    instances: Sequence[_Instance], candidates: Iterable[LiftedAtom]
+) -> dict[str, dict[LiftedAtom, _Tally]]:
+    """Per part of :data:`PARTS`, the tally of every candidate over the instances. Effects are
+    read as STRIPS effects: an add effect holds after every instance (false after refutes it;
+    a change confirms it; true before and after is consistent), a delete effect likewise."""
+    out: dict[str, dict[LiftedAtom, _Tally]] = {p: {} for p in PARTS}
+    for atom in candidates:
+        pre, neg, add, delete = (_Tally() for _ in PARTS)
+        for inst in instances:
+            before, after = inst.value(atom, True), inst.value(atom, False)
+            if before == _UNKNOWN:
+                pre.unknown += 1
+                neg.unknown += 1
+            elif before == _TRUE:
+                pre.confirmed += 1
+                neg.refuted += 1
+            else:
+                pre.refuted += 1
+                neg.confirmed += 1
+            if after == _UNKNOWN:
+                add.unknown += 1
+                delete.unknown += 1
+                continue
+            changed = before != _UNKNOWN and before != after
+            if after == _TRUE:
+                add.confirmed += changed
+                add.consistent += not changed
+                delete.refuted += 1
+            else:
+                delete.confirmed += changed
+                delete.consistent += not changed
+                add.refuted += 1
+            if before == _UNKNOWN:  # consistent, but nobody saw whether it changed
+                (add if after == _TRUE else delete).unknown += 1
+        for part, tally in zip(PARTS, (pre, neg, add, delete), strict=True):
+            out[part][atom] = tally
+    return out
+
+
 def learn_operator(
     signature: Action,
     transitions: Iterable[Transition],
@@ -196,10 +301,9 @@ def learn_operator(
     config = config or LearnConfig()
     transitions = list(transitions)
     keep = frozenset(predicates)
-    pre_sets: list[frozenset[LiftedAtom]] = []
-    adds: list[frozenset[LiftedAtom]] = []
-    deletes: list[frozenset[LiftedAtom]] = []
+    instances: list[_Instance] = []
     bindings: list[dict[str, str]] = []
+    candidates: set[LiftedAtom] = set()
     skipped = 0
     for step in transitions:
         if step.action.name != signature.name:
@@ -213,52 +317,70 @@ def learn_operator(
             skipped += 1
             continue
         binding = {o: p.name for o, p in zip(args, signature.parameters, strict=True)}
-        pre = _lift(step.pre, binding, keep)
-        post = _lift(step.post, binding, keep)
-        pre_sets.append(pre)
-        adds.append(post - pre)
-        deletes.append(pre - post)
+        for state in (step.pre, step.post, step.pre_unknown, step.post_unknown):
+            candidates.update(_lift(state, binding, keep))
+        parameters = {p: o for o, p in binding.items()}
+        instances.append(
+            _Instance(parameters, step.pre, step.post, step.pre_unknown, step.post_unknown)
+        )
         bindings.append(binding)
-    n = len(pre_sets)
+    n = len(instances)
     if not n:
         return OperatorEvidence(signature.name, 0, skipped, signature.signature())
-    need = config.required(n)
-    held = Counter(a for s in pre_sets for a in s)
-    added = Counter(a for s in adds for a in s)
-    removed = Counter(a for s in deletes for a in s)
-    precondition = frozenset(a for a, c in held.items() if c >= need)
-    add = frozenset(a for a, c in added.items() if c >= need)
-    delete = frozenset(a for a, c in removed.items() if c >= need)
+    if config.negatives == "observed":
+        ever = frozenset().union(
+            *(s for step in transitions for s in (step.pre, step.post, step.pre_unknown))
+        )
+        candidates.update(*(_lift(ever, b, keep) for b in bindings))
+    tallies = _tallies(instances, candidates)
+    kept = {
+        part: frozenset(a for a, t in tallies[part].items() if t.kept(config)) for part in PARTS
+    }
+    precondition, add, delete = kept["preconditions"], kept["add_effects"], kept["delete_effects"]
     negative: frozenset[LiftedAtom] = frozenset()
     if config.negatives == "effects":
         negative = add
     elif config.negatives == "observed":
-        ever = frozenset().union(*(s for step in transitions for s in (step.pre, step.post)))
-        seen = frozenset().union(*(_lift(ever, b, keep) for b in bindings))
-        negative = frozenset(a for a in seen if held[a] <= n - need) - precondition
+        negative = kept["negative_preconditions"] - precondition
     implied: frozenset[LiftedAtom] = frozenset()
     ruled_out: frozenset[LiftedAtom] = frozenset()
     if config.drop_implied or config.negatives == "needed":
         observations = observations or observations_of(transitions)
         seen_views = views(observations, signature, precondition & delete, keep)
         if seen_views is None:  # too many to look at: keep what the images say
-            negative = add if config.negatives == "needed" else negative
+            if config.negatives == "needed" and config.chances == "uniform":
+                negative = add
         else:
             if config.drop_implied:
-                kept = _needed_positives(seen_views, observations, signature, precondition, delete)
-                precondition, implied = kept, precondition - kept
+                static = keep - changing_predicates(transitions)
+                needed = _needed_positives(
+                    seen_views, observations, signature, precondition, delete, static
+                )
+                precondition, implied = needed, precondition - needed
             if config.negatives == "needed":
+
+                def false_before(atom: LiftedAtom) -> bool:
+                    if atom not in tallies["negative_preconditions"]:  # seen in no image
+                        for part, more in _tallies(instances, [atom]).items():
+                            tallies[part].update(more)
+                    return tallies["negative_preconditions"][atom].kept(config)
+
                 negative = _needed_negatives(
-                    seen_views, precondition, add, held, n - need, config.significance
+                    seen_views, precondition, (add, delete), false_before, config
                 )
                 ruled_out = add - negative
     learned = Action(signature.name, signature.parameters, precondition, negative, add, delete)
     support = [
-        *(LiteralSupport("preconditions", a, held[a]) for a in precondition),
-        *(LiteralSupport("negative_preconditions", a, n - held[a]) for a in negative),
-        *(LiteralSupport("add_effects", a, added[a]) for a in add),
-        *(LiteralSupport("delete_effects", a, removed[a]) for a in delete),
+        LiteralSupport(part, a, tallies[part][a].confirmed, tallies[part][a].unknown)
+        for part in PARTS
+        for a in getattr(learned, part)
     ]
+    unseen = frozenset(
+        a
+        for part in ("add_effects", "delete_effects")
+        for a, t in tallies[part].items()
+        if not t.confirmed and not t.refuted and t.unknown
+    )
     return OperatorEvidence(
         signature.name,
         n,
@@ -267,6 +389,7 @@ def learn_operator(
         support=tuple(sorted(support)),
         redundant=implied,
         redundant_negative=ruled_out,
+        unseen_effects=unseen - add - delete,
     )
 
 
@@ -294,11 +417,23 @@ def _needed_positives(
     signature: Action,
     precondition: frozenset[LiftedAtom],
     delete: frozenset[LiftedAtom],
+    static: frozenset[str],
 ) -> frozenset[LiftedAtom]:
-    """The positive preconditions less those the rest implies in every observed state, unless
-    the action deletes them or they hold of every object (module docstring)."""
+    """The positive preconditions less those over ``static`` predicates that the rest implies in
+    every observed state, unless the action deletes them, they hold of every object, or they
+    name a parameter that the rest does not (module docstring)."""
+
+    def alone(atom: LiftedAtom) -> bool:  # a parameter nothing else in the precondition names
+        others = {v for a in precondition - {atom} for v in a.variables}
+        return not set(atom.variables) <= others
+
     fixed = frozenset(
-        a for a in precondition if a in delete or holds_everywhere(observations, signature, a)
+        a
+        for a in precondition
+        if a in delete
+        or alone(a)
+        or a.predicate not in static
+        or holds_everywhere(observations, signature, a)
     )
 
     def needed(literal: LiftedAtom, rest: frozenset[LiftedAtom]) -> bool:
@@ -312,40 +447,52 @@ def _needed_positives(
 def _needed_negatives(
     seen: Sequence[View],
     precondition: frozenset[LiftedAtom],
-    add: frozenset[LiftedAtom],
-    held: Counter[LiftedAtom],
-    allowed: int,
-    significance: float,
+    effects: tuple[frozenset[LiftedAtom], frozenset[LiftedAtom]],
+    false_before: Callable[[LiftedAtom], bool],
+    config: LearnConfig,
 ) -> frozenset[LiftedAtom]:
     """The negative preconditions that the rest of the precondition does not decide: negated add
-    effects that it does not rule out, and atoms that held where it did but never (or at most
-    ``allowed`` times) before an instance, when chance does not explain that."""
+    effects that it does not rule out, and atoms that held where it did but were false before
+    the instances (``false_before``, as ``config.support`` allows), when chance does not explain
+    that. With the ``"purposeful"`` chance model only views where the action would have changed
+    something count, and only negated add effects are candidates."""
+    add = effects[0]
+    purposeful = config.chances == "purposeful"
     where = [v for v in seen if precondition <= v.atoms]
     candidates = frozenset(
-        a for v in where for a in v.atoms if held[a] <= allowed and a not in precondition
+        a
+        for v in where
+        for a in v.atoms
+        if a not in precondition and (a in add or not purposeful) and false_before(a)
     )
 
     def needed(literal: LiftedAtom, rest: frozenset[LiftedAtom]) -> bool:
-        c = chances(where, literal, False, precondition, rest)
-        return not c.redundant if literal in add else c.probability < significance
+        c = chances(where, literal, False, precondition, rest, effects if purposeful else None)
+        return not c.redundant if literal in add else c.probability < config.significance
 
     return _select(candidates, frozenset(), needed)
 
 
 def changing_predicates(transitions: Iterable[Transition]) -> frozenset[str]:
-    """The predicates some atom of which changes across a demonstrated step."""
+    """The predicates some atom of which was seen to change across a demonstrated step (true
+    before and false after, or the other way; an atom not observed on one side did not)."""
     changed: set[str] = set()
     for step in transitions:
-        changed.update(a.predicate for a in step.pre ^ step.post)
+        lost = step.pre - step.post - step.post_unknown
+        gained = step.post - step.pre - step.pre_unknown
+        changed.update(a.predicate for a in lost | gained)
     return frozenset(changed)
 
 
-def drop_incidental(actions: Sequence[Action], changing: frozenset[str]) -> tuple[Action, ...]:
+def drop_incidental(
+    actions: Sequence[Action], changing: frozenset[str], unseen: frozenset[str] = frozenset()
+) -> tuple[Action, ...]:
     """``actions`` without the literals the domain cannot act on (see the module docstring):
     positive preconditions over predicates in ``changing`` that no action adds or deletes, and
-    negative preconditions over predicates that no action deletes."""
-    added = {a.predicate for act in actions for a in act.add_effects}
-    deleted = {a.predicate for act in actions for a in act.delete_effects}
+    negative preconditions over predicates that no action deletes. A predicate in ``unseen``,
+    which an action may change where the demonstrations did not observe it, is kept."""
+    added = {a.predicate for act in actions for a in act.add_effects} | unseen
+    deleted = {a.predicate for act in actions for a in act.delete_effects} | unseen
     incidental = changing - added - deleted
     out = []
     for act in actions:
@@ -366,6 +513,9 @@ def learn_domain(
 ) -> tuple[Domain, dict[str, OperatorEvidence]]:
     """The domain of ω = ``predicates`` ∪ ``actions`` with preconditions and effects learned from
     ``transitions``, and the evidence behind each action."""
+    config = config or LearnConfig()
+    if config.inertia:
+        (transitions,) = complete([transitions])
     keep_p = frozenset(predicates)
     fits = slot_fits(
         transitions,
@@ -378,8 +528,9 @@ def learn_domain(
         a: learn_operator(vocabulary.action(a), transitions, keep_p, config, observations)
         for a in sorted(set(actions))
     }
+    unseen = frozenset(a.predicate for e in evidence.values() for a in e.unseen_effects)
     learned = drop_incidental(
-        [e.learned for e in evidence.values()], changing_predicates(transitions)
+        [e.learned for e in evidence.values()], changing_predicates(transitions), unseen
     )
     evidence = {
         a.name: replace(
