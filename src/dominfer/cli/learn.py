@@ -70,6 +70,24 @@ def learn(
             help="Keep positive preconditions that the rest implies in every observed state.",
         ),
     ] = False,
+    observability: Annotated[
+        str,
+        typer.Option(
+            "--observability",
+            help="How a literal that a state lists neither as true nor as (not …) reads: 'full' "
+            "(false: the closed world) or 'partial' (not observed: it neither confirms nor "
+            "refutes a precondition or an effect).",
+        ),
+    ] = "full",
+    chances: Annotated[
+        str,
+        typer.Option(
+            "--chances",
+            help="How an action not taken where it applied counts: 'uniform' (random walks: as "
+            "evidence) or 'purposeful' (plans: only where it would have changed something, and "
+            "no negative precondition on an atom the action does not add).",
+        ),
+    ] = "uniform",
 ) -> None:
     """Learn the preconditions and effects of DOMAIN's actions from TRAJECTORIES.
 
@@ -81,6 +99,11 @@ def learn(
     Downward accepts: printed on standard output, or written to --out (never
     half-written). A summary per action goes to standard error (standard output
     with --out).
+
+    With --observability partial, a literal a state lists neither way is
+    unknown: the learner fills in what the traces decide by inertia, learns
+    from what was seen, and reports how many kept literals rest on instances
+    that did not observe them (uncertain) beside those every instance saw.
 
     Example:
 
@@ -97,17 +120,24 @@ def learn(
         learn_report,
         learn_summary,
     )
+    from dominfer.inference.necessity import CHANCE_MODELS
     from dominfer.inference.operators import NEGATIVE_RULES, LearnConfig
     from dominfer.logic.pddl_io import domain_to_pddl, read_domain
-    from dominfer.logic.trajectory_file import read_trajectory
+    from dominfer.logic.trajectory_file import OBSERVABILITY, read_trajectory
 
     if negatives not in NEGATIVE_RULES:
         raise typer.BadParameter(f"choose {', '.join(NEGATIVE_RULES)}", param_hint="--negatives")
     if not 0.5 < support <= 1.0:
         raise typer.BadParameter("choose a share in (0.5, 1]", param_hint="--support")
-    config = LearnConfig(negatives=negatives, support=support, drop_implied=not keep_implied)
+    if observability not in OBSERVABILITY:
+        raise typer.BadParameter(f"choose {', '.join(OBSERVABILITY)}", param_hint="--observability")
+    if chances not in CHANCE_MODELS:
+        raise typer.BadParameter(f"choose {', '.join(CHANCE_MODELS)}", param_hint="--chances")
+    config = LearnConfig(
+        negatives=negatives, support=support, drop_implied=not keep_implied, chances=chances
+    )
     signatures = read_domain(domain)
-    traces = [read_trajectory(path, signatures) for path in trajectories]
+    traces = [read_trajectory(path, signatures, observability) for path in trajectories]
     reference = read_domain(truth) if truth is not None else None
     result = learn_from_trajectories(signatures, traces, config=config)
     score = None if reference is None else compare(result.domain, reference, result.unseen)

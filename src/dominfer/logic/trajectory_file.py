@@ -10,14 +10,24 @@ learners on them. Two variants are read and written:
   most specific of the parameter types of every predicate and action slot it fills. An object
   whose slots ask for unrelated types (a ``block`` here, a ``ball`` there) is an error.
 
-States and actions alternate, first and last a state; every state is the complete set of atoms
-that hold (closed world). ``(operator: (name …))`` is read as ``(:action (name …))``. Names are
-read in lower case and ``;`` starts a comment. Malformed input raises :class:`PDDLError` with the
-file, line and column. The value read is a :class:`SymbolicTrajectory`: objects, states, actions.
+States and actions alternate, first and last a state. A state lists the atoms that hold, and may
+list atoms that do not as negative literals, ``(not (on a b))``; an atom listed both ways is an
+error. How a literal listed neither way reads is the **observability** (:data:`OBSERVABILITY`):
+``"full"`` (the default, the closed world) takes it as false; ``"partial"`` takes it as not
+observed, so the state's unknown atoms are every grounding of the domain's predicates over the
+trajectory's objects (of fitting types) that it lists neither way. Written back, a trajectory
+with unknown atoms lists its false atoms as negative literals, so reading it partially gives
+the same trajectory.
+
+``(operator: (name …))`` is read as ``(:action (name …))``. Names are read in lower case and
+``;`` starts a comment. Malformed input raises :class:`PDDLError` with the file, line and
+column. The value read is a :class:`SymbolicTrajectory`: objects, states, actions, and the atoms
+of each state that were not observed.
 """
 
 from __future__ import annotations
 
+import itertools
 import re
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -31,6 +41,9 @@ from dominfer.logic.atoms import Atom
 from dominfer.logic.domain import Domain
 from dominfer.logic.problem import Problem
 from dominfer.logic.terms import ROOT_TYPE, Object, TypeHierarchy, check_unique
+
+OBSERVABILITY = ("full", "partial")
+"""How a literal that a state lists neither way reads: false, or not observed."""
 
 
 @dataclass(frozen=True)
@@ -49,11 +62,14 @@ class SymbolicStep:
 @dataclass(frozen=True)
 class SymbolicTrajectory:
     """Typed objects and an alternating sequence of states and actions, ``len(states) ==
-    len(actions) + 1``: ``states[i]`` holds before ``actions[i]`` and ``states[i + 1]`` after."""
+    len(actions) + 1``: ``states[i]`` holds before ``actions[i]`` and ``states[i + 1]`` after.
+    ``unknown[i]`` are the atoms of state i whose truth was not observed (none by default); an
+    atom in neither ``states[i]`` nor ``unknown[i]`` is false there."""
 
     objects: frozenset[Object]
     states: tuple[State, ...]
     actions: tuple[GroundAction, ...]
+    unknown: tuple[State, ...]
     _types: Mapping[str, str] = field(init=False, repr=False, compare=False, hash=False)
 
     def __init__(
@@ -61,6 +77,7 @@ class SymbolicTrajectory:
         objects: Iterable[Object],
         states: Iterable[Iterable[Atom]],
         actions: Iterable[GroundAction] = (),
+        unknown: Iterable[Iterable[Atom]] | None = None,
     ) -> None:
         objs = tuple(objects)
         check_unique((o.name for o in objs), "object", "trajectory")
@@ -74,11 +91,24 @@ class SymbolicTrajectory:
                 f"a trajectory of {len(action_t)} action(s) needs {len(action_t) + 1} states, "
                 f"got {len(state_t)}"
             )
-        for i, state in enumerate(state_t):
-            for atom in state:
+        unknown_t = (
+            tuple(frozenset() for _ in state_t)
+            if unknown is None
+            else tuple(frozenset(u) for u in unknown)
+        )
+        if len(unknown_t) != len(state_t):
+            raise LogicError(
+                f"a trajectory of {len(state_t)} states needs as many unknown sets, "
+                f"got {len(unknown_t)}"
+            )
+        for i, (state, hidden) in enumerate(zip(state_t, unknown_t, strict=True)):
+            for atom in state | hidden:
                 if not isinstance(atom, Atom):
                     raise LogicError(f"state {i} holds {atom!r}, which is not an Atom")
                 _check_declared(atom.objects, types, f"{atom} in state {i}")
+            both = state & hidden
+            if both:
+                raise LogicError(f"state {i} has {min(both)} both true and unknown")
         for i, act in enumerate(action_t):
             if not isinstance(act, GroundAction):
                 raise LogicError(f"action {i} is {act!r}, which is not a GroundAction")
@@ -86,6 +116,7 @@ class SymbolicTrajectory:
         object.__setattr__(self, "objects", frozenset(objs))
         object.__setattr__(self, "states", state_t)
         object.__setattr__(self, "actions", action_t)
+        object.__setattr__(self, "unknown", unknown_t)
         object.__setattr__(self, "_types", types)
 
     def _key(self) -> tuple[object, ...]:
@@ -93,6 +124,7 @@ class SymbolicTrajectory:
             tuple(sorted(self.objects)),
             tuple(tuple(sorted(s)) for s in self.states),
             self.actions,
+            tuple(tuple(sorted(s)) for s in self.unknown),
         )
 
     def __lt__(self, other: object) -> bool:
@@ -115,10 +147,16 @@ class SymbolicTrajectory:
 
     @property
     def steps(self) -> tuple[SymbolicStep, ...]:
-        """Each action with its pre- and post-state, in order."""
+        """Each action with its pre- and post-state (and their unknown atoms), in order."""
+        s, u = self.states, self.unknown
         return tuple(
-            SymbolicStep(a, self.states[i], self.states[i + 1]) for i, a in enumerate(self.actions)
+            SymbolicStep(a, s[i], s[i + 1], u[i], u[i + 1]) for i, a in enumerate(self.actions)
         )
+
+    @property
+    def partial(self) -> bool:
+        """Whether some state has atoms that were not observed."""
+        return any(self.unknown)
 
     def object_type(self, name: str) -> str:
         """The type of the object called ``name``."""
@@ -138,7 +176,7 @@ class SymbolicTrajectory:
             if o.type not in domain.types:
                 raise UnknownNameError("type", o.type, domain.types.names)
         for i, state in enumerate(self.states):
-            for atom in sorted(state):
+            for atom in sorted(state | self.unknown[i]):
                 pred = domain.predicate(atom.predicate)
                 self._check_slots(domain, atom.objects, pred.types, f"{atom} in state {i}")
         for i, act in enumerate(self.actions):
@@ -164,6 +202,16 @@ def _check_declared(objects: Iterable[str], types: Mapping[str, str], what: str)
     for o in objects:
         if o not in types:
             raise LogicError(f"{what} names undeclared object {o!r}", subject=o)
+
+
+def groundings(domain: Domain, objects: Iterable[Object]) -> frozenset[Atom]:
+    """Every atom of ``domain``'s predicates over ``objects`` whose types fit the slots."""
+    objs = sorted(objects)
+    atoms: set[Atom] = set()
+    for pred in domain.predicates:
+        choices = [[o.name for o in objs if domain.types.is_subtype(o.type, t)] for t in pred.types]
+        atoms.update(Atom(pred.name, args) for args in itertools.product(*choices))
+    return frozenset(atoms)
 
 
 # --- type inference ----------------------------------------------------------------------------
@@ -318,15 +366,28 @@ _ACTION_HEADS = (":action", "operator:")
 
 
 def trajectory_from_text(
-    text: str, source: str | Path = "<string>", domain: Domain | None = None
+    text: str,
+    source: str | Path = "<string>",
+    domain: Domain | None = None,
+    observability: str = "full",
 ) -> SymbolicTrajectory:
     """Parse a trajectory in either variant; errors name ``source``, the line and the column.
 
-    ``domain`` is needed for the variant without ``(:objects …)`` (the types come from it); when
-    given, every atom and action is also checked against it: known predicates and actions, the
-    right arity, objects of fitting types.
+    ``domain`` is needed for the variant without ``(:objects …)`` (the types come from it) and
+    for ``observability="partial"`` (its predicates say which literals a state left unlisted);
+    when given, every atom and action is also checked against it: known predicates and actions,
+    the right arity, objects of fitting types.
     """
+    if observability not in OBSERVABILITY:
+        raise LogicError(f"unknown observability {observability!r}: use {', '.join(OBSERVABILITY)}")
     reader = _Reader(text, source)
+    if observability == "partial" and domain is None:
+        raise reader.error(
+            "reading a trajectory with partial observability needs the domain: its predicates "
+            "tell which literals a state leaves unlisted",
+            None,
+            None,
+        )
     forms = reader.parse()
     if not forms:
         raise reader.error("no trajectory: the text is empty", None, None)
@@ -342,6 +403,7 @@ def trajectory_from_text(
         declared = _objects(reader, first)
         sections.pop(0)
     states: list[State] = []
+    false: list[State] = []
     actions: list[GroundAction] = []
     uses: dict[str, list[_Use]] = {}
     for node in sections:
@@ -357,7 +419,9 @@ def trajectory_from_text(
         if head == ":init" and states:
             raise reader.at(node, "(:init …) can only be the first state; use (:state …)")
         if head in _STATE_HEADS:
-            states.append(_state(reader, node, domain, uses))
+            true, negative = _state(reader, node, domain, uses)
+            states.append(true)
+            false.append(negative)
         else:
             actions.append(_action(reader, node, domain, uses))
     if not states:
@@ -369,7 +433,11 @@ def trajectory_from_text(
         objects = [o for o, _ in declared]
     else:
         objects = _inferred_objects(reader, uses, domain, top)
-    return SymbolicTrajectory(objects, states, actions)
+    if observability == "full" or domain is None:
+        return SymbolicTrajectory(objects, states, actions)
+    every = groundings(domain, objects)
+    unknown = [every - true - negative for true, negative in zip(states, false, strict=True)]
+    return SymbolicTrajectory(objects, states, actions, unknown)
 
 
 def _objects(reader: _Reader, node: _List) -> list[tuple[Object, _Word]]:
@@ -420,7 +488,7 @@ def _call(reader: _Reader, node: _Node, what: str) -> tuple[_List, str, tuple[st
     if not isinstance(node, _List) or not node.items:
         raise reader.at(node, f"expected {what} like (name arg …)")
     if node.head() == "not":
-        raise reader.at(node, "a state lists the atoms that hold; (not …) is not allowed")
+        raise reader.at(node, f"expected {what} like (name arg …), not a negative literal")
     words = []
     for item in node.items:
         if not isinstance(item, _Word):
@@ -455,17 +523,26 @@ def _state(
     node: _List,
     domain: Domain | None,
     uses: dict[str, list[_Use]],
-) -> State:
-    atoms: set[Atom] = set()
+) -> tuple[State, State]:
+    """The atoms a state lists as true, and those it lists as false (``(not (…))``)."""
+    listed: tuple[dict[Atom, _Node], dict[Atom, _Node]] = ({}, {})
     for item in node.items[1:]:
-        call, name, args = _call(reader, item, "an atom")
+        inner: _Node = item
+        negative = isinstance(item, _List) and item.head() == "not"
+        if isinstance(item, _List) and negative:
+            if len(item.items) != 2:
+                raise reader.at(item, "expected a negative literal like (not (name arg …))")
+            inner = item.items[1]
+        call, name, args = _call(reader, inner, "an atom")
         try:
             atom = Atom(name, args)
         except LogicError as exc:
-            raise reader.at(item, str(exc)) from exc
+            raise reader.at(inner, str(exc)) from exc
         _record(reader, call, domain, uses, "predicate", name, args, atom.to_pddl())
-        atoms.add(atom)
-    return frozenset(atoms)
+        if atom in listed[not negative]:
+            raise reader.at(item, f"{atom.to_pddl()} is listed both true and false in one state")
+        listed[negative][atom] = item
+    return frozenset(listed[0]), frozenset(listed[1])
 
 
 def _action(
@@ -540,18 +617,34 @@ def _inferred_objects(
 # --- writing -----------------------------------------------------------------------------------
 
 
-def trajectory_to_text(trajectory: SymbolicTrajectory, with_objects: bool = True) -> str:
+def trajectory_to_text(
+    trajectory: SymbolicTrajectory, with_objects: bool = True, domain: Domain | None = None
+) -> str:
     """The trajectory as text: ``(:objects …)`` and ``(:init …)`` first, or, with
     ``with_objects=False``, the variant that opens with ``(:state …)`` and lists no objects.
+    A trajectory with unknown atoms lists each state's false atoms as negative literals too
+    (those of ``domain``'s predicates, which it then needs), so that it reads back the same
+    with ``observability="partial"``.
 
     One section per line, atoms sorted, so equal trajectories give equal text.
     """
+    every: frozenset[Atom] = frozenset()
+    if trajectory.partial:
+        if domain is None:
+            raise LogicError(
+                "writing a trajectory with unknown atoms needs the domain: its false atoms are "
+                "listed as negative literals"
+            )
+        every = groundings(domain, trajectory.objects)
     lines = ["(:trajectory"]
     if with_objects:
         lines.append(f"  (:objects{_objects_text(trajectory.sorted_objects())})")
     for i, state in enumerate(trajectory.states):
         head = ":init" if i == 0 and with_objects else ":state"
         atoms = "".join(" " + a.to_pddl() for a in sorted(state))
+        if trajectory.partial:
+            false = every - state - trajectory.unknown[i]
+            atoms += "".join(f" (not {a.to_pddl()})" for a in sorted(false))
         lines.append(f"  ({head}{atoms})")
         if i < len(trajectory.actions):
             lines.append(f"  (:action {trajectory.actions[i].to_pddl()})")
@@ -574,7 +667,9 @@ def _objects_text(objects: Sequence[Object]) -> str:
 # --- files -------------------------------------------------------------------------------------
 
 
-def read_trajectory(path: str | Path, domain: Domain | None = None) -> SymbolicTrajectory:
+def read_trajectory(
+    path: str | Path, domain: Domain | None = None, observability: str = "full"
+) -> SymbolicTrajectory:
     """Read a trajectory file (see :func:`trajectory_from_text`)."""
     try:
         text = Path(path).read_text(encoding="utf-8")
@@ -582,22 +677,28 @@ def read_trajectory(path: str | Path, domain: Domain | None = None) -> SymbolicT
         raise PDDLError(f"cannot read trajectory file: {exc.strerror}", path) from exc
     except UnicodeDecodeError as exc:
         raise PDDLError(f"not a UTF-8 text file: {exc.reason}", path) from exc
-    return trajectory_from_text(text, path, domain)
+    return trajectory_from_text(text, path, domain, observability)
 
 
 def write_trajectory(
-    path: str | Path, trajectory: SymbolicTrajectory, with_objects: bool = True
+    path: str | Path,
+    trajectory: SymbolicTrajectory,
+    with_objects: bool = True,
+    domain: Domain | None = None,
 ) -> None:
     """Write a trajectory file atomically (see :func:`trajectory_to_text`)."""
+    text = trajectory_to_text(trajectory, with_objects, domain)
     try:
-        atomic_write_text(path, trajectory_to_text(trajectory, with_objects))
+        atomic_write_text(path, text)
     except OSError as exc:
         raise PDDLError(f"cannot write trajectory file: {exc.strerror}", path) from exc
 
 
 __all__ = [
+    "OBSERVABILITY",
     "SymbolicStep",
     "SymbolicTrajectory",
+    "groundings",
     "infer_objects",
     "read_trajectory",
     "trajectory_from_text",
