@@ -143,7 +143,9 @@ class GatPrior:
       does not claim them;
     - an element the demonstrations give no evidence for (an action never demonstrated, a
       predicate no demonstrated action needs or changes and no goal states) adds nothing to a
-      domain learned from them: at most :attr:`USELESS`, whatever the network says.
+      domain learned from them: at most :attr:`USELESS`, whatever the network says. A predicate
+      the demonstrations never saw true while some of its atoms went unobserved is not such an
+      element (:data:`~dominfer.inference.evidence.UNOBSERVED`): the network's score stands.
 
     Args:
         model: the model folder (``model.safetensors`` and ``config.json``); None for the model

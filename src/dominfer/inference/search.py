@@ -16,7 +16,9 @@ allows a refuted action in that state is refuted by it without running anything 
 contraction that removes a predicate no goal states, no action changes, and whose every
 precondition literal holds throughout Q_v leaves a domain that allows exactly what its parent
 allows there: it is accepted on its parent's check, with nothing run
-(:meth:`Evaluator.inert_removal`).
+(:meth:`Evaluator.inert_removal`) — unless the demonstrations left an action's effect on it
+unobserved (:attr:`~dominfer.inference.operators.OperatorEvidence.unseen_effects`): then that no
+action changes it rests on what nobody saw, and the removal is checked like any other.
 
 - ``ours`` (Algorithm 1): start at ω_top; expansion adds the head of the priority list L until
   Q_v is solved, setting aside (until the rest of L is used up) an addition after which the
@@ -270,12 +272,13 @@ class Evaluator:
         known = self._memo.get(tighter)
         if element.kind is not Kind.PREDICATE or known is None or not known.success:
             return False
-        tight, loose = self.domain(tighter)[0], self.domain(omega)[0]
+        (tight, evidence), loose = self.domain(tighter), self.domain(omega)[0]
         kept = tight.predicate_names - {element.name}
         same = loose.action_names == tight.action_names and all(
             loose.action(a.name) == a.keep_predicates(kept) for a in tight.sorted_actions()
         )
-        return same and self.validator.inert(tight, element.name)
+        unseen = {a.predicate for e in evidence.values() for a in e.unseen_effects}
+        return same and self.validator.inert(tight, element.name, unseen)
 
     def _record(self, candidate: Candidate) -> None:
         self.trace.append(candidate)

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import itertools
 import time
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -179,12 +179,18 @@ class TampValidator:
             count += result.status is PlanStatus.SOLVED
         return count, calls, time.perf_counter() - started
 
-    def inert(self, domain: Domain, predicate: str) -> bool:
+    def inert(self, domain: Domain, predicate: str, unseen: Iterable[str] = ()) -> bool:
         """Whether ``predicate`` can make no difference to ``domain`` on these validation
         problems: no goal states it, no action of ``domain`` changes it, and every precondition
         literal over it holds in each problem's initial state for every grounding of its
         action's parameters. It then holds so in every state the task planner can reach, and
-        ``domain`` without it allows exactly what ``domain`` allows there."""
+        ``domain`` without it allows exactly what ``domain`` allows there.
+
+        A predicate in ``unseen`` is never inert: an action may change it where the
+        demonstrations ``domain`` was learned from did not observe it, so that no action of
+        ``domain`` changes it rests on what nobody saw."""
+        if predicate in set(unseen):
+            return False
         for action in domain.sorted_actions():
             if any(a.predicate == predicate for a in action.add_effects | action.delete_effects):
                 return False
