@@ -118,7 +118,9 @@ def offlam(
         paths = []
         for i, trace in enumerate(traces):
             paths.append(folder / f"{i}_traj")
-            write_trajectory(paths[-1], trace, with_objects=False, domain=truth.domain)
+            # complete traces as AMLGym ships them (its adapter adds the negatives)
+            negatives = truth.domain if partial else None
+            write_trajectory(paths[-1], trace, with_objects=False, domain=negatives)
         out = folder / "learned.pddl"
         command = [sys.executable, "-c", _RUN_OFFLAM, str(truth.path), str(int(partial)), str(out)]
         try:

@@ -201,3 +201,50 @@ def test_support_and_keep_implied_change_the_learned_domain(tmp_path: Path) -> N
     assert clear_disc in tolerant.preconditions
     assert implied in move("--support", "0.9", "--keep-implied").preconditions
     assert run(tmp_path / "hanoi.pddl", *paths, "--support", "0.4")[0] == 2
+
+
+def test_a_trace_with_negative_literals_reads_both_ways(tmp_path: Path) -> None:
+    # the first pick-up saw neither (clear b2) nor its negation (the top of b2 was hidden), and
+    # nothing before it tells: closed-world it was false, which refutes (clear ?x); read
+    # partially it is unknown, and the pick-up that saw (clear b1) keeps it, as uncertain
+    write_domain(tmp_path / "domain.pddl", blocksworld_domain())
+    others = "(not (on b1 b2)) (not (on b2 b1))"
+    (tmp_path / "t.traj").write_text(
+        f"""(:trajectory (:objects b1 b2 - block)
+  (:init (clear b1) (ontable b1) (ontable b2) (handempty) (not (holding b1)) (not (holding b2))
+         {others})
+  (:action (pick-up b2))
+  (:state (holding b2) (clear b1) (ontable b1) (not (clear b2)) (not (ontable b2))
+          (not (handempty)) (not (holding b1)) {others})
+  (:action (put-down b2))
+  (:state (clear b1) (clear b2) (ontable b1) (ontable b2) (handempty) (not (holding b1))
+          (not (holding b2)) {others})
+  (:action (pick-up b1))
+  (:state (holding b1) (clear b2) (ontable b2) (not (clear b1)) (not (ontable b1))
+          (not (handempty)) (not (holding b2)) {others}))
+""",
+        encoding="utf-8",
+    )
+    clear = LiftedAtom("clear", ("x",))
+    learned = {}
+    for observability in ("full", "partial"):
+        report = tmp_path / f"{observability}.json"
+        code, out, err = run(
+            tmp_path / "domain.pddl",
+            tmp_path / "t.traj",
+            "--observability",
+            observability,
+            "--keep-implied",
+            "--report",
+            report,
+        )
+        assert code == 0, err
+        learned[observability] = domain_from_pddl(out).action("pick-up")
+        value = json.loads(report.read_text())["actions"]["pick-up"]
+        if observability == "partial":
+            assert value["uncertain"]["preconditions"] == {"(clear ?x)": 1}
+            assert "uncertain" in err
+        else:
+            assert value["uncertain"]["preconditions"] == {}
+    assert clear not in learned["full"].preconditions
+    assert clear in learned["partial"].preconditions

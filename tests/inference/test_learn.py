@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import random
+
 import pytest
 
 from dominfer.errors import InferenceError
@@ -435,3 +437,43 @@ def test_observed_negatives_learn_what_was_seen_but_never_before_the_action() ->
 def test_an_unknown_negative_rule_is_refused() -> None:
     with pytest.raises(InferenceError, match="use needed, effects, observed, none"):
         LearnConfig(negatives="all")
+
+
+def test_unknown_literals_are_filled_by_inertia_and_learned_from() -> None:
+    # a third of every state of the blocksworld traces hidden: inertia decides most of it back,
+    # and what is left unknown refutes nothing, so every true literal is still learned
+    from dominfer.logic.trajectory_file import groundings
+
+    traces, full = learned("blocksworld", 3)
+    truth = BY_NAME["blocksworld"].domain()
+    rng = random.Random(0)
+    hidden = []
+    for trace in traces:
+        every = sorted(groundings(truth, trace.objects))
+        unknown = [frozenset(rng.sample(every, len(every) // 3)) for _ in trace.states]
+        states = [s - u for s, u in zip(trace.states, unknown, strict=True)]
+        hidden.append(SymbolicTrajectory(trace.objects, states, trace.actions, unknown))
+    partial = learn_from_trajectories(truth, hidden)
+    score = compare(partial.domain, truth, partial.unseen)
+    assert score.recall == 1.0, [s.missing for s in score.actions]
+    assert score.precision >= compare(full.domain, truth).precision - 0.05
+    # without inertia, fewer instances see each literal: more of them stay uncertain
+    raw = learn_from_trajectories(truth, hidden, config=LearnConfig(inertia=False))
+
+    def uncertain(result: LearnResult) -> int:
+        return sum(not s.certain for e in result.evidence for s in e.support)
+
+    assert uncertain(raw) > uncertain(partial)
+
+
+def test_purposeful_chances_drop_negated_effects_that_a_plan_had_no_reason_to_test() -> None:
+    # lights' flip-up: with the uniform model (random walks) (not (up ?s)) and (not (lit ?l))
+    # are kept: a walker would have flipped a switch that was up, had it been allowed; a
+    # purposeful demonstrator would not (it would change nothing), so nothing says they matter
+    traces, uniform = learned("lights")
+    purposeful = learn_from_trajectories(
+        lights_domain(), traces, config=LearnConfig(chances="purposeful")
+    )
+    negatives = purposeful.domain.action("flip-up").negative_preconditions
+    assert LiftedAtom("up", ("s",)) not in negatives
+    assert {LiftedAtom("up", ("s",))} < uniform.domain.action("flip-up").negative_preconditions

@@ -242,3 +242,37 @@ def test_too_many_views_keep_what_the_images_say(monkeypatch: pytest.MonkeyPatch
     raw = learn_operator(VOCAB.action("pick"), PICKS, keep, RAW)
     assert evidence.learned == raw.learned  # the negated add effects, nothing implied dropped
     assert not evidence.redundant and not evidence.redundant_negative
+
+
+def test_a_precondition_unknown_in_one_demonstration_is_kept_as_uncertain() -> None:
+    # the second pick did not see clear(b) (the tracker lost the top of b): that neither
+    # confirms nor refutes clear(?o), so the pick that saw it keeps it; read closed-world, the
+    # unlisted atom is false and the intersection drops it
+    seen, blind = PICKS
+    hidden = replace(
+        blind, pre=blind.pre - atoms("clear(b)"), pre_unknown=atoms("clear(b)", "near(b,c)")
+    )
+    keep = {"clear", "on_table", "hand_empty", "holding"}
+    evidence = learn_operator(VOCAB.action("pick"), [seen, hidden], keep, RAW)
+    assert lifted("clear(?o)") in evidence.learned.preconditions
+    assert evidence.uncertain("preconditions") == {lifted("clear(?o)")}
+    certain = {s.atom for s in evidence.support if s.part == "preconditions" and s.certain}
+    assert certain == {lifted("on_table(?o)"), lifted("hand_empty()")}
+    assert evidence.support_of("preconditions", lifted("clear(?o)")) == 1
+    closed = learn_operator(
+        VOCAB.action("pick"), [seen, replace(hidden, pre_unknown=frozenset())], keep, RAW
+    )
+    assert lifted("clear(?o)") not in closed.learned.preconditions
+
+
+def test_an_effect_seen_once_and_never_contradicted_is_kept() -> None:
+    # a STRIPS add effect: holding(a) changed at the first pick; at the second it was not seen
+    # before, and true after: consistent, so kept, and uncertain
+    seen, other = PICKS
+    blind = replace(other, pre=other.pre - atoms("hand_empty()"), pre_unknown=atoms("hand_empty()"))
+    keep = {"clear", "on_table", "hand_empty", "holding"}
+    evidence = learn_operator(VOCAB.action("pick"), [seen, blind], keep, RAW)
+    assert evidence.learned.delete_effects == {lifted("on_table(?o)"), lifted("hand_empty()")}
+    assert evidence.uncertain("delete_effects") == {lifted("hand_empty()")}
+    assert evidence.learned.add_effects == {lifted("holding(?o)")}
+    assert not evidence.uncertain("add_effects")

@@ -22,6 +22,7 @@ from dominfer.logic import (
 )
 from dominfer.logic.trajectory_file import (
     SymbolicTrajectory,
+    groundings,
     infer_objects,
     read_trajectory,
     trajectory_from_text,
@@ -258,6 +259,51 @@ def trajectories(draw: st.DrawFn) -> SymbolicTrajectory:
 def test_round_trip_with_objects(trajectory: SymbolicTrajectory) -> None:
     assert trajectory_from_text(trajectory_to_text(trajectory)) == trajectory
     assert trajectory_from_text(trajectory_to_text(trajectory), "t", DOMAIN) == trajectory
+
+
+@st.composite
+def partial_trajectories(draw: st.DrawFn) -> SymbolicTrajectory:
+    """Random trajectories with a random share of every state's groundings not observed."""
+    full = draw(trajectories())
+    every = sorted(groundings(DOMAIN, full.objects))
+    unknown = [draw(st.sets(st.sampled_from(every))) - s for s in full.states]
+    return SymbolicTrajectory(full.objects, full.states, full.actions, unknown)
+
+
+@settings(max_examples=60, deadline=None)
+@given(partial_trajectories())
+def test_round_trip_with_negative_literals(trajectory: SymbolicTrajectory) -> None:
+    text = trajectory_to_text(trajectory, domain=DOMAIN)
+    assert ("(not (" in text) == any(
+        groundings(DOMAIN, trajectory.objects) - s - u
+        for s, u in zip(trajectory.states, trajectory.unknown, strict=True)
+    )
+    assert trajectory_from_text(text, "t", DOMAIN, "partial") == trajectory
+    # read closed-world, the same text has no unknowns: the unlisted atoms are false
+    closed = trajectory_from_text(text, "t", DOMAIN)
+    assert closed.states == trajectory.states and not closed.partial
+
+
+def test_negative_literals_read_both_ways() -> None:
+    text = """(:trajectory (:objects b1 b2 - block)
+      (:init (clear b1) (on b1 b2) (not (holding b1)) (not (holding b2)) (not (clear b2)))
+      (:action (unstack b1 b2))
+      (:state (holding b1) (clear b2) (not (on b1 b2))))"""
+    full = trajectory_from_text(text, "t.traj", BW)
+    assert full.states[0] == {Atom("clear", ("b1",)), Atom("on", ("b1", "b2"))}
+    assert not full.partial
+    partial = trajectory_from_text(text, "t.traj", BW, "partial")
+    assert partial.states == full.states
+    # ontable(b2) and handempty() were listed neither way: unknown; holding(b2) was false
+    assert {Atom("ontable", ("b2",)), Atom("handempty")} <= partial.unknown[0]
+    assert Atom("holding", ("b2",)) not in partial.unknown[0] | partial.states[0]
+    (step,) = partial.steps
+    assert step.pre_unknown == partial.unknown[0] and step.post_unknown == partial.unknown[1]
+    assert Atom("on", ("b1", "b2")) not in partial.unknown[1]
+    with pytest.raises(PDDLError, match="needs the domain"):
+        trajectory_from_text(text, "t.traj", None, "partial")
+    with pytest.raises(LogicError, match="needs the domain"):
+        trajectory_to_text(partial)
 
 
 @settings(max_examples=60, deadline=None)

@@ -120,7 +120,9 @@ class LearnConfig:
     # How untaken chances count (necessity.CHANCE_MODELS): "uniform" for random walks, where an
     # action not taken where it applied is evidence; "purposeful" for plans and people, who take
     # an action for what it changes: no negative precondition on an atom the action does not
-    # add, and a view where the action would have changed nothing is no chance.
+    # add, a view where the action would have changed nothing is no chance, and no positive
+    # precondition is dropped as implied (which of two literals that imply each other matters,
+    # only untaken chances could tell).
     chances: str = "uniform"
     # Fill literals that were not observed by inertia where the demonstrations decide them
     # (inference.completion) before learning; nothing changes on fully observed steps.
@@ -351,7 +353,7 @@ def learn_operator(
             if config.negatives == "needed" and config.chances == "uniform":
                 negative = add
         else:
-            if config.drop_implied:
+            if config.drop_implied and config.chances == "uniform":
                 static = keep - changing_predicates(transitions)
                 needed = _needed_positives(
                     seen_views, observations, signature, precondition, delete, static

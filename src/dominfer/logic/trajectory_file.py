@@ -15,9 +15,9 @@ list atoms that do not as negative literals, ``(not (on a b))``; an atom listed 
 error. How a literal listed neither way reads is the **observability** (:data:`OBSERVABILITY`):
 ``"full"`` (the default, the closed world) takes it as false; ``"partial"`` takes it as not
 observed, so the state's unknown atoms are every grounding of the domain's predicates over the
-trajectory's objects (of fitting types) that it lists neither way. Written back, a trajectory
-with unknown atoms lists its false atoms as negative literals, so reading it partially gives
-the same trajectory.
+trajectory's objects (of fitting types) that it lists neither way. Written with the domain, a
+trajectory lists its false atoms as negative literals, so reading it partially gives the same
+trajectory.
 
 ``(operator: (name …))`` is read as ``(:action (name …))``. Names are read in lower case and
 ``;`` starts a comment. Malformed input raises :class:`PDDLError` with the file, line and
@@ -622,29 +622,26 @@ def trajectory_to_text(
 ) -> str:
     """The trajectory as text: ``(:objects …)`` and ``(:init …)`` first, or, with
     ``with_objects=False``, the variant that opens with ``(:state …)`` and lists no objects.
-    A trajectory with unknown atoms lists each state's false atoms as negative literals too
-    (those of ``domain``'s predicates, which it then needs), so that it reads back the same
-    with ``observability="partial"``.
+    With ``domain``, each state lists its false atoms (of the domain's predicates) as negative
+    literals too, so that the text reads back the same with ``observability="partial"``; a
+    trajectory with unknown atoms needs it. Without, a state lists what holds (the closed world).
 
     One section per line, atoms sorted, so equal trajectories give equal text.
     """
-    every: frozenset[Atom] = frozenset()
-    if trajectory.partial:
-        if domain is None:
-            raise LogicError(
-                "writing a trajectory with unknown atoms needs the domain: its false atoms are "
-                "listed as negative literals"
-            )
-        every = groundings(domain, trajectory.objects)
+    if trajectory.partial and domain is None:
+        raise LogicError(
+            "writing a trajectory with unknown atoms needs the domain: its false atoms are "
+            "listed as negative literals"
+        )
+    every = frozenset() if domain is None else groundings(domain, trajectory.objects)
     lines = ["(:trajectory"]
     if with_objects:
         lines.append(f"  (:objects{_objects_text(trajectory.sorted_objects())})")
     for i, state in enumerate(trajectory.states):
         head = ":init" if i == 0 and with_objects else ":state"
         atoms = "".join(" " + a.to_pddl() for a in sorted(state))
-        if trajectory.partial:
-            false = every - state - trajectory.unknown[i]
-            atoms += "".join(f" (not {a.to_pddl()})" for a in sorted(false))
+        false = every - state - trajectory.unknown[i]
+        atoms += "".join(f" (not {a.to_pddl()})" for a in sorted(false))
         lines.append(f"  ({head}{atoms})")
         if i < len(trajectory.actions):
             lines.append(f"  (:action {trajectory.actions[i].to_pddl()})")
