@@ -10,18 +10,30 @@ as ``hand_empty()`` are lifted as they are). Then, with n instances and the shar
 - a **positive precondition** is a lifted atom of at least ⌈support·n⌉ pre-images: with the
   default, what held every time; below 1, a true atom that a demonstration's image missed for
   one tick survives;
-- the **add effects** are the atoms of at least as many changes X′ ∖ X, the **delete effects** of
-  X ∖ X′: what changed every time;
+- the **add effects** are read as STRIPS effects: an atom seen to change from false to true at
+  some instance and false after none (true before and after is consistent with an add effect,
+  a change nobody saw is not one); the **delete effects** likewise;
+- **unknown literals** (:attr:`Transition.pre_unknown`, :attr:`Transition.post_unknown`: a
+  tracker lost an object) neither confirm nor refute: a literal is kept when some instance saw
+  it and no more instances refuted it than ``support`` allows of those that observed it; one
+  that every instance observed is *certain*, one kept while some instance left it unknown is
+  *uncertain* (:attr:`LiteralSupport.certain`). Before that, the unknowns the demonstrations
+  decide are filled in by inertia (:mod:`dominfer.inference.completion`,
+  ``LearnConfig.inertia``); an effect that nothing observed either way is recorded
+  (:attr:`OperatorEvidence.unseen_effects`) so that nothing downstream takes its absence for a
+  fact;
 - then the literals are pruned by what the observed states show
   (:mod:`dominfer.inference.necessity`: views of the action at every decision point):
 
-  - a positive precondition that the action does not delete and that is not true of every
-    object (a static fact about which the traces say nothing) is dropped as **redundant** when
-    the rest of the precondition implies it in every observed state, and is seen to do so also
-    where the action was not taken (``LearnConfig.drop_implied``): Hanoi's ``smaller ?from
-    ?disc`` under ``on ?disc ?from``. An implication seen only at the instances is the
-    intersection again and proves nothing, and a literal that some state had the rest without
-    is kept: there the action was never taken, which is what a needed literal predicts;
+  - a positive precondition over a static predicate (no step changes it) that the action does
+    not delete, that names no parameter the rest leaves unnamed and that is not true of every
+    object is dropped as **redundant** when the rest of the precondition implies it in every
+    observed state, and is seen to do so also where the action was not taken
+    (``LearnConfig.drop_implied``): Hanoi's ``smaller ?from ?disc`` under ``on ?disc ?from``.
+    An implication seen only at the instances is the intersection again and proves nothing,
+    and a literal that some state had the rest without is kept: there the action was never
+    taken, which is what a needed literal predicts. A fluent implied by the rest is kept: the
+    true domains write such literals (Parking's ``car_clear ?car``);
   - the **negative preconditions** follow ``LearnConfig.negatives`` (:data:`NEGATIVE_RULES`).
     ``"needed"`` (the default) keeps ``not p`` only where the rest of the precondition does not
     already rule p out in every observed state: a negated add effect wherever it is not
@@ -30,7 +42,11 @@ as ``hand_empty()`` are lifted as they are). Then, with n instances and the shar
     explain that (lights' ``not broken ?l``). Where two candidates rule each other out and
     nothing else does (``not up ?s``, ``not lit ?l``: a switch is up exactly when its light is
     lit), both are kept. ``"effects"`` keeps every negated add effect, ``"observed"`` also every
-    atom seen to hold at some time but never before an instance, ``"none"`` nothing.
+    atom seen to hold at some time but never before an instance, ``"none"`` nothing;
+  - what counts as a chance the demonstrator did not take is ``LearnConfig.chances``: every
+    untaken view for a random walker (``"uniform"``); for a purposeful demonstrator (plans:
+    ``"purposeful"``) only a view where the action would have changed something, no negative
+    precondition on an atom the action does not add, and no positive one dropped as implied.
 
 An action of ω that was never demonstrated keeps its bare signature (no precondition, no effect).
 The result is a :class:`~dominfer.logic.Domain` that Fast Downward accepts.
@@ -176,7 +192,9 @@ class OperatorEvidence:
 
     action: str
     instances: int  # demonstrated instances that could be lifted
-    skipped: int  # instances with a repeated argument, which cannot be lifted unambiguously
+    # instances with a repeated argument, which cannot be lifted unambiguously: they refute
+    # preconditions and add effects (their groundings are unambiguous), but confirm no effect
+    skipped: int
     learned: Action
     # preconditions of the intersection dropped as incidental (see :func:`drop_incidental`)
     dropped: frozenset[LiftedAtom] = frozenset()
@@ -243,6 +261,7 @@ class _Instance:
     post: State
     pre_unknown: State
     post_unknown: State
+    repeated: bool = False  # some object fills two parameters
 
     def value(self, atom: LiftedAtom, before: bool) -> str:
         ground = atom.ground(self.parameters)
@@ -251,15 +270,20 @@ class _Instance:
 
 
 def _tallies(
-    instances: Sequence[_Instance], candidates: Iterable[LiftedAtom]
+    instances: Sequence[_Instance],
+    candidates: Iterable[LiftedAtom],
+    repeated: Sequence[_Instance] = (),
 ) -> dict[str, dict[LiftedAtom, _Tally]]:
     """Per part of :data:`PARTS`, the tally of every candidate over the instances. Effects are
     read as STRIPS effects: an add effect holds after every instance (false after refutes it;
-    a change confirms it; true before and after is consistent), a delete effect likewise."""
+    a change confirms it; true before and after is consistent), a delete effect likewise.
+    Instances with a repeated argument (``repeated``) count for the preconditions, whose
+    groundings they decide, and refute the add effects false after them; which parameter an
+    effect they show was of they cannot say."""
     out: dict[str, dict[LiftedAtom, _Tally]] = {p: {} for p in PARTS}
     for atom in candidates:
         pre, neg, add, delete = (_Tally() for _ in PARTS)
-        for inst in instances:
+        for inst in (*instances, *repeated):
             before, after = inst.value(atom, True), inst.value(atom, False)
             if before == _UNKNOWN:
                 pre.unknown += 1
@@ -270,6 +294,9 @@ def _tallies(
             else:
                 pre.refuted += 1
                 neg.confirmed += 1
+            if inst.repeated:
+                add.refuted += after == _FALSE
+                continue
             if after == _UNKNOWN:
                 add.unknown += 1
                 delete.unknown += 1
@@ -304,6 +331,7 @@ def learn_operator(
     transitions = list(transitions)
     keep = frozenset(predicates)
     instances: list[_Instance] = []
+    repeated: list[_Instance] = []
     bindings: list[dict[str, str]] = []
     candidates: set[LiftedAtom] = set()
     skipped = 0
@@ -317,6 +345,9 @@ def learn_operator(
             )
         if len(set(args)) != len(args):
             skipped += 1
+            named = {p.name: o for o, p in zip(args, signature.parameters, strict=True)}
+            images = (step.pre, step.post, step.pre_unknown, step.post_unknown)
+            repeated.append(_Instance(named, *images, repeated=True))
             continue
         binding = {o: p.name for o, p in zip(args, signature.parameters, strict=True)}
         for state in (step.pre, step.post, step.pre_unknown, step.post_unknown):
@@ -334,7 +365,7 @@ def learn_operator(
             *(s for step in transitions for s in (step.pre, step.post, step.pre_unknown))
         )
         candidates.update(*(_lift(ever, b, keep) for b in bindings))
-    tallies = _tallies(instances, candidates)
+    tallies = _tallies(instances, candidates, repeated)
     kept = {
         part: frozenset(a for a, t in tallies[part].items() if t.kept(config)) for part in PARTS
     }
@@ -363,7 +394,7 @@ def learn_operator(
 
                 def false_before(atom: LiftedAtom) -> bool:
                     if atom not in tallies["negative_preconditions"]:  # seen in no image
-                        for part, more in _tallies(instances, [atom]).items():
+                        for part, more in _tallies(instances, [atom], repeated).items():
                             tallies[part].update(more)
                     return tallies["negative_preconditions"][atom].kept(config)
 
