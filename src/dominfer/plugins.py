@@ -61,6 +61,7 @@ from dominfer.errors import PluginError
 from dominfer.logic.atoms import Atom
 from dominfer.logic.classifiers import BoolArray
 from dominfer.logic.classifiers_geometric import inside, inside_any, rests_on, rests_on_any
+from dominfer.logic.geometry import FloatArray
 from dominfer.logic.layout import Layout, LayoutError, grid_offsets
 from dominfer.logic.object_models import COLOR_NAMES, PALETTE
 from dominfer.logic.plugin_loading import ENTRY_POINT_GROUP, ENV_VAR, load_plugins
@@ -77,6 +78,7 @@ __all__ = [
     "PALETTE",
     "Atom",
     "BoolArray",
+    "FloatArray",
     "IndexArray",
     "Layout",
     "LayoutError",
