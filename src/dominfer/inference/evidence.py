@@ -74,7 +74,8 @@ def evidence_ranks(
     tiers.update({action(a.name): NONE for a in vocabulary.actions})
 
     def note(element: Element, rank: int) -> None:
-        tiers[element] = min(tiers[element], rank)
+        if element in tiers:  # a goal may name a predicate the vocabulary lacks
+            tiers[element] = min(tiers[element], rank)
 
     everything = [p.name for p in vocabulary.predicates]
     for name in sorted({step.action.name for step in transitions}):
