@@ -6,7 +6,8 @@ from collections.abc import Iterator
 import pytest
 
 from dominfer.errors import PlannerError
-from dominfer.logic import Action, Domain, LiftedAtom
+from dominfer.logic import Action, Atom, Domain, LiftedAtom
+from dominfer.logic.task_problem import TaskProblem
 from dominfer.logic.tasks import sample_problem, task
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.planning import PlanStatus, solve
@@ -192,3 +193,21 @@ def test_full_fidelity_validation_plans_with_the_chosen_motion_planner(
             outcome = validator.validate(domain)
         assert outcome.success, (planner, outcome.problems[0].describe())
         assert used and set(used) == {planner}
+
+
+def test_the_goal_each_problem_is_planned_for_can_depend_on_the_domain() -> None:
+    problem = sample_problem("stacking", 2, 0)
+    reference = task("stacking").reference_domain()
+    ((top, bottom),) = [a.objects for a in problem.goal]
+    reversed_goal = frozenset({Atom("on", (bottom, top))})
+
+    def goals(domain: Domain, p: TaskProblem) -> frozenset[Atom]:
+        return reversed_goal if "clear" in domain.predicate_names else p.goal
+
+    with TampValidator([problem], VOCAB, goals=goals) as validator:
+        assert validator.problem_for(reference, problem).goal == reversed_goal
+        outcome = validator.validate(reference)
+        assert outcome.success
+        assert outcome.problems[0].plan[-1].objects == (bottom, top)  # the other tower was built
+    with TampValidator([problem], VOCAB) as plain:
+        assert plain.problem_for(reference, problem) is problem

@@ -14,8 +14,8 @@ from __future__ import annotations
 
 import itertools
 import time
-from collections.abc import Iterable, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -111,6 +111,10 @@ def allows(domain: Domain, step: GroundAction, state: State) -> bool:
     return domain.action(step.name).instantiate(step.objects).applicable(symbolic(state, domain))
 
 
+GoalReader = Callable[[Domain, TaskProblem], frozenset[Atom]]
+"""``goal(domain, problem)``: the goal a problem is planned for with a candidate domain."""
+
+
 @dataclass
 class _Episode:
     problem: TaskProblem
@@ -131,6 +135,10 @@ class TampValidator:
     problems: Sequence[TaskProblem]
     vocabulary: Vocabulary
     config: TampConfig = field(default_factory=TampConfig)
+    # The goal each problem is planned for with a domain; None: the problem's own. (Goals read
+    # off goal scenes with invented predicates, dominfer.inference.scene_goals, depend on the
+    # predicates of the domain.)
+    goals: GoalReader | None = None
     _episodes: list[_Episode] = field(init=False, default_factory=list)
     _cache: dict[tuple[object, ...], tuple[SkillResult, WorldState]] = field(
         init=False, default_factory=dict
@@ -155,6 +163,13 @@ class TampValidator:
     def __exit__(self, *_: object) -> None:
         self.close()
 
+    def problem_for(self, domain: Domain, problem: TaskProblem) -> TaskProblem:
+        """``problem`` with the goal it has for ``domain`` (see :attr:`goals`)."""
+        if self.goals is None:
+            return problem
+        goal = self.goals(domain, problem)
+        return problem if goal == problem.goal else replace(problem, goal=goal)
+
     def validate(self, domain: Domain) -> ValidationOutcome:
         """plan(D, Q_v): run the TAMP loop on every validation problem."""
         return ValidationOutcome(tuple(self._run(domain, e) for e in self._episodes))
@@ -166,7 +181,7 @@ class TampValidator:
         started = time.perf_counter()
         count = calls = 0
         for episode in self._episodes:
-            problem = episode.problem
+            problem = self.problem_for(domain, episode.problem)
             if unstated_goal(domain, problem):
                 continue  # the goal cannot be stated: no plan, as in plan_and_execute
             here = symbolic(episode.initial_state, domain)
@@ -195,7 +210,9 @@ class TampValidator:
             if any(a.predicate == predicate for a in action.add_effects | action.delete_effects):
                 return False
         for episode in self._episodes:
-            if any(a.predicate == predicate for a in episode.problem.goal):
+            if any(
+                a.predicate == predicate for a in self.problem_for(domain, episode.problem).goal
+            ):
                 return False
             state = episode.initial_state
             objects = [(o.name, o.type) for o in episode.problem.objects]
@@ -293,8 +310,9 @@ class TampValidator:
     def _run(self, domain: Domain, episode: _Episode) -> ProblemOutcome:
         episode.world.restore(episode.initial)
         runner = self._runner(episode.world)
+        problem = self.problem_for(domain, episode.problem)
         return plan_and_execute(
-            domain, episode.problem, runner, self.vocabulary, self.config, query=self._query
+            domain, problem, runner, self.vocabulary, self.config, query=self._query
         )
 
 
