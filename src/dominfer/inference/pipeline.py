@@ -4,6 +4,13 @@ It ingests the demonstrations (or takes them ingested), scores the vocabulary wi
 or takes the validation problems Q_v, runs the domain search with plan(D, Q_v) in simulation, and
 returns the domain with its :class:`~dominfer.inference.report.InferenceReport`. The CLI, the
 benchmarks and the tests all call it.
+
+It also reports where the vocabulary has no word for what the demonstrations show
+(:mod:`dominfer.inference.gaps`); with ``InferConfig.invent`` it invents candidate predicates for
+those steps (:mod:`dominfer.inference.invention`), adds them to the search's elements with their
+prior, and lets the search keep the fewest that solve Q_v; a validation goal the vocabulary
+cannot state is then read off the problem's goal scene (:mod:`dominfer.inference.scene_goals`).
+Without gaps, or without ``invent``, the search runs exactly as before.
 """
 
 from __future__ import annotations
@@ -15,6 +22,9 @@ from pathlib import Path
 from dominfer.atomic import atomic_folder
 from dominfer.errors import InferenceError
 from dominfer.inference.evidence import evidence_ranks
+from dominfer.inference.gaps import find_gaps, search_gap
+from dominfer.inference.invented_plugin import PLUGIN_FILE
+from dominfer.inference.invention import InventConfig, Invention, invent, with_predicates
 from dominfer.inference.operators import LearnConfig
 from dominfer.inference.priors import (
     PRIORS,
@@ -25,12 +35,14 @@ from dominfer.inference.priors import (
     make_prior,
 )
 from dominfer.inference.report import InferenceReport
+from dominfer.inference.scene_goals import SceneGoals, goal_scenes
 from dominfer.inference.scoring import Element
 from dominfer.inference.search import SEARCHES, Candidate, SearchResult, run_search
 from dominfer.inference.validation import sample_validation
 from dominfer.ingest.pipeline import IngestConfig, IngestResult, ingest
 from dominfer.logic.domain import Domain
 from dominfer.logic.pddl_io import domain_to_pddl
+from dominfer.logic.scene import SceneArrays
 from dominfer.logic.task_problem import TaskProblem
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.planning.execute import TampConfig
@@ -77,6 +89,16 @@ class InferConfig:
     learn: LearnConfig = field(default_factory=LearnConfig)
     # How demonstrations given as files are ingested.
     ingest: IngestConfig = field(default_factory=IngestConfig)
+    # Invent predicates for the steps no atom of the vocabulary explains, and let the search
+    # keep the fewest that make the domain solve Q_v (dominfer.inference.invention). Off: the
+    # gaps are reported, nothing is invented.
+    invent: bool = False
+    # How candidates are made and scored.
+    invention: InventConfig = field(default_factory=InventConfig)
+    # (validation problem name, goal scene): the configuration a problem should end in, one
+    # time step (of a longer scene, the last). A goal the vocabulary cannot state is read off
+    # it with the invented predicates (dominfer.inference.scene_goals).
+    goal_scenes: tuple[tuple[str, SceneArrays], ...] = ()
 
     def __post_init__(self) -> None:
         if self.search not in SEARCHES:
@@ -98,6 +120,7 @@ class InferConfig:
             raise InferenceError(f"probes must be >= 0, got {self.probes}")
         object.__setattr__(self, "problems", tuple(self.problems))
         object.__setattr__(self, "objects", tuple(self.objects))
+        object.__setattr__(self, "goal_scenes", tuple((str(n), s) for n, s in self.goal_scenes))
         if self.model is not None:
             object.__setattr__(self, "model", Path(self.model))
 
@@ -112,6 +135,8 @@ class InferenceResult:
     scores: dict[Element, float]
     search: SearchResult
     report: InferenceReport
+    # the gaps found and the predicates invented for them (none: nothing invented)
+    invention: Invention = field(default_factory=lambda: Invention((), ()))
 
     @property
     def domain(self) -> Domain:
@@ -123,16 +148,19 @@ class InferenceResult:
         """True when the domain solved every validation problem in simulation."""
         return self.search.success
 
-    def write(self, out: str | Path) -> tuple[Path, Path]:
+    def write(self, out: str | Path) -> tuple[Path, ...]:
         """Write ``domain.pddl`` and ``report.json`` into folder ``out``, together
         (:func:`~dominfer.atomic.atomic_folder`: a failure leaves the previous pair as it was,
-        never a new domain beside an old report); their paths."""
+        never a new domain beside an old report), and ``invented.py``, the plugin of the
+        invented predicates the domain keeps, when it keeps some; their paths."""
         folder = Path(out)
         texts = {DOMAIN_FILE: domain_to_pddl(self.domain), REPORT_FILE: self.report.to_json()}
+        if self.report.invented_plugin:
+            texts[PLUGIN_FILE] = self.report.invented_plugin
         with atomic_folder(folder, texts) as stage:
             for name, text in texts.items():
                 (stage / name).write_text(text, encoding="utf-8")
-        return folder / DOMAIN_FILE, folder / REPORT_FILE
+        return tuple(folder / name for name in texts)
 
 
 def infer(
@@ -164,6 +192,12 @@ def infer(
         )
     else:
         problems = sample_validation(task, cfg.validation, cfg.objects, seed=1000 + cfg.seed)
+    gaps = find_gaps(ingested, vocab)
+    invention = invent(ingested, gaps, vocab, cfg.invention) if cfg.invent else Invention(gaps, ())
+    search_vocab, searched = vocab, ingested
+    if invention.candidates:
+        search_vocab = invention.vocabulary(vocab)
+        searched = [with_predicates(r, invention.specs(), vocab) for r in ingested]
     steps = [step for r in ingested for step in r.trajectory.steps]
     query = PriorQuery(
         task,
@@ -178,12 +212,18 @@ def infer(
     )
     prior = make_prior(cfg.prior, cfg.model)
     scores = prior.scores(vocab, query)
+    scores.update(invention.scores)
     model = prior.model_record(vocab) if isinstance(prior, GatPrior) else {}
-    with TampValidator(problems, vocab, replace(cfg.tamp, seed=cfg.seed)) as validator:
+    goals = None
+    if invention.candidates and cfg.goal_scenes:
+        invented = Vocabulary(vocab.types, invention.specs(), ())
+        goals = SceneGoals.read(problems, goal_scenes(cfg.goal_scenes), vocab, invented)
+    tamp = replace(cfg.tamp, seed=cfg.seed)
+    with TampValidator(problems, search_vocab, tamp, goals=goals) as validator:
         found = run_search(
             cfg.search,
-            vocab,
-            steps,
+            search_vocab,
+            [step for r in searched for step in r.trajectory.steps],
             validator,
             scores,
             cfg.seed,
@@ -191,17 +231,21 @@ def infer(
             cfg.probes,
             cfg.learn,
         )
+        validated = [validator.problem_for(found.domain, p) for p in problems]
+    reasons = [p.describe() for p in found.outcome.problems] if found.outcome else []
     report = InferenceReport.from_search(
         found,
         task=task,
         prior=cfg.prior,
         scores=scores,
         demos=[r.trajectory.source for r in ingested],
-        problems=problems,
+        problems=validated,
         model=model,
         plugins=vocab.plugins(),
+        invention=invention,
+        search_gap=None if found.success else search_gap(problems, search_vocab, reasons),
     )
-    return InferenceResult(task, tuple(ingested), tuple(problems), scores, found, report)
+    return InferenceResult(task, tuple(searched), tuple(problems), scores, found, report, invention)
 
 
 def _task_of(demos: Sequence[IngestResult]) -> str | None:

@@ -3,8 +3,12 @@
 The report says what was searched (the prior's scores, ω_top, the priority list L), every
 candidate tried with its outcome and costs, what was found (ω and the domain as PDDL), what the
 demonstrations said about each action, and per validation problem the problem itself and the
-final domain's executed plan. ``dominfer infer`` writes it with :meth:`InferenceReport.to_json`;
-``dominfer viz --inference`` reads it with :meth:`InferenceReport.from_json`.
+final domain's executed plan. Where the vocabulary had no word for what the demonstrations show,
+it lists the steps no atom explains (``gaps``), the predicates invented for them (``invented``,
+with the plugin file of those the domain keeps, ``invented_plugin``), and when the search solved
+nothing, why (``search_gap``); a report without them has none of these keys. ``dominfer infer``
+writes it with :meth:`InferenceReport.to_json`; ``dominfer viz --inference`` reads it with
+:meth:`InferenceReport.from_json`.
 """
 
 from __future__ import annotations
@@ -18,7 +22,10 @@ from types import MappingProxyType
 from typing import Any, TypeVar
 
 from dominfer.errors import DominferError, InferenceError
-from dominfer.inference.scoring import Element, priority_list, top_domain_set
+from dominfer.inference.gaps import SearchGap
+from dominfer.inference.invented_plugin import plugin_source
+from dominfer.inference.invention import Invention
+from dominfer.inference.scoring import Element, predicate, priority_list, top_domain_set
 from dominfer.inference.search import Phase, SearchResult
 from dominfer.logic.action import GroundAction
 from dominfer.logic.atoms import Atom
@@ -76,6 +83,35 @@ class ValidationRecord:
 
 
 @dataclass(frozen=True)
+class GapRecord:
+    """A step of a demonstration that no atom of the vocabulary explains."""
+
+    demo: str
+    step: int
+    action: str
+    kind: str  # unchanged, unplaced, unnamed (dominfer.inference.gaps.GapKind)
+    objects: tuple[str, ...]
+    detail: str
+    start_ns: int
+    end_ns: int
+
+
+@dataclass(frozen=True)
+class InventedRecord:
+    """A predicate invented for the gaps: what it is, how well it separates the examples, its
+    prior score, and whether the final ω keeps it."""
+
+    name: str
+    parameters: tuple[tuple[str, str], ...]
+    description: str
+    explains: tuple[str, ...]
+    separation: float
+    score: float
+    kept: bool
+    definition: Mapping[str, Any] = field(default_factory=dict)  # features, bounds, over
+
+
+@dataclass(frozen=True)
 class Totals:
     """The costs of the whole search."""
 
@@ -115,12 +151,18 @@ class InferenceReport:
     model: Mapping[str, str] = field(default_factory=dict)
     # (name, version) of the plugins (not dominfer's own) of the vocabulary it was inferred in
     plugins: tuple[tuple[str, str], ...] = ()
+    gaps: tuple[GapRecord, ...] = ()  # the steps no atom of the vocabulary explains
+    invented: tuple[InventedRecord, ...] = ()  # the predicates invented for them
+    invented_plugin: str = ""  # the plugin file of those the final ω keeps ("" if none)
+    # why no ω solved Q_v: the unstated goal predicates, the reasons (empty: it solved)
+    search_gap: Mapping[str, Any] = field(default_factory=dict)
     source: str = field(default="", compare=False)  # the file it was read from, if any
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "scores", MappingProxyType(dict(self.scores)))
         object.__setattr__(self, "evidence", MappingProxyType(dict(self.evidence)))
         object.__setattr__(self, "model", MappingProxyType(dict(self.model)))
+        object.__setattr__(self, "search_gap", MappingProxyType(dict(self.search_gap)))
 
     @classmethod
     def from_search(
@@ -134,9 +176,15 @@ class InferenceReport:
         problems: Sequence[TaskProblem],
         model: Mapping[str, str] | None = None,
         plugins: Sequence[tuple[str, str]] = (),
+        invention: Invention | None = None,
+        search_gap: SearchGap | None = None,
     ) -> InferenceReport:
-        """The report of a search ``result`` on the validation ``problems``, in their order."""
+        """The report of a search ``result`` on the validation ``problems``, in their order
+        (with the goals they were validated for), with the gaps and invented predicates of
+        ``invention`` and, when nothing solved Q_v, ``search_gap``."""
         start = top_domain_set(scores)
+        found = invention or Invention((), ())
+        kept = [c for c in found.candidates if c.name in result.omega.predicates]
         outcomes = result.outcome.problems if result.outcome is not None else ()
         return cls(
             task=task,
@@ -192,6 +240,34 @@ class InferenceReport:
             ),
             model=dict(model or {}),
             plugins=tuple(plugins),
+            gaps=tuple(
+                GapRecord(
+                    g.source,
+                    g.step,
+                    g.action,
+                    str(g.kind),
+                    g.objects,
+                    g.detail,
+                    g.start_ns,
+                    g.end_ns,
+                )
+                for g in found.gaps
+            ),
+            invented=tuple(
+                InventedRecord(
+                    c.name,
+                    c.parameters,
+                    c.description(),
+                    c.explains,
+                    round(c.separation, 6),
+                    round(scores.get(predicate(c.name), 0.0), 6),
+                    c in kept,
+                    {k: c.to_value()[k] for k in ("over", "literals", "margin", "rests")},
+                )
+                for c in found.candidates
+            ),
+            invented_plugin=plugin_source(kept, task=task, demos=demos) if kept else "",
+            search_gap={} if search_gap is None else search_gap.to_value(),
         )
 
     # --- JSON ---------------------------------------------------------------------------------
@@ -224,6 +300,22 @@ class InferenceReport:
             value["model"] = dict(self.model)
         if self.plugins:
             value["plugins"] = [list(p) for p in self.plugins]
+        if self.gaps:
+            value["gaps"] = [{**vars(g), "objects": list(g.objects)} for g in self.gaps]
+        if self.invented:
+            value["invented"] = [
+                {
+                    **vars(c),
+                    "parameters": [list(p) for p in c.parameters],
+                    "explains": list(c.explains),
+                    "definition": dict(c.definition),
+                }
+                for c in self.invented
+            ]
+        if self.invented_plugin:
+            value["invented_plugin"] = self.invented_plugin
+        if self.search_gap:
+            value["search_gap"] = dict(self.search_gap)
         if self.validation is not None:
             value["validation"] = [
                 {
@@ -314,6 +406,16 @@ class InferenceReport:
             totals=r.record(Totals, data.get("totals", {}), "totals", _totals),
             model={str(k): str(v) for k, v in r.get("model", dict, {}).items()},
             plugins=tuple((str(n), str(v)) for n, v in r.get("plugins", list, [])),
+            gaps=tuple(
+                r.record(GapRecord, g, f"gaps[{i}]", _gap)
+                for i, g in enumerate(r.get("gaps", list, []))
+            ),
+            invented=tuple(
+                r.record(InventedRecord, c, f"invented[{i}]", _invented)
+                for i, c in enumerate(r.get("invented", list, []))
+            ),
+            invented_plugin=r.get("invented_plugin", str, ""),
+            search_gap=r.get("search_gap", dict, {}),
             validation=None
             if raw_validation is None
             else tuple(
@@ -410,6 +512,32 @@ def _evidence(e: Mapping[str, Any]) -> EvidenceRecord:
                 "dropped_negative_as_incidental",
             )
         ),
+    )
+
+
+def _gap(g: Mapping[str, Any]) -> GapRecord:
+    return GapRecord(
+        str(g["demo"]),
+        int(g["step"]),
+        str(g["action"]),
+        str(g["kind"]),
+        tuple(map(str, g["objects"])),
+        str(g.get("detail", "")),
+        int(g.get("start_ns", 0)),
+        int(g.get("end_ns", 0)),
+    )
+
+
+def _invented(c: Mapping[str, Any]) -> InventedRecord:
+    return InventedRecord(
+        str(c["name"]),
+        tuple((str(n), str(t)) for n, t in c["parameters"]),
+        str(c.get("description", "")),
+        tuple(map(str, c.get("explains", ()))),
+        float(c["separation"]),
+        float(c["score"]),
+        bool(c["kept"]),
+        dict(c.get("definition", {})),
     )
 
 
