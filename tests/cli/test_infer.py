@@ -97,3 +97,30 @@ def test_the_learned_prior_is_the_default(demo: Path, tmp_path: Path) -> None:
     assert report.prior == "gat"
     assert report.model is not None and report.model["folder"] == "default"
     assert report.success
+
+
+def test_infer_invents_a_left_out_predicate_from_a_goal_scene(demo: Path, tmp_path: Path) -> None:
+    problem = tmp_path / "p.json"
+    write_task_problem(problem, sample_problem("stacking", 2, 77))
+    goal = record_demo("stacking", 2, 77, tmp_path / "goal.mcap").path  # ends in its goal scene
+    base = ["infer", str(demo), "--without", "on", "--prior", "uniform", "--problem", str(problem)]
+    lacking = runner.invoke(app, [*base, "-o", str(tmp_path / "plain")])
+    assert lacking.exit_code == 1
+    assert "gaps: 2 demo step(s) no predicate explains" in lacking.output
+    assert "run with --invent" in lacking.output
+    assert "the validation goals name predicates the vocabulary lacks: on" in lacking.output
+    out = tmp_path / "invented"
+    found = runner.invoke(app, [*base, "--invent", "--goal-scene", str(goal), "-o", str(out)])
+    assert found.exit_code == 0, found.output
+    assert "invented: gap_" in found.output and "[kept" in found.output
+    report = InferenceReport.read(out / "report.json")
+    kept = [c.name for c in report.invented if c.kept]
+    assert kept and f"predicate:{kept[0]}" in report.omega
+    assert f"'{kept[0]}'" in (out / "invented.py").read_text()
+
+
+def test_infer_invention_usage_errors(demo: Path, tmp_path: Path) -> None:
+    bad = runner.invoke(app, ["infer", str(demo), "--without", "magic", "-o", str(tmp_path)])
+    assert bad.exit_code == 2 and "no predicate magic" in bad.output
+    bad = runner.invoke(app, ["infer", str(demo), "--goal-scene", str(demo), "-o", str(tmp_path)])
+    assert bad.exit_code == 2 and "1 goal scenes for 0 problems" in bad.output

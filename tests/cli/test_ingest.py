@@ -7,6 +7,7 @@ import pytest
 from typer.testing import CliRunner
 
 from dominfer.cli.main import app
+from dominfer.logic.vocabulary import Vocabulary
 from dominfer.rollout.demonstrator import DemoConfig, record_demo
 
 runner = CliRunner()
@@ -167,3 +168,19 @@ def test_ingest_writes_a_folder_of_containers_one_log_each(bags: Path, tmp_path:
     for name in ("demo", "rosbag2"):
         trajectory = json.loads((out / name / "trajectory.json").read_text())
         assert [s["action"].split("(")[0] for s in trajectory["steps"]] == ["pick", "stack"]
+
+
+def test_ingest_print_names_the_steps_no_predicate_explains(
+    logs: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    whole = Vocabulary.default()
+    lacking = Vocabulary(
+        whole.types, tuple(s for s in whole.specs if s.name != "on"), whole.actions
+    )
+    plain = runner.invoke(app, ["ingest", "--print", str(logs / "stacking.mcap")])
+    assert plain.exit_code == 0 and "gap:" not in plain.output
+    monkeypatch.setattr(Vocabulary, "default", classmethod(lambda cls: lacking))
+    result = runner.invoke(app, ["ingest", "--print", str(logs / "stacking.mcap")])
+    assert result.exit_code == 0, result.output
+    (line,) = [text for text in result.output.splitlines() if "gap:" in text]
+    assert "step 1 stack(block" in line and "rest(s) nowhere the vocabulary can say" in line

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import typer
 from rich.console import Console
@@ -11,6 +12,9 @@ from rich.table import Table
 from dominfer.cli.options import parse_fidelity
 from dominfer.cli.output import failure
 from dominfer.cli.scene_option import FRAME_NAME, GRIPPER_FRAME, POSE_TOPIC, SCENE, log_reader
+
+if TYPE_CHECKING:
+    from dominfer.inference.report import InferenceReport
 
 
 def infer(
@@ -24,6 +28,25 @@ def infer(
     ),
     problems: list[Path] = typer.Option(
         [], "--problem", help="A validation problem file (JSON; repeatable) instead of sampling."
+    ),
+    invent: bool = typer.Option(
+        False,
+        "--invent",
+        help="Invent predicates for the demo steps no predicate of the vocabulary explains; "
+        "the search keeps those the validation problems need (written to invented.py).",
+    ),
+    leave_out: list[str] = typer.Option(
+        [],
+        "--without",
+        help="Leave a predicate out of the vocabulary (repeatable), to see what dominfer does "
+        "without it (with --invent: whether it invents it back); needs --prior uniform or oracle.",
+    ),
+    goal_scenes: list[Path] = typer.Option(
+        [],
+        "--goal-scene",
+        help="A log whose end shows the goal of the --problem at the same position "
+        "(repeatable): a goal the vocabulary cannot state is read off it with --invent.",
+        exists=True,
     ),
     prior: str = typer.Option(
         "gat",
@@ -64,9 +87,11 @@ def infer(
     from dominfer.inference.pipeline import InferConfig
     from dominfer.inference.pipeline import infer as run
     from dominfer.inference.priors import PRIORS
+    from dominfer.inference.scene_goals import goal_scene_of
     from dominfer.inference.search import SEARCHES, Candidate
     from dominfer.ingest import IngestConfig, IngestResult
     from dominfer.logic.task_problem import read_task_problems
+    from dominfer.logic.vocabulary import Vocabulary
     from dominfer.planning.execute import TampConfig
 
     if search not in SEARCHES:
@@ -74,19 +99,43 @@ def infer(
     if prior not in PRIORS:
         raise typer.BadParameter(f"choose one of {', '.join(sorted(PRIORS))}", param_hint="--prior")
     mode = parse_fidelity(fidelity)
+    if len(goal_scenes) > len(problems):
+        raise typer.BadParameter(
+            f"{len(goal_scenes)} goal scenes for {len(problems)} problems: give one --goal-scene "
+            "per --problem, in the same order",
+            param_hint="--goal-scene",
+        )
+    vocabulary = Vocabulary.default()
+    unknown = sorted(set(leave_out) - set(vocabulary.predicate_names))
+    if unknown:
+        raise typer.BadParameter(
+            f"no predicate {', '.join(unknown)} (known: {', '.join(vocabulary.predicate_names)})",
+            param_hint="--without",
+        )
+    if leave_out:
+        kept = tuple(s for s in vocabulary.specs if s.name not in leave_out)
+        vocabulary = Vocabulary(vocabulary.types, kept, vocabulary.actions)
+    reader = log_reader(scene, pose_topic, frame_name, gripper_frame)
+    read = read_task_problems(problems)
+    ingesting = IngestConfig(reader=reader)
+    scenes = tuple(
+        (p.name, goal_scene_of(path, ingesting)) for p, path in zip(read, goal_scenes, strict=False)
+    )
     config = InferConfig(
         search=search,
         prior=prior,
         model=model,
         task=task,
-        problems=read_task_problems(problems),
+        problems=read,
         validation=validation,
         objects=tuple(objects),
         seed=seed,
         probes=probes,
         learn=LearnConfig(negatives=negatives, support=support),
         tamp=TampConfig(fidelity=mode, motion_planner=motion_planner),
-        ingest=IngestConfig(reader=log_reader(scene, pose_topic, frame_name, gripper_frame)),
+        ingest=ingesting,
+        invent=invent,
+        goal_scenes=scenes,
     )
     console = Console(stderr=True)
 
@@ -103,7 +152,7 @@ def infer(
             f"|ω|={len(candidate.omega):2d} {mark:7s} queries {candidate.queries}"
         )
 
-    found = run(demos, config, on_demo=shown, on_candidate=show)
+    found = run(demos, config, vocabulary=vocabulary, on_demo=shown, on_candidate=show)
     written = found.write(out)
     totals = found.report.totals
     table = Table(title=f"dominfer infer: {found.task or 'custom'}", title_justify="left")
@@ -122,6 +171,29 @@ def infer(
     )
     Console(width=120).print(table)
     typer.echo(f"ω = {found.search.omega}")
+    for line in invention_lines(found.report, invent):
+        typer.echo(line)
     typer.echo(f"wrote {', '.join(map(str, written))}")
     if not found.success:
         raise failure("no domain set solved the validation problems")
+
+
+def invention_lines(report: InferenceReport, invent: bool) -> list[str]:
+    """What the report says of the vocabulary's gaps and the predicates invented for them."""
+    lines = []
+    if report.gaps:
+        lines.append(f"gaps: {len(report.gaps)} demo step(s) no predicate explains:")
+        lines += [f"  {g.demo} step {g.step} {g.action}: {g.detail}" for g in report.gaps]
+        if not invent:
+            lines.append("  (run with --invent to invent predicates for them)")
+    for c in report.invented:
+        params = ", ".join(f"{n} - {t}" for n, t in c.parameters)
+        mark = "kept" if c.kept else "not kept"
+        lines.append(f"invented: {c.name}({params}) [{mark}, u={c.score:.2f}]: {c.description}")
+    unstated = report.search_gap.get("unstated_goal_predicates", [])
+    if unstated:
+        lines.append(
+            "the validation goals name predicates the vocabulary lacks: "
+            f"{', '.join(map(str, unstated))} (give each --problem its --goal-scene, with --invent)"
+        )
+    return lines

@@ -29,8 +29,13 @@ def _one(
 
     result = ingest(paths[0] if len(paths) == 1 else paths, config)
     if print_only:
+        from dominfer.inference.gaps import find_gaps
+        from dominfer.logic.vocabulary import Vocabulary
+
         typer.echo(result.trajectory.to_text(), nl=False)
         typer.echo(f"  {result.read_line()}")
+        for gap in find_gaps([result], Vocabulary.default()):
+            typer.echo(f"  gap: {gap.describe()}")
         return
     target = out or Path()
     written = write_outputs(result, target / _name(paths) if several else target)
