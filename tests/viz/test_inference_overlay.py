@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from dominfer.errors import VizError
-from dominfer.inference.report import InferenceReport, ValidationRecord
+from dominfer.inference.report import GapRecord, InferenceReport, InventedRecord, ValidationRecord
+from dominfer.ingest import IngestResult
 from dominfer.logic.action import GroundAction
 from dominfer.logic.tasks import sample_problem, task
 from dominfer.logic.vocabulary import Vocabulary
@@ -24,8 +25,8 @@ from dominfer.viz.blueprint import (
     validation_root,
     validation_timeline,
 )
-from dominfer.viz.inference_overlay import OverlaySummary, read_report
-from dominfer.viz.log_recording import object_entity
+from dominfer.viz.inference_overlay import GAPS_LOG, OverlaySummary, read_report, summary_markdown
+from dominfer.viz.log_recording import LOG_TIMELINE, object_entity
 from dominfer.viz.recording import LogRecording, VizConfig, write_overlay
 from dominfer.viz.recording_ids import recording_ids
 from dominfer.viz.rerun_tool import convert_mcap, merge_rrds, verify_rrds
@@ -211,3 +212,33 @@ def test_an_overlay_on_a_log_the_report_did_not_come_from_says_so(
     assert summary.notes[-1].startswith("other.mcap is not among the demos")
     [store] = read_rrd(tmp_path / "o.rrd").recordings
     assert store.recording_id == recording_ids(other).recording_id  # the ids of the log given
+
+
+def test_the_steps_no_predicate_explains_are_warnings_on_the_logs_clock(
+    stacking_log: Path, report_path: Path, ingested: IngestResult, tmp_path: Path
+) -> None:
+    step = ingested.trajectory.steps[1]
+    gap = GapRecord(
+        ingested.trajectory.source,
+        1,
+        str(step.action),
+        "unplaced",
+        step.action.objects,
+        "block1 moved and rest(s) nowhere the vocabulary can say",
+        step.start_ns,
+        step.end_ns,
+    )
+    other = replace(gap, demo="another.mcap", step=0)
+    invented = InventedRecord(
+        "gap_le_1cm", (("o", "movable"),), "o's bottom …", ("stack",), 1.0, 0.9, True
+    )
+    report = replace(read_report(report_path), gaps=(gap, other), invented=(invented,))
+    path = tmp_path / "report.json"
+    path.write_text(report.to_json())
+    write_overlay(stacking_log, path, tmp_path / "gaps.rrd", VizConfig(replay=False))
+    rrd = read_rrd(tmp_path / "gaps.rrd")
+    assert rrd.times(GAPS_LOG, LOG_TIMELINE) == [step.start_ns]  # only this log's gaps
+    (line,) = [t[0] for t in rrd.column(GAPS_LOG, "TextLog:text")]
+    assert str(step.action) in line and "nowhere" in line
+    summary = summary_markdown(report)
+    assert "## Gaps: 2 step(s)" in summary and "`gap_le_1cm` (kept, u=0.90)" in summary

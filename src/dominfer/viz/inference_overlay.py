@@ -14,7 +14,10 @@
   their transforms, the plan as a text log, the problem as a document;
 - ``/inference/scene_graphs/…``: the estimator's input graphs for the log's demonstration
   (initial state and goal) and its state before each action, on the log's clock
-  (:mod:`dominfer.viz.scene_graphs`).
+  (:mod:`dominfer.viz.scene_graphs`);
+- ``/inference/gaps``: the demonstration's steps no predicate of the vocabulary explains, as
+  warnings on the log's clock where each step starts (the summary lists them, and the predicates
+  invented for them).
 
 Reports written before the ``validation`` field existed have no plans: their overlay has no
 replays, and the summary says so.
@@ -41,7 +44,10 @@ from dominfer.viz.blueprint import (
     validation_root,
     validation_timeline,
 )
-from dominfer.viz.log_recording import finger_centers, log_scene, object_entity
+from dominfer.viz.log_recording import finger_centers, log_scene, log_time, object_entity
+
+GAPS_LOG = "/inference/gaps"
+"""Entity of the demonstration steps no predicate explains (on the log's clock)."""
 
 if TYPE_CHECKING:
     from dominfer.ingest.pipeline import IngestResult
@@ -94,6 +100,21 @@ def summary_markdown(report: InferenceReport) -> str:
         f"{totals.cached_queries} cached, task planner calls {totals.task_planner_calls}, "
         f"time {totals.time_s:.1f} s",
     ]
+    if report.gaps:
+        lines += ["", f"## Gaps: {len(report.gaps)} step(s) no predicate explains", ""]
+        lines += [f"- `{g.demo}` step {g.step} `{g.action}`: {g.detail}" for g in report.gaps]
+    if report.invented:
+        lines += ["", "## Invented predicates", ""]
+        lines += [
+            f"- `{c.name}` ({'kept' if c.kept else 'not kept'}, u={c.score:.2f}): {c.description}"
+            for c in report.invented
+        ]
+    gap = report.search_gap.get("unstated_goal_predicates")
+    if gap:
+        lines += [
+            "",
+            f"The validation goals name predicates the vocabulary lacks: {', '.join(gap)}",
+        ]
     return "\n".join(lines) + "\n"
 
 
@@ -284,6 +305,24 @@ def log_validation(
     return replays, notes
 
 
+def log_gaps(rec: Any, report: InferenceReport, source: str | None = None) -> int:
+    """The report's gaps (of the demonstration ``source`` only, when given) as warnings on the
+    log's clock; how many."""
+    import rerun as rr
+
+    gaps = [g for g in report.gaps if source is None or g.demo == source]
+    if gaps:
+        rec.send_columns(
+            GAPS_LOG,
+            indexes=[log_time([g.start_ns for g in gaps])],
+            columns=rr.TextLog.columns(
+                text=[f"gap at step {g.step} {g.action}: {g.detail}" for g in gaps],
+                level=["WARN"] * len(gaps),
+            ),
+        )
+    return len(gaps)
+
+
 def goal_predicates(report: InferenceReport) -> set[str]:
     """The predicates the report's validation goals state (none for a report without them)."""
     return {a.predicate for run in report.validation or () for a in run.problem.goal}
@@ -307,4 +346,5 @@ def log_overlay(
     if demo is not None:
         log_demo_graphs(rec, demo.log.scene, demo.trajectory, goal_predicates(report))
         states = len(demo.trajectory.steps)
+    log_gaps(rec, report, demo.trajectory.source if demo is not None else None)
     return OverlaySummary(len(report.scores), candidates, replays, tuple(notes), states)
