@@ -1,14 +1,17 @@
 """The steps no atom explains: none with the whole vocabulary; with a predicate left out, the
-step that needed it, of the kind that shows it, naming its objects."""
+step that needed it, of the kind that shows it, naming its objects (and in an unlabelled demo,
+the change no step covers)."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 from dominfer.inference.gaps import GapKind, find_gaps, search_gap, unstated_predicates
+from dominfer.inference.invention import invent
 from dominfer.ingest import ingest
 from dominfer.logic.tasks import sample_problem
 from dominfer.logic.vocabulary import Vocabulary
+from dominfer.rollout.demonstrator import DemoConfig, record_demo
 
 from .conftest import without
 
@@ -54,3 +57,17 @@ def test_the_search_gap_names_the_goal_predicates_the_vocabulary_lacks() -> None
     assert gap.unstated == ("cooked", "on")
     assert "cooked, on" in gap.describe()
     assert gap.to_value() == {"unstated_goal_predicates": ["cooked", "on"], "reasons": ["no plan"]}
+
+
+def test_an_unsegmented_change_is_a_gap_between_steps(tmp_path: Path) -> None:
+    # unlabelled, cooking is no step without cooked: the temperature rises between steps
+    path = record_demo("grilling", 2, 0, tmp_path / "g.mcap", DemoConfig(labels=False)).path
+    vocab = without("cooked")
+    demo = ingest(path, vocabulary=vocab)
+    assert "cook" not in {s.action.name for s in demo.trajectory.steps}
+    gaps = find_gaps([demo], vocab)
+    assert gaps and {g.kind for g in gaps} == {GapKind.UNSEGMENTED}
+    assert {g.objects for g in gaps} <= {("food0",), ("food1",)}
+    assert all(g.step == -1 and "temperature of food" in g.describe() for g in gaps)
+    assert invent([demo], gaps, vocab).candidates == ()  # no action to explain
+    assert find_gaps([ingest(path)], Vocabulary.default()) == ()

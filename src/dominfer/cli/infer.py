@@ -183,7 +183,7 @@ def invention_lines(report: InferenceReport, invent: bool) -> list[str]:
     lines = []
     if report.gaps:
         lines.append(f"gaps: {len(report.gaps)} demo step(s) no predicate explains:")
-        lines += [f"  {g.demo} step {g.step} {g.action}: {g.detail}" for g in report.gaps]
+        lines += [f"  {g.demo} {g.describe()}" for g in report.gaps]
         if not invent:
             lines.append("  (run with --invent to invent predicates for them)")
     for c in report.invented:

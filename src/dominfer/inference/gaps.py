@@ -12,6 +12,12 @@ logical trajectory shows it in three ways, which :func:`find_gaps` reports per s
   placed into a region that no atom mentions): nothing learned could say what the step does to
   it.
 
+An unlabelled demonstration is segmented by the actions' typical effects, so an action whose
+effect is the missing predicate (``cook``'s ``cooked``) is no step at all; what shows it is a
+property that changed outside every step about its object (``unsegmented``: the food's
+temperature rose from 20 to 100 and no step explains it). Such a gap names no action, so nothing
+is invented for it; it says what to add (a predicate, or the step's label).
+
 A search that ends with no domain set solving the validation problems is the other symptom; its
 facts (goals stated in predicates the vocabulary lacks, why each problem failed) are
 :func:`search_gap`'s. Both go into ``report.json``; ``dominfer ingest --print`` prints the steps,
@@ -47,6 +53,7 @@ class GapKind(StrEnum):
     UNCHANGED = "unchanged"
     UNPLACED = "unplaced"
     UNNAMED = "unnamed"
+    UNSEGMENTED = "unsegmented"  # a property changed outside every step about its object
 
 
 @dataclass(frozen=True)
@@ -55,9 +62,9 @@ class StepGap:
 
     demo: int  # index of the demonstration
     source: str  # its log
-    step: int  # index of the step in its trajectory
-    action: str  # the ground action, ``put_on_stove(food0)``
-    name: str  # the action's name
+    step: int  # index of the step in its trajectory (-1: between steps, ``unsegmented``)
+    action: str  # the ground action, ``put_on_stove(food0)`` ("" between steps)
+    name: str  # the action's name ("" between steps)
     kind: GapKind
     objects: tuple[str, ...]  # the objects it involves: the arguments, then those it moved
     detail: str  # what is missing, in words
@@ -66,6 +73,8 @@ class StepGap:
 
     def describe(self) -> str:
         """One line: the step, its action, what is missing."""
+        if self.step < 0:
+            return f"{self.start_ns / 1e9:.2f}-{self.end_ns / 1e9:.2f} s: {self.detail}"
         return f"step {self.step} {self.action}: {self.detail}"
 
     def to_value(self) -> dict[str, Any]:
@@ -90,7 +99,58 @@ def find_gaps(demos: Sequence[IngestResult], vocabulary: Vocabulary) -> tuple[St
         moved = moved_objects(demo)
         for k, step in enumerate(demo.trajectory.steps):
             found.extend(_step_gaps(index, demo, k, step, moved[k], placing, vocabulary))
+        found.extend(_unsegmented(index, demo))
     return tuple(found)
+
+
+PROPERTY_CHANGE = 0.05
+"""A property's change counts when it exceeds this share of the range of its values."""
+
+
+def _unsegmented(index: int, demo: IngestResult) -> list[StepGap]:
+    """The property changes of ``demo`` that happen outside every step about their object."""
+    ticks, scene = align(demo.log, demo.series.config)
+    steps = demo.trajectory.steps
+    out = []
+    for name, values in sorted(scene.properties.items()):
+        seen = values[np.isfinite(values)]
+        span = float(seen.max() - seen.min()) if len(seen) else 0.0
+        if span <= 0.0:
+            continue
+        for i, obj in enumerate(scene.names):
+            column = values[:, i]
+            moving = np.flatnonzero(np.abs(np.diff(column)) > 0.0) + 1
+            if not len(moving):
+                continue
+            # runs of ticks where the value changes, each one change
+            runs = np.split(moving, np.flatnonzero(np.diff(moving) > 1) + 1)
+            for run in runs:
+                start, end = int(run[0]) - 1, int(run[-1])
+                before, after = float(column[start]), float(column[end])
+                if abs(after - before) <= PROPERTY_CHANGE * span:
+                    continue
+                t0, t1 = int(ticks[start]), int(ticks[end])
+                if any(
+                    obj in s.action.objects and s.start_ns <= t1 and t0 < s.end_ns for s in steps
+                ):
+                    continue
+                out.append(
+                    StepGap(
+                        index,
+                        demo.trajectory.source,
+                        -1,
+                        "",
+                        "",
+                        GapKind.UNSEGMENTED,
+                        (obj,),
+                        f"{name} of {obj} went from {before:.3g} to {after:.3g} and no "
+                        "step explains it (no action's typical effect says so: a predicate "
+                        "for it, or a label)",
+                        t0,
+                        t1,
+                    )
+                )
+    return out
 
 
 def moved_objects(demo: IngestResult) -> list[tuple[str, ...]]:

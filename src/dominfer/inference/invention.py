@@ -178,7 +178,7 @@ def invent(
     states = [_DemoStates.of(d) for d in demos]
     chosen: dict[str, InventedPredicate] = {}
     scores: dict[Element, float] = {}
-    for name in dict.fromkeys(g.name for g in gaps):
+    for name in dict.fromkeys(g.name for g in gaps if g.name):  # gaps between steps name none
         action = vocabulary.action(name)
         steps = {(g.demo, g.step) for g in gaps if g.name == name}
         rests = any(g.kind is GapKind.UNPLACED for g in gaps if g.name == name)

@@ -95,6 +95,12 @@ class GapRecord:
     start_ns: int
     end_ns: int
 
+    def describe(self) -> str:
+        """One line: the step and its action (or, between steps, when), what is missing."""
+        if self.step < 0:
+            return f"{self.start_ns / 1e9:.2f}-{self.end_ns / 1e9:.2f} s: {self.detail}"
+        return f"step {self.step} {self.action}: {self.detail}"
+
 
 @dataclass(frozen=True)
 class InventedRecord:

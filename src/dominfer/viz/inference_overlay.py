@@ -102,7 +102,7 @@ def summary_markdown(report: InferenceReport) -> str:
     ]
     if report.gaps:
         lines += ["", f"## Gaps: {len(report.gaps)} step(s) no predicate explains", ""]
-        lines += [f"- `{g.demo}` step {g.step} `{g.action}`: {g.detail}" for g in report.gaps]
+        lines += [f"- `{g.demo}` {g.describe()}" for g in report.gaps]
     if report.invented:
         lines += ["", "## Invented predicates", ""]
         lines += [
@@ -316,7 +316,7 @@ def log_gaps(rec: Any, report: InferenceReport, source: str | None = None) -> in
             GAPS_LOG,
             indexes=[log_time([g.start_ns for g in gaps])],
             columns=rr.TextLog.columns(
-                text=[f"gap at step {g.step} {g.action}: {g.detail}" for g in gaps],
+                text=[f"gap: {g.describe()}" for g in gaps],
                 level=["WARN"] * len(gaps),
             ),
         )
