@@ -1,7 +1,7 @@
 """Leave one predicate out: does dominfer invent it back from the demonstrations?
 
     .venv/bin/python benchmarks/bench_invent.py [--pairs stacking:on sorting:in_region ...]
-        [--demos 1 3] [--fresh 10] [--json results/bench_invent.json]
+        [--demos 1 3] [--fresh 10] [--human] [--json results/bench_invent.json]
 
 For each (task, predicate) pair, the predicate and its classifier are removed from the
 vocabulary. From 1 and from 3 labelled demonstrations of the task (3 objects, seeds 0, 1, 2),
@@ -24,6 +24,9 @@ Then, on 10 fresh problems of 2 to 9 objects (the evaluation's seeds):
 - **whole**: for comparison, how many of the same fresh problems the domain inferred from the same
   demonstrations with the whole vocabulary (same prior, same Q_v) solves.
 
+``--human`` adds rows (demos ``1h``, ``3h``) from generated human demonstrations instead:
+unlabelled, segmented, with the tracker's noise and lost frames (``dominfer sim human``).
+
 A second table runs the whole vocabulary with ``invent`` on and off (default prior): nothing may
 be invented, and the domains must be the same.
 """
@@ -31,6 +34,7 @@ be invented, and the domains must be the same.
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import tempfile
 import time
@@ -54,6 +58,7 @@ from dominfer.logic.vocabulary import Vocabulary
 from dominfer.planning.execute import TampConfig, plan_and_execute
 from dominfer.planning.tamp import TampValidator
 from dominfer.rollout.demonstrator import record_demo
+from dominfer.rollout.human import record_human_demo
 from dominfer.sim.skills import SkillRunner
 from dominfer.sim.world import World
 
@@ -159,6 +164,7 @@ def main() -> None:
     parser.add_argument("--pairs", nargs="+", default=list(PAIRS), help="task:predicate")
     parser.add_argument("--demos", nargs="+", type=int, default=[1, 3])
     parser.add_argument("--fresh", type=int, default=len(FRESH))
+    parser.add_argument("--human", action="store_true", help="also from human demonstrations")
     parser.add_argument("--json", type=Path, default=None, help="write the rows here too")
     parser.add_argument("--no-full", action="store_true", help="skip the whole-vocabulary check")
     args = parser.parse_args()
@@ -174,17 +180,24 @@ def main() -> None:
         for pair in args.pairs:
             task, removed = pair.split(":")
             vocab = without(full, removed)
-            logs = [
+            labelled = [
                 record_demo(task, 3, seed, Path(tmp) / f"{task}-{seed}.mcap").path
                 for seed in range(max(args.demos))
             ]
+            sources = [("", labelled)]
+            if args.human:
+                human = [
+                    record_human_demo(task, 3, seed, Path(tmp) / f"{task}-h{seed}.mcap").path
+                    for seed in range(max(args.demos))
+                ]
+                sources.append(("h", human))
             validation = sample_validation(task, 3, (3,), seed=1000)
             scenes = tuple((p.name, solve_with_reference(p, full).goal) for p in validation)
             fresh = [
                 solve_with_reference(sample_problem(task, n, fresh_seed(n, i)), full)
                 for n, i in FRESH[: args.fresh]
             ]
-            for count in args.demos:
+            for (mark, logs), count in itertools.product(sources, args.demos):
                 started = time.perf_counter()
                 demos = [ingest(log, vocabulary=vocab) for log in logs[:count]]
                 config = InferConfig(
@@ -214,7 +227,8 @@ def main() -> None:
                 with TampValidator([s.problem for s in fresh], full, JUDGE) as judge:
                     base = judge.validate(whole.domain).solved if whole.success else 0
                 print(
-                    f"{task:15s} {removed:10s} {count:5d} {'yes' if result.success else 'no':>4s} "
+                    f"{task:15s} {removed:10s} {f'{count}{mark}':>5s} "
+                    f"{'yes' if result.success else 'no':>4s} "
                     f"{name:58s} {agree:7.2%} {ok:3d}/{len(fresh):<2d} {queries:7d} {took:7.1f} "
                     f"{base:3d}/{len(fresh):<2d}",
                     flush=True,
@@ -224,6 +238,7 @@ def main() -> None:
                         "task": task,
                         "removed": removed,
                         "demos": count,
+                        "human": bool(mark),
                         "validation_solved": result.success,
                         "invented": None if best is None else best.to_value(),
                         "kept": [c.name for c in kept],
