@@ -77,8 +77,8 @@ from dominfer.logic.vocabulary import Vocabulary
 
 Labels = NDArray[np.int8]
 POSITIVE, NEGATIVE, UNKNOWN = 1, 0, -1
-# the witness of a positive for a role over a fixture type: the fixture its centre is most in
 TABLE = "table"  # what height is measured from: no role quantifies over it
+# the witness of a positive for a role over a fixture type: the fixture its centre is most in
 _WITNESS = next(f for f in BINARY_FEATURES if f.key == "outside_box")
 
 
@@ -186,7 +186,8 @@ def invent(
             replace(c, rests=rests and vocabulary.types.is_subtype(c.parameters[0][1], "movable"))
             for c in _rank(action, steps, states, vocabulary, cfg)
         ]
-        for rank, found in enumerate(ranked[: cfg.alternatives]):
+        fresh = [c for c in ranked if c.name not in vocabulary.predicate_names]
+        for rank, found in enumerate(fresh[: cfg.alternatives]):
             known = chosen.get(found.name)
             if known is not None:  # one predicate explains several actions
                 chosen[found.name] = replace(known, explains=(*known.explains, name))
