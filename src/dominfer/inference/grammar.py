@@ -172,7 +172,7 @@ class Feature:
     def call(self) -> str:
         """How a plugin file calls it: ``gap(scene, a, b)``, ``offset(scene, a, b, 2)``."""
         names = ("a", "b")[: self.arity]
-        extra = [repr(e) for e in self.extra]
+        extra = [f'"{e}"' if isinstance(e, str) else str(e) for e in self.extra]
         return f"{self.function.__name__}({', '.join(['scene', *names, *extra])})"
 
 

@@ -12,6 +12,7 @@ invented for a step that left an object resting nowhere the vocabulary could say
 from __future__ import annotations
 
 import inspect
+import json
 import keyword
 import re
 import textwrap
@@ -40,7 +41,9 @@ import numpy as np
 
 from dominfer.plugins import BoolArray, FloatArray, IndexArray, Plugin, SceneArrays
 
-plugin = Plugin({plugin!r}, version="1", description="Invented by dominfer infer --invent.")
+plugin = Plugin(
+    "{plugin}", version="1", description="Predicates invented by dominfer infer --invent."
+)
 
 # --- features (copied from dominfer.inference.grammar) -------------------------------------------
 '''
@@ -93,10 +96,10 @@ def _identifier(name: str) -> str:
 
 def _predicate_source(p: InventedPredicate) -> str:
     params = p.params
-    parameters = ", ".join(f"({n!r}, {t!r})" for n, t in p.parameters)
+    parameters = ", ".join(f"({_q(n)}, {_q(t)})" for n, t in p.parameters)
     lines = [
         "@plugin.predicate(",
-        f"    {p.name!r},",
+        f"    {_q(p.name)},",
         f"    parameters=[{parameters}],",
     ]
     if p.rests:
@@ -116,6 +119,11 @@ def _predicate_source(p: InventedPredicate) -> str:
     return "\n".join(lines + body) + "\n"
 
 
+def _q(text: str) -> str:
+    """``text`` as a double-quoted Python string, as the formatter writes it."""
+    return json.dumps(text)
+
+
 def _unit(p: InventedPredicate, key: str) -> str:
     for literal in p.literals:
         if key.startswith(f"{literal.feature.key}_"):
@@ -128,29 +136,27 @@ def _docstring(p: InventedPredicate) -> str:
     return text if text.endswith(")") else text + "."
 
 
-def _condition(p: InventedPredicate) -> list[str]:
-    """The literal tests, one expression per literal, over values ``v0``, ``v1``…"""
-    tests = []
+def _condition(p: InventedPredicate) -> str:
+    """The literal tests over values ``v0``, ``v1``…, as one expression."""
+    parts = []
     for i, literal in enumerate(p.literals):
         key = literal.feature.key
-        parts = []
         if literal.lo is not None:
-            parts.append(f"(v{i} >= {key}_min)")
+            parts.append(f"v{i} >= {key}_min")
         if literal.hi is not None:
-            parts.append(f"(v{i} <= {key}_max)")
-        tests.append(" & ".join(parts))
-    return tests
+            parts.append(f"v{i} <= {key}_max")
+    return parts[0] if len(parts) == 1 else " & ".join(f"({part})" for part in parts)
 
 
 def _body(p: InventedPredicate) -> list[str]:
     values = [f"v{i} = {lit.feature.call}" for i, lit in enumerate(p.literals)]
-    test = " & ".join(_condition(p))
+    test = _condition(p)
     if p.over is None:
         names = ("a", "b")[: len(p.parameters)]
         head = [f"    {n} = args[:, {i}]" for i, n in enumerate(names)]
         return [
             *head,
-            "    with np.errstate(invalid='ignore'):",
+            '    with np.errstate(invalid="ignore"):',
             *(f"        {v}" for v in values),
             f"        result: BoolArray = {test}",
             "    return result",
@@ -158,9 +164,9 @@ def _body(p: InventedPredicate) -> list[str]:
     return [
         "    a = args[:, 0]",
         "    out = np.zeros((scene.num_steps, len(a)), dtype=np.bool_)",
-        f"    for fixture in scene.indices_of_type({p.over!r}):",
+        f"    for fixture in scene.indices_of_type({_q(p.over)}):",
         "        b = np.full_like(a, fixture)",
-        "        with np.errstate(invalid='ignore'):",
+        '        with np.errstate(invalid="ignore"):',
         *(f"            {v}" for v in values),
         f"            out |= {test}",
         "    return out",
