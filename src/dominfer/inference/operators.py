@@ -76,7 +76,11 @@ NEGATIVE_RULES = ("needed", "effects", "observed", "none")
 
 
 class Transition(Protocol):
-    """One demonstrated step: an action with the logical states just before and after it."""
+    """One demonstrated step: an action with the logical states just before and after it.
+
+    ``pre`` and ``post`` are the atoms observed true; ``pre_unknown`` and ``post_unknown`` the
+    atoms whose truth was not observed (an object out of view); an atom in neither is false.
+    """
 
     @property
     def action(self) -> GroundAction: ...
@@ -86,6 +90,12 @@ class Transition(Protocol):
 
     @property
     def post(self) -> State: ...
+
+    @property
+    def pre_unknown(self) -> State: ...
+
+    @property
+    def post_unknown(self) -> State: ...
 
 
 @dataclass(frozen=True)

@@ -35,11 +35,14 @@ from dominfer.logic.terms import ROOT_TYPE, Object, TypeHierarchy, check_unique
 
 @dataclass(frozen=True)
 class SymbolicStep:
-    """One action of a symbolic trajectory with the states just before and after it."""
+    """One action of a symbolic trajectory with the states just before and after it: the atoms
+    that hold, and those whose truth was not observed (``pre_unknown``, ``post_unknown``)."""
 
     action: GroundAction
     pre: State
     post: State
+    pre_unknown: State = frozenset()
+    post_unknown: State = frozenset()
 
 
 @total_ordering

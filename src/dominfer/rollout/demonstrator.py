@@ -95,6 +95,8 @@ class DemoStep:
     end_ns: int
     pre: State
     post: State
+    pre_unknown: State = frozenset()  # atoms not observed before the step (none in simulation)
+    post_unknown: State = frozenset()  # atoms not observed after it
 
 
 @dataclass(frozen=True)

@@ -83,6 +83,25 @@ def test_a_segmented_step_round_trips_with_its_confidence() -> None:
     assert LogicalTrajectory.from_json(trajectory.to_json().encode()) == trajectory
 
 
+def test_unknown_atoms_round_trip_and_are_written_only_when_there_are_some() -> None:
+    plain = _handmade()
+    assert "_unknown" not in plain.to_json()  # a fully observed trajectory reads as before
+    step = TrajectoryStep(
+        GroundAction("stack", ("a", "b")),
+        1,
+        2,
+        frozenset({ON_TABLE_A}),
+        frozenset({ON_AB}),
+        pre_unknown=frozenset({Atom("clear", ("b",))}),
+    )
+    trajectory = LogicalTrajectory("x.mcap", (step,), step.pre, step.post)
+    data = json.loads(trajectory.to_json())
+    assert data["steps"][0]["pre_unknown"] == ["clear(b)"]
+    assert "post_unknown" not in data["steps"][0]
+    back = LogicalTrajectory.from_json(trajectory.to_json())
+    assert back == trajectory and back.steps[0].pre_unknown == {Atom("clear", ("b",))}
+
+
 def test_to_text_has_one_line_per_step_with_the_changes() -> None:
     text = _handmade().to_text()
     lines = text.splitlines()

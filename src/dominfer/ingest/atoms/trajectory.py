@@ -36,7 +36,9 @@ class TrajectoryStep:
     """One action of a demonstration over ``[start_ns, end_ns)`` with the states around it.
 
     ``confidence`` in [0, 1] says how well the action fits what was observed; a labelled step
-    has 1.0.
+    has 1.0. ``pre`` and ``post`` are the atoms observed true; ``pre_unknown`` and
+    ``post_unknown`` the atoms whose truth was not observed before and after the step; an atom
+    in neither is false.
     """
 
     action: GroundAction
@@ -46,6 +48,8 @@ class TrajectoryStep:
     post: State
     source: StepSource = "label"
     confidence: float = 1.0
+    pre_unknown: State = frozenset()
+    post_unknown: State = frozenset()
 
     def __post_init__(self) -> None:
         where = f"trajectory step {self.action}"
@@ -59,6 +63,8 @@ class TrajectoryStep:
             raise IngestError(f"{where}: start_ns {self.start_ns} is not before {self.end_ns}")
         object.__setattr__(self, "pre", _state(self.pre, f"{where} pre"))
         object.__setattr__(self, "post", _state(self.post, f"{where} post"))
+        object.__setattr__(self, "pre_unknown", _state(self.pre_unknown, f"{where} pre_unknown"))
+        object.__setattr__(self, "post_unknown", _state(self.post_unknown, f"{where} post_unknown"))
         if self.source not in _SOURCES:
             raise IngestError(f"{where}: source must be one of {_SOURCES}, got {self.source!r}")
         confidence = self.confidence
@@ -83,8 +89,9 @@ class TrajectoryStep:
         return self.pre - self.post
 
     def to_dict(self) -> dict[str, Any]:
-        """The step as a JSON value: atoms and the action as sorted ``on(a,b)`` strings."""
-        return {
+        """The step as a JSON value: atoms and the action as sorted ``on(a,b)`` strings; the
+        unknown atoms only where there are some, so a fully observed step reads as before."""
+        value: dict[str, Any] = {
             "action": str(self.action),
             "start_ns": self.start_ns,
             "end_ns": self.end_ns,
@@ -93,12 +100,19 @@ class TrajectoryStep:
             "pre": _atom_strings(self.pre),
             "post": _atom_strings(self.post),
         }
+        if self.pre_unknown:
+            value["pre_unknown"] = _atom_strings(self.pre_unknown)
+        if self.post_unknown:
+            value["post_unknown"] = _atom_strings(self.post_unknown)
+        return value
 
     @classmethod
     def from_dict(cls, data: object, where: str = "trajectory step") -> TrajectoryStep:
         """The step stored by :meth:`to_dict`; IngestError if ``data`` is not one."""
         keys = {"action", "start_ns", "end_ns", "source", "confidence", "pre", "post"}
-        obj = _expect_keys(data, keys, where)
+        optional = {"pre_unknown", "post_unknown"}
+        present = optional & data.keys() if isinstance(data, dict) else set()
+        obj = _expect_keys(data, keys | present, where)
         try:
             return cls(
                 _parse_action(obj["action"], where),
@@ -108,6 +122,8 @@ class TrajectoryStep:
                 _parse_state(obj["post"], f"{where} post"),
                 obj["source"],
                 obj["confidence"],
+                _parse_state(obj.get("pre_unknown", []), f"{where} pre_unknown"),
+                _parse_state(obj.get("post_unknown", []), f"{where} post_unknown"),
             )
         except IngestError as exc:
             raise IngestError(f"{where}: {exc}") from None
