@@ -60,6 +60,16 @@ ATOM_SCHEMA: dict[str, pl.DataType] = {
 }
 """Columns of the atom intervals: ``atom`` as text (``on(a,b)``), half-open ``[start, end)``."""
 
+ATOM_STATUS_SCHEMA: dict[str, pl.DataType] = {**ATOM_SCHEMA, "status": pl.String()}
+"""Columns of the atom intervals of a series with unknowns: ``status`` is ``true`` for an
+interval where the atom holds, ``unknown`` for one where its truth was not observed (a frame it
+depends on was lost); it is false wherever it has no interval. A series without unknowns is
+written in :data:`ATOM_SCHEMA`, as before there were unknowns, so its file is the same; a reader
+that knows no ``status`` column still reads the file, but takes its unknown intervals for true
+ones."""
+ATOM_STATUSES = ("true", "unknown")
+"""The values of the ``status`` column."""
+
 
 def empty_poses() -> pl.DataFrame:
     """A pose table with no rows."""

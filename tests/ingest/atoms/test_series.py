@@ -3,6 +3,7 @@ from __future__ import annotations
 import subprocess
 import sys
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import polars as pl
@@ -19,7 +20,7 @@ from dominfer.ingest.atoms.series import (
     evaluate,
     remove_flickers,
 )
-from dominfer.ingest.tables import ATOM_SCHEMA, IngestedLog
+from dominfer.ingest.tables import ATOM_SCHEMA, ATOM_STATUS_SCHEMA, IngestedLog
 from dominfer.log_format import GRIPPER_FRAME, GRIPPER_WIDTH, SceneObject
 from dominfer.logic.atoms import Atom
 from dominfer.logic.vocabulary import Vocabulary
@@ -262,6 +263,8 @@ def test_bad_config_is_refused() -> None:
         SeriesConfig(max_gap_s=0.0)
     with pytest.raises(IngestError, match="max_ticks must be a positive integer"):
         SeriesConfig(max_ticks=0)
+    with pytest.raises(IngestError, match="max_unseen_frames"):
+        SeriesConfig(max_unseen_frames=0.5)
 
 
 # --- the series value ----------------------------------------------------------------------------
@@ -310,3 +313,66 @@ def test_ingest_needs_no_simulator() -> None:
     )
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stdout + proc.stderr
+
+
+# --- what was not seen ---------------------------------------------------------------------------
+
+
+def _lose(log: IngestedLog, frame: str, start_s: float, end_s: float) -> IngestedLog:
+    """``log`` with the poses of ``frame`` in ``[start_s, end_s)`` left out."""
+    poses = _poses_by_frame(log)
+    poses[frame] = [s for s in poses[frame] if not start_s * SECOND <= s[0] < end_s * SECOND]
+    return make_log(log.scene.objects, poses)
+
+
+def test_a_cube_lost_for_a_second_is_unknown_there_and_atoms_parquet_says_so(
+    tmp_path: Path,
+) -> None:
+    series = evaluate(_lose(two_cubes_log(), "a", 0.5, 1.5), VOCAB)  # a is stacked unseen
+    inside = (series.ticks > 0.5 * SECOND) & (series.ticks < 1.5 * SECOND - 1)
+    for atom in (ON_AB, ON_TABLE_A, CLEAR_B, Atom("near", ("a", "b"))):
+        assert series.unknown_column(atom)[inside].all(), atom
+        assert not series.unknown_column(atom)[~inside].any(), atom
+        assert not series.column(atom)[inside].any()  # neither true nor false: unknown
+    assert not series.unknown_column(Atom("on_table", ("b",))).any()
+    assert ON_AB in series.state_at(-1) and ON_TABLE_A in series.state_at(0)
+    assert ON_AB in series.unknown_at(30) and ON_AB not in series.state_at(30)
+    table = series.table()
+    assert table.schema == pl.Schema(ATOM_STATUS_SCHEMA)
+    rows = table.filter(pl.col("atom") == str(ON_AB)).select("t_start_ns", "status").rows()
+    assert [status for _, status in rows] == ["unknown", "true"]
+    assert series.unknown_intervals().height == table.filter(pl.col("status") == "unknown").height
+    assert table.filter(pl.col("status") == "true").drop("status").equals(series.intervals())
+    path = tmp_path / "atoms.parquet"
+    table.write_parquet(path)
+    assert pl.read_parquet(path).equals(table)
+    # an older reader still reads its columns
+    assert pl.read_parquet(path, columns=list(ATOM_SCHEMA)).height == table.height
+    # what changed is what was seen to change
+    assert ON_AB in series.changed_atoms()
+    assert Atom("on_table", ("b",)) not in series.changed_atoms()
+    bridged = series.bridged()[:, series.atoms.index(ON_AB)]
+    assert not bridged[inside].any()  # unknown ticks hold the last known value: not stacked
+
+
+def test_short_dropouts_are_bridged_as_before() -> None:
+    dropped = _lose(two_cubes_log(), "a", 0.9, 1.2)  # 9 frames: bridged by the last pose
+    series = evaluate(dropped, VOCAB)
+    assert not series.has_unknown and series.table().schema == pl.Schema(ATOM_SCHEMA)
+    before = evaluate(dropped, VOCAB, SeriesConfig(max_unseen_frames=None))
+    assert series.table().equals(before.table()) and series.table().equals(series.intervals())
+    # a lower threshold makes the same dropout unknown; None never does
+    assert evaluate(dropped, VOCAB, SeriesConfig(max_unseen_frames=5)).has_unknown
+    longer = _lose(two_cubes_log(), "a", 0.5, 1.5)
+    assert not evaluate(longer, VOCAB, SeriesConfig(max_unseen_frames=None)).has_unknown
+
+
+def test_a_series_is_never_true_and_unknown_at_once() -> None:
+    series = evaluate(two_cubes_log(), VOCAB)
+    unknown = np.zeros_like(series.values)
+    with pytest.raises(IngestError, match="unknown has shape"):
+        replace(series, unknown=unknown[1:])
+    unknown[3] = series.values[3]
+    with pytest.raises(IngestError, match="both true and unknown"):
+        replace(series, unknown=unknown)
+    assert not series.has_unknown and not series.unknowns.flags.writeable

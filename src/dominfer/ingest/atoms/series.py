@@ -4,7 +4,11 @@
 as-of joins and returns the :class:`~dominfer.logic.scene.SceneArrays` the classifiers read;
 :func:`evaluate` runs every classifier of a vocabulary over it, drops changes that last less than
 a minimum duration (tracker jitter) and returns an :class:`AtomSeries`: the truth of every ground
-atom at every tick, with its intervals as a table in :data:`~dominfer.ingest.tables.ATOM_SCHEMA`.
+atom at every tick, three-valued — true, false, or unknown where a frame it depends on was lost
+(:mod:`~dominfer.ingest.atoms.unseen`: not seen for longer than
+``SeriesConfig.max_unseen_frames`` of its frame periods) — with its intervals as a table in
+:data:`~dominfer.ingest.tables.ATOM_SCHEMA` (:data:`~dominfer.ingest.tables.ATOM_STATUS_SCHEMA`
+when some are unknown).
 """
 
 from __future__ import annotations
@@ -18,7 +22,8 @@ import polars as pl
 from numpy.typing import NDArray
 
 from dominfer.errors import IngestError, LogicError
-from dominfer.ingest.tables import ATOM_SCHEMA, IngestedLog
+from dominfer.ingest.atoms.unseen import carried_probes, frame_probes, lost_ticks
+from dominfer.ingest.tables import ATOM_SCHEMA, ATOM_STATUS_SCHEMA, IngestedLog
 from dominfer.log_format import GRIPPER_FRAME, GRIPPER_WIDTH
 from dominfer.logic.action import State
 from dominfer.logic.atoms import Atom
@@ -52,6 +57,12 @@ class SeriesConfig:
     # for as long as it is gone. A number: a longer gap is an IngestError (fixtures and frames
     # with a single pose are static and exempt).
     max_gap_s: float | None = None
+    # A frame (object or gripper) not seen for longer than this many of its median frame
+    # periods (the median time between two of its poses: 15 at 30 Hz is 0.5 s) is lost over
+    # that gap: every atom that depends on its pose is unknown there, neither true nor false.
+    # Shorter dropouts are bridged (the last pose holds). None: never unknown, a lost frame keeps
+    # its last pose for as long as it is gone.
+    max_unseen_frames: float | None = 15.0
     # Most clock ticks a log may have (at 30 Hz, 1,000,000 ticks are 9.3 hours). A log that
     # would need more is an IngestError before anything is allocated: usually a timestamp far
     # off (one object stamped years before the others); memory grows with ticks × atoms.
@@ -68,6 +79,16 @@ class SeriesConfig:
             math.isfinite(self.max_gap_s) and self.max_gap_s > 0
         ):
             raise IngestError(f"max_gap_s must be a positive number or None, got {self.max_gap_s}")
+        unseen = self.max_unseen_frames
+        if unseen is not None and not (
+            isinstance(unseen, int | float)
+            and not isinstance(unseen, bool)
+            and math.isfinite(unseen)
+            and unseen >= 1
+        ):
+            raise IngestError(
+                f"max_unseen_frames must be a number of frame periods >= 1, or None, got {unseen!r}"
+            )
         ticks = self.max_ticks
         if isinstance(ticks, bool) or not isinstance(ticks, int) or ticks < 1:
             raise IngestError(f"max_ticks must be a positive integer, got {ticks!r}")
@@ -133,7 +154,9 @@ def align(log: IngestedLog, config: SeriesConfig | None = None) -> tuple[IntArra
 
     Every object of ``log.scene`` needs at least one pose (else IngestError). At a tick, an object
     takes its newest pose at or before the tick; before its first pose it takes its first pose
-    (back-filled), and after a gap it keeps its last pose (see ``SeriesConfig.max_gap_s``).
+    (back-filled), and after a gap it keeps its last pose (see ``SeriesConfig.max_gap_s``; where
+    the gap is longer than ``SeriesConfig.max_unseen_frames``, :func:`evaluate` makes what
+    depends on that pose unknown).
     Properties are matched the same way per (object, property); an object without a property is
     NaN there. Properties of objects outside the scene and names outside
     :data:`~dominfer.logic.scene.PROPERTIES` are not classifier input and are left out.
@@ -301,9 +324,11 @@ class AtomSeries:
     """The truth of every ground atom of a vocabulary at every clock tick of one log, filtered.
 
     ``ticks`` (T,) are int64 ns; ``atoms`` are sorted; ``values`` is (T, A) bool, ``values[t, a]``
-    the truth of ``atoms[a]`` at ``ticks[t]`` after the minimum-duration filter. Tick ``t`` stands
-    for the half-open window ``[ticks[t], ticks[t] + period)``; the series ends at
-    :attr:`end_ns`. Arrays are read-only; equality is identity.
+    whether ``atoms[a]`` was observed true at ``ticks[t]`` after the minimum-duration filter;
+    ``unknown`` (T, A) bool where its truth was not observed (a frame it depends on was lost;
+    None: nowhere). An atom is false where it is neither; ``values`` is False wherever
+    ``unknown`` is True. Tick ``t`` stands for the half-open window ``[ticks[t], ticks[t] +
+    period)``; the series ends at :attr:`end_ns`. Arrays are read-only; equality is identity.
     """
 
     source: str
@@ -311,6 +336,7 @@ class AtomSeries:
     atoms: tuple[Atom, ...]
     values: BoolArray
     config: SeriesConfig
+    unknown: BoolArray | None = None
 
     def __post_init__(self) -> None:
         ticks = np.array(self.ticks, dtype=np.int64)
@@ -327,11 +353,36 @@ class AtomSeries:
             )
         if list(atoms) != sorted(set(atoms)):
             raise IngestError(f"{where}: atoms must be sorted and unique")
+        if self.unknown is None:
+            unknown = np.zeros(values.shape, dtype=np.bool_)
+        else:
+            unknown = np.array(self.unknown, dtype=np.bool_, order="C")
+            if unknown.shape != values.shape:
+                raise IngestError(
+                    f"{where}: unknown has shape {unknown.shape}, expected {values.shape}"
+                )
+            if (values & unknown).any():
+                raise IngestError(f"{where}: an atom is both true and unknown at a tick")
         ticks.flags.writeable = False
         values.flags.writeable = False
+        unknown.flags.writeable = False
         object.__setattr__(self, "ticks", ticks)
         object.__setattr__(self, "values", values)
+        object.__setattr__(self, "unknown", unknown)
         object.__setattr__(self, "atoms", atoms)
+
+    @property
+    def unknowns(self) -> BoolArray:
+        """The (T, A) unknown ticks (all False for a fully observed series)."""
+        unknown = self.unknown
+        if unknown is None:  # pragma: no cover - set in __post_init__
+            raise IngestError(f"atom series of {self.source} has no unknown array")
+        return unknown
+
+    @cached_property
+    def has_unknown(self) -> bool:
+        """True when some atom is unknown at some tick."""
+        return bool(self.unknowns.any())
 
     @property
     def num_steps(self) -> int:
@@ -354,25 +405,42 @@ class AtomSeries:
         return frozenset(a.predicate for a in self.atoms)
 
     def column(self, atom: Atom) -> BoolArray:
-        """The (T,) truth of ``atom``; IngestError if the series has no such atom."""
+        """The (T,) truth of ``atom`` (False where unknown); IngestError if the series has no
+        such atom."""
+        column: BoolArray = self.values[:, self._index(atom)]
+        return column
+
+    def unknown_column(self, atom: Atom) -> BoolArray:
+        """The (T,) ticks where ``atom`` is unknown."""
+        column: BoolArray = self.unknowns[:, self._index(atom)]
+        return column
+
+    def _index(self, atom: Atom) -> int:
         index = self._columns.get(atom)
         if index is None:
             raise IngestError(f"atom series of {self.source} has no atom {atom}")
-        column: BoolArray = self.values[:, index]
-        return column
+        return index
 
     @cached_property
     def _columns(self) -> dict[Atom, int]:
         return {a: i for i, a in enumerate(self.atoms)}
 
-    def state_at(self, index: int) -> State:
-        """The atoms that hold at tick ``index`` (negative counts from the end)."""
+    def _tick(self, index: int) -> int:
         if not -self.num_steps <= index < self.num_steps:
             raise IngestError(
                 f"tick index {index} is outside the series of {self.source} "
                 f"({self.num_steps} ticks)"
             )
-        row = self.values[index]
+        return index
+
+    def state_at(self, index: int) -> State:
+        """The atoms observed true at tick ``index`` (negative counts from the end)."""
+        row = self.values[self._tick(index)]
+        return frozenset(self.atoms[a] for a in np.flatnonzero(row))
+
+    def unknown_at(self, index: int) -> State:
+        """The atoms whose truth is unknown at tick ``index``."""
+        row = self.unknowns[self._tick(index)]
         return frozenset(self.atoms[a] for a in np.flatnonzero(row))
 
     def index_at_or_before(self, t_ns: int) -> int:
@@ -384,51 +452,117 @@ class AtomSeries:
             )
         return index
 
+    def index_before(self, t_ns: int) -> int:
+        """The index of the last tick strictly before ``t_ns`` (0 if there is none)."""
+        return max(int(np.searchsorted(self.ticks, t_ns, side="left")) - 1, 0)
+
+    def index_from(self, t_ns: int) -> int:
+        """The index of the first tick at or after ``t_ns`` (the last if there is none)."""
+        return min(int(np.searchsorted(self.ticks, t_ns, side="left")), self.num_steps - 1)
+
     def state_at_time(self, t_ns: int) -> State:
         """The state at the last tick at or before ``t_ns``."""
         return self.state_at(self.index_at_or_before(t_ns))
 
     def state_before(self, t_ns: int) -> State:
         """The state at the last tick strictly before ``t_ns`` (the first tick if there is none)."""
-        index = int(np.searchsorted(self.ticks, t_ns, side="left")) - 1
-        return self.state_at(max(index, 0))
+        return self.state_at(self.index_before(t_ns))
 
     def state_from(self, t_ns: int) -> State:
         """The state at the first tick at or after ``t_ns`` (the last tick if there is none)."""
-        index = int(np.searchsorted(self.ticks, t_ns, side="left"))
-        return self.state_at(min(index, self.num_steps - 1))
+        return self.state_at(self.index_from(t_ns))
+
+    def bridged(self) -> BoolArray:
+        """(T, A) two-valued: :attr:`values` with each atom's unknown ticks taking its last
+        known value (the first one after them where the series starts unknown; False for an
+        atom never known)."""
+        if not self.has_unknown:
+            return self.values
+        steps = self.num_steps
+        known = ~self.unknowns
+        index = np.where(known, np.arange(steps)[:, None], -1)
+        last = np.maximum.accumulate(index, axis=0)  # the last known tick at or before each
+        following = np.where(known, np.arange(steps)[:, None], steps)
+        following = np.minimum.accumulate(following[::-1], axis=0)[::-1]
+        source = np.where(last >= 0, last, following)
+        columns = np.arange(len(self.atoms))[None, :]
+        ever = source < steps
+        out: BoolArray = np.where(ever, self.values[np.minimum(source, steps - 1), columns], False)
+        return out
 
     def changed_atoms(self) -> tuple[Atom, ...]:
-        """The atoms whose value changes at least once, sorted."""
-        changed = (self.values != self.values[:1]).any(axis=0)
+        """The atoms whose observed value changes at least once, sorted (an atom that is only
+        unknown for a while has not changed)."""
+        values = self.bridged()
+        changed = (values != values[:1]).any(axis=0)
         return tuple(self.atoms[a] for a in np.flatnonzero(changed))
 
+    def unknown_atoms(self) -> tuple[Atom, ...]:
+        """The atoms that are unknown at some tick, sorted."""
+        return tuple(self.atoms[a] for a in np.flatnonzero(self.unknowns.any(axis=0)))
+
     def intervals(self) -> pl.DataFrame:
-        """Every maximal run of ticks where an atom holds, as rows of ``ATOM_SCHEMA``.
+        """Every maximal run of ticks where an atom was observed true, as rows of
+        ``ATOM_SCHEMA``.
 
         A run is the half-open ``[t_start_ns, t_end_ns)`` from its first tick to the tick after
         its last (:attr:`end_ns` for a run that lasts to the end). Sorted by atom (in the order
         of :attr:`atoms`), then start.
         """
+        atoms, starts, ends = self._runs(self.values)
+        return self._rows(atoms, starts, ends, ATOM_SCHEMA)
+
+    def unknown_intervals(self) -> pl.DataFrame:
+        """Every maximal run of ticks where an atom was unknown, as :meth:`intervals` gives
+        those where it was true."""
+        atoms, starts, ends = self._runs(self.unknowns)
+        return self._rows(atoms, starts, ends, ATOM_SCHEMA)
+
+    def table(self) -> pl.DataFrame:
+        """The table of ``atoms.parquet``: :meth:`intervals` alone (``ATOM_SCHEMA``) for a series
+        without unknowns; else the true and the unknown intervals in ``ATOM_STATUS_SCHEMA``,
+        sorted by atom, then start."""
+        if not self.has_unknown:
+            return self.intervals()
+        true = self._runs(self.values)
+        unknown = self._runs(self.unknowns)
+        atoms, starts, ends = (np.concatenate([a, b]) for a, b in zip(true, unknown, strict=True))
+        status = np.repeat(np.array(["true", "unknown"]), [len(true[0]), len(unknown[0])])
+        order = np.lexsort((starts, atoms))
+        frame = self._rows(atoms[order], starts[order], ends[order], ATOM_SCHEMA)
+        column = pl.Series("status", status[order], dtype=ATOM_STATUS_SCHEMA["status"])
+        return frame.with_columns(column)
+
+    def _runs(self, flags: BoolArray) -> tuple[IntArray, IntArray, IntArray]:
+        """The maximal runs of True in each column of ``flags`` (T, A): (atom index, start ns,
+        end ns), by atom then start."""
         steps = self.num_steps
-        held = np.flatnonzero(self.values.any(axis=0))  # atoms that hold at some tick
+        held = np.flatnonzero(flags.any(axis=0))  # atoms with some True tick
         padded = np.zeros((len(held), steps + 2), dtype=np.int8)
-        padded[:, 1:-1] = self.values[:, held].T
+        padded[:, 1:-1] = flags[:, held].T
         edges = np.diff(padded, axis=1)  # (A', T + 1): 1 where a run starts, -1 after it ends
         start_h, start_t = np.nonzero(edges == 1)
         _, end_t = np.nonzero(edges == -1)
-        start_a = held[start_h]
         bounds = np.append(self.ticks, self.end_ns)
+        return held[start_h].astype(np.int64), bounds[start_t], bounds[end_t]
+
+    def _rows(
+        self,
+        atoms: IntArray,
+        starts: IntArray,
+        ends: IntArray,
+        schema: dict[str, pl.DataType],
+    ) -> pl.DataFrame:
         names = [str(a) for a in self.atoms]
         predicates = [a.predicate for a in self.atoms]
         return pl.DataFrame(
             {
-                "atom": [names[a] for a in start_a],
-                "predicate": [predicates[a] for a in start_a],
-                "t_start_ns": bounds[start_t],
-                "t_end_ns": bounds[end_t],
+                "atom": [names[a] for a in atoms],
+                "predicate": [predicates[a] for a in atoms],
+                "t_start_ns": starts,
+                "t_end_ns": ends,
             },
-            schema=ATOM_SCHEMA,
+            schema=schema,
         )
 
 
@@ -438,13 +572,36 @@ def evaluate(
     """Every ground atom of ``vocabulary`` (the default one when None) at every tick of the log.
 
     The scene is :func:`align`'s; each classifier runs once over all ticks, and each atom's
-    changes shorter than ``config.min_duration_s`` are removed (:func:`remove_flickers`).
+    changes shorter than ``config.min_duration_s`` are removed (:func:`remove_flickers`). Where
+    a frame is lost (:func:`~dominfer.ingest.atoms.unseen.lost_ticks`), every atom that depends
+    on its pose is unknown (:func:`unknown_atoms`).
     """
     cfg = config or SeriesConfig()
     vocab = vocabulary or Vocabulary.default()
     ticks, scene = align(log, cfg)
+    atoms, by_atom = _classify_by_atom(vocab, scene)
+    values = _filter_atoms(by_atom, cfg.min_ticks).T
+    frames = (*scene.names, GRIPPER_FRAME) if GRIPPER_FRAME in log.frames else scene.names
+    lost = lost_ticks(log, ticks, frames, cfg.max_unseen_frames)
+    if not lost.any():
+        return AtomSeries(str(log.source), ticks, atoms, values, cfg)
+    unknown = unknown_atoms(vocab, scene, atoms, lost)
+    return AtomSeries(str(log.source), ticks, atoms, values & ~unknown, cfg, unknown)
+
+
+def classify(vocabulary: Vocabulary, scene: SceneArrays) -> tuple[tuple[Atom, ...], BoolArray]:
+    """Every ground atom of ``vocabulary`` in ``scene``, sorted, and their (T, A) truth (not
+    filtered for flicker)."""
+    atoms, by_atom = _classify_by_atom(vocabulary, scene)
+    return atoms, by_atom.T
+
+
+def _classify_by_atom(
+    vocabulary: Vocabulary, scene: SceneArrays
+) -> tuple[tuple[Atom, ...], BoolArray]:
+    """:func:`classify` with the truth as (A, T), one atom per row."""
     with np.errstate(over="ignore", invalid="ignore"):  # huge poses: comparisons stay exact
-        evaluation = vocab.evaluate(scene)
+        evaluation = vocabulary.evaluate(scene)
     atoms: list[Atom] = []
     blocks: list[BoolArray] = []
     for series in evaluation.values():
@@ -453,10 +610,55 @@ def evaluate(
     order = sorted(range(len(atoms)), key=atoms.__getitem__)
     if blocks:  # atoms by row while they are sorted and filtered: rows are contiguous
         by_atom = np.concatenate(blocks, axis=0)[order]
-        values = _filter_atoms(by_atom, cfg.min_ticks).T
     else:
-        values = np.zeros((len(ticks), 0), dtype=np.bool_)
-    return AtomSeries(str(log.source), ticks, tuple(atoms[i] for i in order), values, cfg)
+        by_atom = np.zeros((0, scene.num_steps), dtype=np.bool_)
+    return tuple(atoms[i] for i in order), by_atom
+
+
+def unknown_atoms(
+    vocabulary: Vocabulary,
+    scene: SceneArrays,
+    atoms: tuple[Atom, ...],
+    lost: BoolArray,
+    carried: BoolArray | None = None,
+) -> BoolArray:
+    """(T, A): where each of ``atoms`` (:func:`classify`'s of ``scene``) is unknown, given where
+    each frame is lost (``lost`` (T, F): the objects of ``scene`` in order, then the gripper
+    when F is one more).
+
+    An atom is unknown where a lost frame it depends on is (see
+    :mod:`~dominfer.ingest.atoms.unseen`). Where ``carried`` (T, N) says a lost object is
+    carried by the hand, only the atoms that differ between the poses it may be held at are.
+    """
+    steps, count = scene.num_steps, scene.num_objects
+    held = np.zeros((steps, count), dtype=np.bool_)
+    if carried is not None:
+        held = carried & lost[:, :count]
+    free = lost.copy()
+    free[:, :count] &= ~held
+    rows = [int(r) for r in np.flatnonzero(free.any(axis=0))]
+    unknown = np.zeros((steps, len(atoms)), dtype=np.bool_)
+    if rows:
+        movable = [int(i) for i in scene.indices_of_type("movable")]
+        probes = frame_probes(scene, rows, movable)
+        depends = probes.dependence(_probe_values(vocabulary, probes.scene, atoms))
+        for row in rows:
+            unknown[np.ix_(free[:, row], depends[row])] = True
+    for index in np.flatnonzero(held.any(axis=0)):
+        values = _probe_values(vocabulary, carried_probes(scene, int(index)), atoms)
+        varies = (values != values[:1]).any(axis=0)
+        unknown[np.ix_(held[:, index], varies)] = True
+    return unknown
+
+
+def _probe_values(
+    vocabulary: Vocabulary, probes: SceneArrays, atoms: tuple[Atom, ...]
+) -> BoolArray:
+    """(P, A): ``atoms`` classified in the probe scene ``probes``."""
+    found, values = classify(vocabulary, probes)
+    if found != atoms:
+        raise IngestError("the probe scene has other atoms than the series (a bug in dominfer)")
+    return values
 
 
 def remove_flickers(values: BoolArray, min_ticks: int) -> BoolArray:
