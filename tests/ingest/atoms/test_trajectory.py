@@ -2,8 +2,10 @@ from __future__ import annotations
 
 import json
 from collections.abc import Callable, Iterator
+from dataclasses import replace
 from pathlib import Path
 
+import polars as pl
 import pytest
 
 from dominfer.errors import IngestError
@@ -100,6 +102,30 @@ def test_unknown_atoms_round_trip_and_are_written_only_when_there_are_some() -> 
     assert "post_unknown" not in data["steps"][0]
     back = LogicalTrajectory.from_json(trajectory.to_json())
     assert back == trajectory and back.steps[0].pre_unknown == {Atom("clear", ("b",))}
+
+
+def test_labels_carry_the_atoms_unknown_around_them() -> None:
+    log = two_cubes_log(rate_hz=20.0)
+    poses = log.poses.filter(
+        ~((pl.col("frame") == "a") & (pl.col("t_ns") >= SECOND) & (pl.col("t_ns") < 2 * SECOND))
+    )
+    series = evaluate(replace(log, poses=poses), VOCAB, SeriesConfig(rate_hz=20.0))
+    # a is lost from its landing on b to the end of the log: the label's end sees nothing of it
+    (step,) = from_labels(series, [_stack_label(0.5, 1.2)]).steps
+    assert not step.pre_unknown and ON_TABLE_A in step.pre
+    assert {ON_AB, ON_TABLE_A, Atom("clear", ("b",))} <= step.post_unknown
+    assert ON_AB not in step.post and ON_AB not in step.added  # not seen to be stacked
+    assert ON_TABLE_A not in step.deleted  # nor seen to leave the table
+    assert "unknown 0 before" in LogicalTrajectory("x", (step,), step.pre, step.post).to_text()
+
+
+def test_an_inferred_step_round_trips() -> None:
+    step = TrajectoryStep(
+        GroundAction("stack", ("a", "b")), 1, 2, frozenset(), frozenset({ON_AB}), "inferred", 0.2
+    )
+    trajectory = LogicalTrajectory("x.mcap", (step,), frozenset(), step.post)
+    assert LogicalTrajectory.from_json(trajectory.to_json()) == trajectory
+    assert "[inferred 0.20]" in trajectory.to_text()
 
 
 def test_to_text_has_one_line_per_step_with_the_changes() -> None:

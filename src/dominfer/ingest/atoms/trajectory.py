@@ -2,10 +2,12 @@
 
 A :class:`LogicalTrajectory` is τ = ⟨(X₁, a₁), …, (Xₙ, aₙ)⟩ plus the final state: one
 :class:`TrajectoryStep` per action with its pre-image (the state just before it started) and its
-post-image (the state just after it ended), each step saying how it was found — read from an
-action label (:func:`from_labels`) or segmented from the data
-(:func:`dominfer.ingest.segment.segmentation.segment`). It is written as human-readable JSON
-(:meth:`LogicalTrajectory.to_json`) and printed as text (:meth:`LogicalTrajectory.to_text`).
+post-image (the state just after it ended) — the atoms observed true, and those whose truth
+was not observed (a frame they depend on was lost) — each step saying how it was found: read
+from an action label (:func:`from_labels`), segmented from the data, or inferred from the rests
+of an object the tracker lost (:func:`dominfer.ingest.segment.segmentation.segment`). It is
+written as human-readable JSON (:meth:`LogicalTrajectory.to_json`) and printed as text
+(:meth:`LogicalTrajectory.to_text`).
 """
 
 from __future__ import annotations
@@ -25,8 +27,9 @@ from dominfer.logic.atoms import Atom
 TRAJECTORY_SCHEMA = "dominfer.trajectory/1"
 """The ``schema`` field of a trajectory's JSON; a reader refuses any other."""
 
-StepSource: TypeAlias = Literal["label", "segmented"]
-"""How a step was found: from an action label in the log, or segmented from the data."""
+StepSource: TypeAlias = Literal["label", "segmented", "inferred"]
+"""How a step was found: from an action label in the log, segmented from the data, or inferred
+from where an object rested before and after the tracker lost it (the move itself never seen)."""
 
 _SOURCES: tuple[str, ...] = get_args(StepSource)
 
@@ -80,13 +83,13 @@ class TrajectoryStep:
 
     @property
     def added(self) -> State:
-        """The atoms the step made true."""
-        return self.post - self.pre
+        """The atoms the step was seen to make true: true after it, false (not unknown) before."""
+        return self.post - self.pre - self.pre_unknown
 
     @property
     def deleted(self) -> State:
-        """The atoms the step made false."""
-        return self.pre - self.post
+        """The atoms the step was seen to make false: true before it, false (not unknown) after."""
+        return self.pre - self.post - self.post_unknown
 
     def to_dict(self) -> dict[str, Any]:
         """The step as a JSON value: atoms and the action as sorted ``on(a,b)`` strings; the
@@ -199,8 +202,9 @@ class LogicalTrajectory:
         )
 
     def to_text(self) -> str:
-        """The trajectory for reading: one line per step with its action and the atoms it added
-        (``+``) and deleted (``-``)."""
+        """The trajectory for reading: one line per step with its action, how it was found, and
+        the atoms it added (``+``) and deleted (``-``); for a step with unknown atoms, how many
+        were unknown before and after it."""
         lines = [
             f"{self.source}: {len(self.steps)} step(s)",
             f"  initial: {' '.join(_atom_strings(self.initial_state)) or '(empty)'}",
@@ -208,6 +212,8 @@ class LogicalTrajectory:
         for i, step in enumerate(self.steps):
             window = f"{step.start_ns / 1e9:8.3f}-{step.end_ns / 1e9:8.3f} s"
             how = step.source if step.source == "label" else f"{step.source} {step.confidence:.2f}"
+            if step.pre_unknown or step.post_unknown:
+                how += f", unknown {len(step.pre_unknown)} before, {len(step.post_unknown)} after"
             changes = [f"+{a}" for a in _atom_strings(step.added)]
             changes += [f"-{a}" for a in _atom_strings(step.deleted)]
             lines.append(f"  {i:3d} {window}  {step.action}  [{how}]  {' '.join(changes)}")
@@ -220,23 +226,27 @@ def from_labels(series: AtomSeries, actions: Iterable[ActionLabel]) -> LogicalTr
 
     A step's pre-image is the state at the last tick strictly before its label starts, its
     post-image the state at the first tick at or after the label ends (the first or last tick
-    where the label reaches past the log's ends). Steps are in order of start time; the initial
-    and final states are those of the first and last ticks.
+    where the label reaches past the log's ends), each with the atoms unknown there. Steps are
+    in order of start time; the initial and final states are those of the first and last ticks.
     """
     labels = sorted(actions, key=lambda a: (a.start_ns, a.end_ns))
-    steps = tuple(
-        TrajectoryStep(
-            label.action,
-            label.start_ns,
-            label.end_ns,
-            series.state_before(label.start_ns),
-            series.state_from(label.end_ns),
-            "label",
-            1.0,
+    steps = []
+    for label in labels:
+        before, after = series.index_before(label.start_ns), series.index_from(label.end_ns)
+        steps.append(
+            TrajectoryStep(
+                label.action,
+                label.start_ns,
+                label.end_ns,
+                series.state_at(before),
+                series.state_at(after),
+                "label",
+                1.0,
+                series.unknown_at(before),
+                series.unknown_at(after),
+            )
         )
-        for label in labels
-    )
-    return LogicalTrajectory(series.source, steps, series.state_at(0), series.state_at(-1))
+    return LogicalTrajectory(series.source, tuple(steps), series.state_at(0), series.state_at(-1))
 
 
 # --- helpers ------------------------------------------------------------------------------------
