@@ -27,6 +27,9 @@ def _one(
     result = ingest(path, config)
     if print_only:
         typer.echo(result.trajectory.to_text(), nl=False)
+        unknown = result.unknown_summary()
+        if unknown:
+            typer.echo(f"  {unknown}")
         return
     target = out or Path()
     written = write_outputs(result, target / path.stem if several else target)
@@ -59,6 +62,19 @@ def ingest(
     ignore_labels: bool = typer.Option(
         False, "--ignore-labels", help="Segment from the data even where labels exist."
     ),
+    max_unseen_frames: float = typer.Option(
+        15.0,
+        "--max-unseen-frames",
+        min=1.0,
+        help="An object (or the gripper) not seen for longer than this many of its median "
+        "frame periods is lost there: the atoms that depend on it are unknown. Shorter dropouts "
+        "are bridged.",
+    ),
+    keep_last_pose: bool = typer.Option(
+        False,
+        "--keep-last-pose",
+        help="Never unknown: a lost object keeps its last pose for as long as it is gone.",
+    ),
     scene: Path | None = SCENE,
     pose_topic: list[str] = POSE_TOPIC,
     frame_name: list[str] = FRAME_NAME,
@@ -66,7 +82,8 @@ def ingest(
 ) -> None:
     """Read logs, evaluate every predicate over time, extract the logical trajectories.
 
-    For each log it writes poses.parquet, atoms.parquet (atom intervals) and trajectory.json, and
+    For each log it writes poses.parquet, atoms.parquet (atom intervals: true, and unknown where
+    the tracker lost an object for longer than --max-unseen-frames) and trajectory.json, and
     prints a summary. A bad log is reported and skipped, and so is a log that makes dominfer fail
     unexpectedly (a bug: the message says so); the exit code is then 1.
     """
@@ -83,7 +100,11 @@ def ingest(
     try:
         config = IngestConfig(
             reader=log_reader(scene, pose_topic, frame_name, gripper_frame),
-            series=SeriesConfig(rate_hz=rate, min_duration_s=min_duration),
+            series=SeriesConfig(
+                rate_hz=rate,
+                min_duration_s=min_duration,
+                max_unseen_frames=None if keep_last_pose else max_unseen_frames,
+            ),
             ignore_labels=ignore_labels,
         )
     except DominferError as exc:

@@ -1,8 +1,10 @@
 """One log, end to end: read it, evaluate the predicate series, extract the logical trajectory.
 
 ``ingest(path)`` runs the three steps; ``write_outputs`` stores what they produced in a folder:
-``poses.parquet`` (the pose table), ``atoms.parquet`` (atom intervals) and ``trajectory.json``
-(the logical trajectory, human-readable). The three are written into a staging folder and moved
+``poses.parquet`` (the pose table), ``atoms.parquet`` (atom intervals: where each atom was true,
+and with a ``status`` column where it was unknown too, for a log whose tracker lost a frame; see
+:data:`~dominfer.ingest.tables.ATOM_STATUS_SCHEMA`) and ``trajectory.json`` (the logical
+trajectory, human-readable). The three are written into a staging folder and moved
 into place together (:func:`~dominfer.atomic.atomic_folder`), so a failure leaves the previous
 outputs as they were, never a mix of old and new files.
 """
@@ -62,13 +64,37 @@ class IngestResult:
             f"{log.source}: {duration:.1f} s, {len(log.scene.objects)} objects "
             f"({len(movables)} movable: {', '.join(movables)})",
             f"  atoms that changed: {len(changed)} of {len(self.series.atoms)}",
+        ]
+        unknown = self.unknown_summary()
+        if unknown:
+            lines.append(f"  {unknown}")
+        lines.append(
             f"  actions: {len(steps)} ({how}): "
             + ", ".join(str(s.action) for s in steps[:8])
-            + (" …" if len(steps) > 8 else ""),
-        ]
+            + (" …" if len(steps) > 8 else "")
+        )
         for warning in log.warnings:
             lines.append(f"  warning: {warning}")
         return "\n".join(lines)
+
+    def unknown_summary(self) -> str | None:
+        """One line counting what was not observed: the unknown intervals, the atoms they cover,
+        and the steps with unknown atoms; None for a fully observed log."""
+        series = self.series
+        if not series.has_unknown:
+            return None
+        intervals = series.unknown_intervals()
+        lengths = (intervals["t_end_ns"] - intervals["t_start_ns"]).to_numpy()
+        seconds = float(lengths.sum()) / 1e9
+        steps = self.trajectory.steps
+        partial = sum(1 for s in steps if s.pre_unknown or s.post_unknown)
+        inferred = sum(1 for s in steps if s.source == "inferred")
+        text = (
+            f"unknown: {intervals.height} intervals of {len(series.unknown_atoms())} atoms "
+            f"({seconds:.1f} atom-seconds not observed); {partial} of {len(steps)} steps with "
+            "unknown atoms"
+        )
+        return text + (f", {inferred} inferred from the rests" if inferred else "")
 
 
 def ingest(
@@ -96,6 +122,6 @@ def write_outputs(result: IngestResult, out_dir: str | Path) -> tuple[Path, ...]
     with atomic_folder(folder, OUTPUT_FILES) as stage:
         poses, atoms, trajectory = (stage / name for name in OUTPUT_FILES)
         result.log.poses.write_parquet(poses)
-        result.series.intervals().write_parquet(atoms)
+        result.series.table().write_parquet(atoms)
         trajectory.write_text(result.trajectory.to_json(), encoding="utf-8")
     return tuple(folder / name for name in OUTPUT_FILES)
