@@ -82,3 +82,18 @@ def test_sim_human_writes_a_bag_and_its_scene_file(tmp_path: Path) -> None:
     assert not log.labelled and "gripper" not in log.frames and "camera" in log.frames
     bad = runner.invoke(app, [*args[:-2], "--format", "avi", "--out", str(out)])
     assert bad.exit_code == 2 and "--format" in bad.output
+
+
+def test_sim_human_hides_what_it_is_asked_to(tmp_path: Path) -> None:
+    from dominfer.ingest import read_log
+
+    counts = []
+    for extra in ([], ["--hide-carried", "1"], ["--hide-resting", "2", "--hidden-resting", "1"]):
+        out = tmp_path / f"h{len(counts)}.mcap"
+        args = ["sim", "human", "-t", "stacking", "-n", "2", "--drop", "0", "--out", str(out)]
+        result = runner.invoke(app, [*args, *extra])
+        assert result.exit_code == 0, result.output
+        counts.append(read_log(out).poses.height)
+    assert counts[0] > counts[1] and counts[0] > counts[2]
+    bad = runner.invoke(app, ["sim", "human", "-t", "stacking", "--hide-carried", "2", "-o", "x"])
+    assert bad.exit_code == 2

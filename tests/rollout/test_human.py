@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -25,7 +26,7 @@ from dominfer.rollout.human import (
     record_human_demo,
 )
 from dominfer.rollout.human_motion import synthesize
-from dominfer.rollout.human_tracker import track
+from dominfer.rollout.human_tracker import HAND_COVER_S, track
 
 CLEAN = HumanConfig(tracker=TrackerConfig(noise_mm=0.0, noise_deg=0.0, drop_rate=0.0))
 
@@ -130,3 +131,57 @@ def test_a_kitchen_demo_shows_the_process_in_its_properties(tmp_path: Path) -> N
     final = result.series.state_at(-1)
     assert {Atom.parse("cleaned(food0)"), Atom.parse("in_sink(food1)")} <= final
     assert result.trajectory.actions == demo.actions
+
+
+# --- occlusions ------------------------------------------------------------------------------
+
+
+def test_the_hand_hides_what_it_carries(stacking: Placements) -> None:
+    motion = synthesize(stacking)
+    times = motion.times_ns
+    cover = round(HAND_COVER_S * 1e9)
+    whole = track(motion, replace(CLEAN.tracker, hide_carried=1.0))
+    most = track(motion, replace(CLEAN.tracker, hide_carried=0.6))
+    for move in motion.moves:
+        seen = whole.seen[move.object]
+        covered = (times >= move.start_ns - cover) & (times <= move.end_ns + cover)
+        assert not seen[covered].any()  # seen only where it rests before and after
+        assert seen[(times < move.start_ns - cover - 10**8)][-3:].all()
+        assert seen[(times > move.end_ns + cover + 10**8)][:3].all()
+        hidden = ~most.seen[move.object][covered]
+        assert 0.5 < hidden.mean() < 0.7 and not hidden[:3].any() and hidden[len(hidden) // 2]
+    untouched = track(motion, CLEAN.tracker)
+    assert all(untouched.seen[n].all() for n in untouched.seen)
+
+
+def test_a_resting_object_is_hidden_behind_another_for_seconds(stacking: Placements) -> None:
+    motion = synthesize(stacking)
+    times = motion.times_ns
+    tracker = replace(CLEAN.tracker, hide_resting_s=2.0, hidden_resting=2)
+    seen = track(motion, tracker).seen
+    hidden = {name: ~s for name, s in seen.items() if not s.all()}
+    assert len(hidden) == 2
+    starts = {m.start_ns for m in motion.moves}
+    for name, lost in hidden.items():
+        assert not (lost & motion.handled[name]).any()  # hidden while it rests
+        first = int(np.flatnonzero(lost)[0])
+        assert times[first] in starts  # from the moment another object's carry starts
+        assert lost.sum() <= 2.0 * 30 + 1
+    # the rest of the tracker is the same: the other frames and their noise
+    plain = track(motion, CLEAN.tracker)
+    for name in motion.positions:
+        assert np.array_equal(track(motion, tracker).positions[name], plain.positions[name])
+
+
+@pytest.mark.parametrize(
+    ("field", "value"),
+    [
+        ("hide_carried", 1.5),
+        ("hide_carried", -0.1),
+        ("hide_resting_s", -1.0),
+        ("hidden_resting", -1),
+    ],
+)
+def test_bad_occlusions_are_refused(field: str, value: float) -> None:
+    with pytest.raises(SimError, match=field):
+        TrackerConfig(**{field: value})

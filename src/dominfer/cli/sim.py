@@ -130,6 +130,24 @@ def human(
     noise_deg: float = typer.Option(2.0, "--noise-deg", help="Tracker rotation noise, degrees."),
     drop: float = typer.Option(0.05, "--drop", help="Share of frames lost in runs, 0-1."),
     rate: float = typer.Option(30.0, "--rate", help="Tracker frames per second."),
+    hide_carried: float = typer.Option(
+        0.0,
+        "--hide-carried",
+        min=0.0,
+        max=1.0,
+        help="Share of each carry, its middle, hidden by the hand, 0-1 (1: the object is seen "
+        "only where it rests before and after).",
+    ),
+    hide_resting: float = typer.Option(
+        0.0,
+        "--hide-resting",
+        min=0.0,
+        help="Seconds a resting object is hidden behind another, from the start of another "
+        "object's carry (0: never).",
+    ),
+    hidden_resting: int = typer.Option(
+        1, "--hidden-resting", min=0, help="How many resting objects --hide-resting hides."
+    ),
     still: str | None = typer.Option(
         None,
         "--still",
@@ -141,7 +159,8 @@ def human(
 
     The objects are lifted, carried with a tilt and a wobble and set down where the task's
     reference plan puts them, with pauses between moves; poses come in the camera frame with
-    tracker noise and lost frames, no gripper, no labels. The scene file (objects, the fixtures'
+    tracker noise and lost frames, no gripper, no labels; --hide-carried and --hide-resting hide
+    objects for longer, as a hand or another object does. The scene file (objects, the fixtures'
     poses) is written beside the recording; read the recording with `--scene` where it has no
     dominfer.scene record (the ROS 2 bag).
     """
@@ -160,7 +179,14 @@ def human(
         raise typer.BadParameter("choose initial or final", param_hint="--still")
     config = HumanConfig(
         MotionConfig(rate_hz=rate),
-        TrackerConfig(noise_mm=noise_mm, noise_deg=noise_deg, drop_rate=drop),
+        TrackerConfig(
+            noise_mm=noise_mm,
+            noise_deg=noise_deg,
+            drop_rate=drop,
+            hide_carried=hide_carried,
+            hide_resting_s=hide_resting,
+            hidden_resting=hidden_resting,
+        ),
     )
     made = record_human_demo(task, objects, seed, out, config, format=format, still=still)
     moves = ", ".join(" ".join(str(a) for a in m.actions) for m in made.moves) or "none"

@@ -12,7 +12,9 @@ labels the actions. :func:`record_human_demo` makes such a recording with a know
    wobble, lower, at an uneven speed, with pauses of 0.3–2 s between moves and sometimes two
    objects moved close in time; processes (washing, cooking) in place while a property ramps.
 3. **What the tracker sees** (:mod:`~dominfer.rollout.human_tracker`): camera-frame poses with
-   noise in position and orientation, frames lost in runs (occlusion by the hand).
+   noise in position and orientation, frames lost in runs (occlusion by the hand); on demand,
+   the carried object hidden for the middle of each carry, and resting objects hidden behind
+   another for seconds.
 4. **How it is written** (:mod:`~dominfer.rollout.human_files`): a dominfer MCAP log, a ROS 2
    bag of ``tf2_msgs/msg/TFMessage``, or a FoundationPose output folder, with the scene file
    (objects, the fixtures' poses) beside it.

@@ -2,7 +2,11 @@
 
 Poses in the camera frame, with Gaussian noise in position (millimetres, per axis) and
 orientation (degrees, about a random axis), and frames lost in runs (occlusion by the hand),
-more often while the object is handled. Fixtures are not tracked.
+more often while the object is handled. Longer occlusions on demand: the hand covering the object
+it carries for the middle of each carry (``hide_carried``; all of it: the object is seen only
+where it rests before and after), and resting objects hidden behind another for seconds
+(``hide_resting_s``, ``hidden_resting``: from the moment another object's carry starts, as it
+passes in front, while the hidden one rests). Fixtures are not tracked.
 """
 
 from __future__ import annotations
@@ -15,6 +19,15 @@ import numpy as np
 from dominfer.errors import SimError
 from dominfer.logic.geometry import FloatArray, quaternion_multiply, rotation_matrices
 from dominfer.rollout.human_motion import HumanMotion, problem_key
+
+HAND_COVER_S = 0.3
+"""How long the hand covers an object it grasps before the object leaves its place, and after
+it lands (``TrackerConfig.hide_carried``)."""
+
+
+SETTLED_S = 1.0
+"""How long an object has rested, at least, when it is hidden behind another
+(``TrackerConfig.hide_resting_s``): it is seen resting before it is hidden."""
 
 
 @dataclass(frozen=True)
@@ -31,14 +44,31 @@ class TrackerConfig:
     drop_run_s: float = 0.2
     # How much likelier a lost run starts while the object is in the hand than while it rests.
     handled_occlusion: float = 3.0
+    # Share of each carry, its middle, hidden by the hand that carries the object, in [0, 1]:
+    # 1 hides all of it, from HAND_COVER_S before the object leaves its place to as long after
+    # it lands (it is seen only where it rests before and after).
+    hide_carried: float = 0.0
+    # Seconds a resting object is hidden behind another: from the moment another object's carry
+    # starts (it passes in front), cut short before the hidden one is handled itself; one that
+    # rested for SETTLED_S at least before. 0: none.
+    hide_resting_s: float = 0.0
+    # How many resting objects are so hidden, each once, each behind a different carry.
+    hidden_resting: int = 1
 
     def __post_init__(self) -> None:
-        for name in ("noise_mm", "noise_deg", "drop_run_s", "handled_occlusion"):
+        for name in ("noise_mm", "noise_deg", "drop_run_s", "handled_occlusion", "hide_resting_s"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0):
                 raise SimError(f"TrackerConfig.{name} must be a number >= 0, got {value!r}")
         if not 0.0 <= self.drop_rate < 1.0:
             raise SimError(f"TrackerConfig.drop_rate must lie in [0, 1), got {self.drop_rate}")
+        if not 0.0 <= self.hide_carried <= 1.0:
+            raise SimError(
+                f"TrackerConfig.hide_carried must lie in [0, 1], got {self.hide_carried}"
+            )
+        count = self.hidden_resting
+        if isinstance(count, bool) or not isinstance(count, int) or count < 0:
+            raise SimError(f"TrackerConfig.hidden_resting must be an integer >= 0, got {count!r}")
 
 
 @dataclass(frozen=True)
@@ -80,7 +110,64 @@ def track(motion: HumanMotion, config: TrackerConfig | None = None) -> Observati
         positions[name] = local
         quaternions[name] = q / np.linalg.norm(q, axis=1, keepdims=True)
         seen[name] = _visible(count, motion.handled[name], cfg, motion_rate(motion), rng)
+    _hide_carried(motion, seen, cfg.hide_carried)
+    if cfg.hide_resting_s > 0 and cfg.hidden_resting > 0:
+        # a generator of its own: without these occlusions, the same frames as before
+        occlusion = [*problem_key(problem), 31, round(1000 * cfg.hide_resting_s)]
+        _hide_resting(motion, seen, cfg, np.random.default_rng(occlusion))
     return Observation(positions, quaternions, seen)
+
+
+def _hide_carried(motion: HumanMotion, seen: dict[str, np.ndarray], share: float) -> None:
+    """Hide in ``seen`` the middle ``share`` of every carry, seen as the hand covers it: from
+    :data:`HAND_COVER_S` before the object leaves its place to as long after it lands."""
+    if share <= 0:
+        return
+    times = motion.times_ns
+    cover = round(HAND_COVER_S * 1e9)
+    for move in motion.moves:
+        if len(move.actions) < 2:  # a process in place: nothing is carried
+            continue
+        inside = np.flatnonzero((times >= move.start_ns - cover) & (times <= move.end_ns + cover))
+        keep = round(len(inside) * (1.0 - share) / 2)
+        seen[move.object][inside[keep : len(inside) - keep]] = False
+
+
+def _hide_resting(
+    motion: HumanMotion, seen: dict[str, np.ndarray], cfg: TrackerConfig, rng: np.random.Generator
+) -> None:
+    """Hide ``cfg.hidden_resting`` resting objects, each for ``cfg.hide_resting_s`` from the
+    start of another object's carry, while it rests (see the module docstring)."""
+    times = motion.times_ns
+    length = round(cfg.hide_resting_s * 1e9)
+    pairs = [
+        (name, k)
+        for k, move in enumerate(motion.moves)
+        for name in sorted(seen)
+        if name != move.object and len(move.actions) == 2
+    ]
+    order = rng.permutation(len(pairs))
+    used_objects: set[str] = set()
+    used_moves: set[int] = set()
+    for i in order:
+        if len(used_objects) >= cfg.hidden_resting:
+            break
+        name, k = pairs[int(i)]
+        if name in used_objects or k in used_moves:
+            continue
+        start = motion.moves[k].start_ns
+        before = (times >= start - round(SETTLED_S * 1e9)) & (times < start)
+        if motion.handled[name][before].any():  # it has not been resting long: no rest to hide
+            continue
+        span = np.flatnonzero((times >= start) & (times < start + length))
+        handled = np.flatnonzero(motion.handled[name][span])
+        if len(handled):  # the person takes it up: seen from then on
+            span = span[: handled[0]]
+        if not len(span):
+            continue
+        seen[name][span] = False
+        used_objects.add(name)
+        used_moves.add(k)
 
 
 def motion_rate(motion: HumanMotion) -> float:
