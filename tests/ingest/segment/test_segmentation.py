@@ -390,6 +390,115 @@ def test_a_noisy_carried_cube_without_a_gripper_is_picked_then_stacked() -> None
     assert Atom.parse("holding(a)") in pick.post and Atom.parse("hand_empty()") in stack.post
 
 
+# --- what the tracker did not see ---------------------------------------------------------------
+
+
+def _along(
+    waypoints: list[tuple[float, tuple[float, float, float]]], t: float
+) -> tuple[float, float, float]:
+    """The position at ``t`` (s) on the straight lines between timed ``waypoints``."""
+    for (t0, p0), (t1, p1) in itertools.pairwise(waypoints):
+        if t <= t1:
+            w = (t - t0) / (t1 - t0)
+            return (
+                p0[0] + w * (p1[0] - p0[0]),
+                p0[1] + w * (p1[1] - p0[1]),
+                p0[2] + w * (p1[2] - p0[2]),
+            )
+    return waypoints[-1][1]
+
+
+def _without(log: IngestedLog, frame: str, start_s: float, end_s: float) -> IngestedLog:
+    """``log`` with the poses of ``frame`` in ``[start_s, end_s)`` lost."""
+    poses = log.poses.filter(
+        ~(
+            (pl.col("frame") == frame)
+            & (pl.col("t_ns") >= round(start_s * SECOND))
+            & (pl.col("t_ns") < round(end_s * SECOND))
+        )
+    )
+    return replace(log, poses=poses)
+
+
+def test_a_carry_the_tracker_did_not_see_is_still_the_move_with_lower_confidence() -> None:
+    """Cube a vanishes as it is lifted off the table and reappears on b: seen only at rest."""
+    log = _without(_carried_cube_log(), "a", 0.97, 2.63)
+    series = evaluate(log, VOCAB)
+    assert series.has_unknown
+    trajectory = segment(log, series, VOCAB)
+    assert [str(a) for a in trajectory.actions] == ["pick(a)", "stack(a,b)"]
+    pick, stack = trajectory.steps
+    assert {pick.source, stack.source} == {"segmented"}
+    seen = segment(_carried_cube_log(), evaluate(_carried_cube_log(), VOCAB), VOCAB)
+    assert max(pick.confidence, stack.confidence) <= 0.6 < min(s.confidence for s in seen.steps)
+    # seen at rest before and after; in between held, on nothing, but where in the air unknown
+    assert not pick.pre_unknown and not stack.post_unknown
+    assert Atom.parse("on_table(a)") in pick.pre and Atom.parse("on(a,b)") in stack.post
+    held = _state("holding(a)", "clear(b)", "on_table(b)")
+    assert held <= pick.post and held <= stack.pre
+    assert _state("near(a,b)", "left_of(b,a)", "upright(a)") <= pick.post_unknown
+    assert not {Atom.parse("holding(a)"), Atom.parse("on_table(a)")} & pick.post_unknown
+
+
+def _hidden_rest_log(a_lost: tuple[float, float], a_lands_on_b: bool) -> IngestedLog:
+    """Cube c is carried across the table from 1.0 s to 2.0 s; cube a rests by b and is lost
+    over ``a_lost`` (s): it stays where it was, or reappears on b."""
+    period = round(SECOND / 30)
+    c_path = [
+        (0.0, (0.3, 0.2, 0.02)),
+        (1.0, (0.3, 0.2, 0.02)),
+        (1.2, (0.3, 0.2, 0.15)),
+        (1.8, (0.3, -0.2, 0.15)),
+        (2.0, (0.3, -0.2, 0.02)),
+    ]
+    a_end = (0.5, 0.0, 0.06) if a_lands_on_b else (0.5, 0.2, 0.02)
+    samples = {
+        "a": [
+            (k * period, (0.5, 0.2, 0.02) if k * period < a_lost[0] * SECOND else a_end, IDENTITY)
+            for k in range(151)
+        ],
+        "b": [(k * period, (0.5, 0.0, 0.02), IDENTITY) for k in range(151)],
+        "c": [(k * period, _along(c_path, k * period / SECOND), IDENTITY) for k in range(151)],
+    }
+    objects = [TABLE, *(SceneObject(n, "block", CUBE) for n in "abc")]
+    log = make_log(objects, {"table": [(0, *TABLE_POSE)], **samples})
+    return _without(log, "a", *a_lost)
+
+
+def test_a_cube_hidden_at_rest_makes_no_move_and_the_steps_say_what_was_unknown() -> None:
+    log = _hidden_rest_log((0.5, 6.0), a_lands_on_b=False)  # lost from 0.5 s to the end
+    series = evaluate(log, VOCAB)
+    trajectory = segment(log, series, VOCAB)
+    assert [str(a) for a in trajectory.actions] == ["pick(c)", "put_down(c)"]
+    pick, put_down = trajectory.steps
+    # nothing moves in the calm before the pick: its pre-image is read before a was lost
+    assert not pick.pre_unknown and Atom.parse("on_table(a)") in pick.pre
+    assert {Atom.parse("on_table(a)"), Atom.parse("clear(b)")} <= put_down.post_unknown
+    assert Atom.parse("on_table(a)") not in put_down.post
+    assert Atom.parse("on_table(c)") in put_down.post and pick.confidence == 1.0
+
+
+def test_a_move_never_seen_is_inferred_from_the_changed_rest() -> None:
+    """Cube a is lost from 0.5 s to 3.5 s, while the hand carries c, and reappears on b."""
+    log = _hidden_rest_log((0.5, 3.5), a_lands_on_b=True)
+    trajectory = segment(log, evaluate(log, VOCAB), VOCAB)
+    assert [str(a) for a in trajectory.actions] == [
+        "pick(c)",
+        "put_down(c)",
+        "pick(a)",
+        "stack(a,b)",
+    ]
+    seen, inferred = trajectory.steps[:2], trajectory.steps[2:]
+    assert {s.source for s in seen} == {"segmented"} and {s.source for s in inferred} == {
+        "inferred"
+    }
+    assert all(s.confidence <= 0.3 for s in inferred) and all(s.confidence == 1 for s in seen)
+    # placed where the hand was free: after c was set down, before a reappeared
+    assert seen[1].end_ns <= inferred[0].start_ns and inferred[1].end_ns <= 3.5 * SECOND
+    assert "[inferred 0.30" in trajectory.to_text()
+    assert Atom.parse("on(a,b)") in trajectory.final_state
+
+
 def _ingest_human(demo: HumanDemo, tmp: Path) -> LogicalTrajectory:
     scene = read_scene(demo.scene_file)
     path = demo.path

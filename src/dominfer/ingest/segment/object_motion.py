@@ -18,6 +18,17 @@ noise, lost frames and the object tilting in the hand:
    put back); otherwise the gap was jitter, an outlier or an occlusion and the rests are one. A
    move's ends are refined to the first tick the object is off its rest pose and the first it
    is on its new one; ``apex`` is the tick it is farthest from both, where it is surely carried.
+5. **Lost frames.** Where the tracker lost the object (:func:`~dominfer.ingest.atoms.unseen.
+   lost_ticks`: longer than a few frames) nothing is still: a rest is made of seen ticks only
+   (shorter than ``min_rest_s`` where the object was lost right after it, or found right
+   before), and an object that reappears where it was lost made no move (its two rests are
+   one). One that reappears elsewhere was moved while unseen. That move is the carry when it
+   fits one — the hand moved nothing else meanwhile and the object was gone no longer than
+   ``max_hidden_carry_s`` — carried high above everything (the tracker's straight line between
+   the rests would pass through the others), its apex in the middle of what was not seen, and
+   ``hidden`` says how much of it that was. Otherwise it is ``inferred``: it happened somewhere
+   in the gap, placed where the hand was free (the longest stretch of the gap in which no other
+   object moved, ``hand_free_s`` from either end).
 
 :func:`track_objects` returns the denoised poses (each rest one pose, each move smoothed), the
 moves and the carried ticks; :mod:`dominfer.ingest.segment.segmentation` evaluates the
@@ -63,6 +74,15 @@ class MotionThresholds:
     # s: a grasp that starts less than this before another object's release is taken to start
     # at that release (one hand: the person set one object down before taking the next).
     overlap_s: float = 0.3
+    # s: an object lost for longer than this before it reappears elsewhere was not carried all
+    # that while: its move is inferred, placed where the hand was free.
+    max_hidden_carry_s: float = 6.0
+    # m: an unseen carry is drawn this far above the highest thing in the scene.
+    hidden_carry_clearance_m: float = 0.05
+    # s: a move the tracker did not see starts at least this long after the hand set another
+    # object down, and ends as long before it takes the next, so that the free hand between
+    # them outlasts the series' flicker filter (SeriesConfig.min_duration_s).
+    hand_free_s: float = 0.15
 
 
 @dataclass(frozen=True)
@@ -70,7 +90,9 @@ class ObjectMove:
     """One move of object ``index`` (scene order of the movables): carried over the ticks
     ``[grasp, release)``, surely in the air at ``apex``; ``excursion`` is how far (m) it went
     from its rests; ``grasp_seen`` and ``release_seen`` the shares of the ticks near its grasp
-    and its release that the tracker saw."""
+    and its release that the tracker saw; ``hidden`` the share of its ticks where the tracker
+    had lost it; ``inferred`` whether it was never seen at all, only implied by the object
+    resting elsewhere after it was lost (see the module docstring)."""
 
     index: int
     grasp: int
@@ -79,6 +101,8 @@ class ObjectMove:
     excursion: float
     grasp_seen: float
     release_seen: float
+    hidden: float = 0.0
+    inferred: bool = False
 
 
 @dataclass(frozen=True)
@@ -110,11 +134,13 @@ def track_objects(
     config: MotionThresholds | None = None,
     *,
     merge: frozenset[tuple[int, int]] = frozenset(),
+    lost: BoolArray | None = None,
 ) -> ObjectTracks:
     """The denoised motion of the objects ``names`` of ``log`` on the clock ``ticks``.
 
     ``merge`` names rests, as (object index, rest start tick), that are not rests: the object
-    was held still in the air there, so the moves on either side are one move.
+    was held still in the air there, so the moves on either side are one move. ``lost`` (T, M)
+    says where the tracker lost each object (None: nowhere).
     """
     cfg = config or MotionThresholds()
     period = float(ticks[1] - ticks[0]) if len(ticks) > 1 else 1e9 / 30
@@ -134,22 +160,122 @@ def track_objects(
         raw_q = np.full((steps, 4), np.nan)
         raw_p[index] = rows.select("x", "y", "z").to_numpy()
         raw_q[index] = rows.select("qx", "qy", "qz", "qw").to_numpy()
-        track = _Track(raw_p, raw_q, cfg, rate)
+        unseen = np.zeros(steps, dtype=np.bool_) if lost is None else lost[:, k]
+        track = _Track(raw_p, raw_q, cfg, rate, unseen)
         skip = {start for obj, start in merge if obj == k}
         p, q, found, runs = track.solve(skip)
         positions[:, k], quaternions[:, k], noise[k] = p, q, track.sigma
         moves.extend(ObjectMove(k, *move) for move in found)
         rests.append(tuple(runs))
     moves = _one_hand(moves, positions, round(cfg.overlap_s * rate))
+    if lost is not None and lost.any():
+        height = _scene_top(log) + cfg.hidden_carry_clearance_m
+        moves = _hidden_moves(moves, lost, positions, height, cfg, rate)
     moves.sort(key=lambda m: (m.grasp, m.index))
     return ObjectTracks(names, positions, quaternions, tuple(moves), noise, tuple(rests))
+
+
+def _scene_top(log: IngestedLog) -> float:
+    """The highest point an object of the scene reaches (m): its highest centre plus half its
+    height."""
+    half = {o.name: o.size[2] / 2 for o in log.scene.objects}
+    scene = log.poses.filter(pl.col("frame").is_in(list(half)))
+    tops = scene.group_by("frame").agg(pl.col("z").max())
+    return max((z + half[f] for f, z in tops.iter_rows()), default=0.0)
+
+
+def _hidden_moves(
+    moves: list[ObjectMove],
+    lost: BoolArray,
+    positions: FloatArray,
+    height: float,
+    cfg: MotionThresholds,
+    rate: float,
+) -> list[ObjectMove]:
+    """The moves, each with the share of it the tracker lost; those it lost for the most part
+    and that cannot be the carry inferred; the lost ticks of every move carried at ``height``
+    in ``positions`` (see the module docstring)."""
+    carried = np.zeros(lost.shape, dtype=np.bool_)
+    for m in moves:
+        carried[m.grasp : m.release, m.index] = True
+    out = []
+    for move in moves:
+        unseen = lost[move.grasp : move.release, move.index]
+        if unseen.any():
+            busy = np.asarray(np.delete(carried, move.index, axis=1).any(axis=1), dtype=np.bool_)
+            move = _hidden_move(move, unseen, busy, positions, cfg, rate)
+            span = slice(move.grasp, move.release)
+            lifted = positions[span, move.index, 2]
+            positions[span, move.index, 2] = np.where(
+                lost[span, move.index], np.maximum(lifted, height), lifted
+            )
+        out.append(move)
+    return _hand_free_between(out, positions, max(1, round(cfg.hand_free_s * rate)))
+
+
+def _hand_free_between(
+    moves: list[ObjectMove], positions: FloatArray, free: int
+) -> list[ObjectMove]:
+    """The moves, a grasp that starts at the tick another object is released ``free`` ticks
+    later where the tracker lost either of the two (it saw neither moment, so the one hand may
+    have set the one down only just before it took the other): the release and the grasp are
+    then read where the hand is free."""
+    out = []
+    for move in moves:
+        before = [m for m in moves if m.release == move.grasp and m.index != move.index]
+        if any(m.hidden or move.hidden for m in before) and move.release - move.grasp > 2 * free:
+            start = move.grasp + free
+            positions[move.grasp : start, move.index] = positions[move.grasp - 1, move.index]
+            move = replace(move, grasp=start, apex=max(move.apex, start))
+        out.append(move)
+    return out
+
+
+def _hidden_move(
+    move: ObjectMove,
+    unseen: BoolArray,
+    busy: BoolArray,
+    positions: FloatArray,
+    cfg: MotionThresholds,
+    rate: float,
+) -> ObjectMove:
+    """``move``, of whose ticks the tracker lost ``unseen``, while the hand moved another object
+    at the ticks ``busy`` (T,): the carry, its apex where it was not seen; or, when the hand
+    was busy meanwhile or the object gone too long, inferred and placed in the longest
+    stretch where the hand was free, at its rests before and after that in ``positions``."""
+    a, b, k = move.grasp, move.release, move.index
+    hidden = float(unseen.mean())
+    if hidden < 0.5:  # seen in the air: its apex is an observed one
+        return replace(move, hidden=hidden)
+    others = busy[a:b]
+    if others.sum() <= round(cfg.overlap_s * rate) and b - a <= cfg.max_hidden_carry_s * rate:
+        where = np.flatnonzero(unseen)
+        return replace(move, hidden=hidden, apex=a + int(where[len(where) // 2]))
+    free = _runs(~others)
+    if free:
+        first, last = max(free, key=lambda run: (run[1] - run[0], -run[0]))
+        margin = max(1, round(cfg.hand_free_s * rate))
+        if last - first > 4 * margin:  # the hand is seen free before and after it
+            first += margin if first > 0 else 0
+            last -= margin if last < b - a else 0
+        positions[a : a + first, k] = positions[max(a - 1, 0), k]
+        positions[a + last : b, k] = positions[min(b, len(positions) - 1), k]
+        a, b = a + first, a + last
+    return replace(move, grasp=a, release=b, apex=(a + b) // 2, hidden=1.0, inferred=True)
 
 
 class _Track:
     """The motion analysis of one object (see the module docstring)."""
 
-    def __init__(self, raw_p: FloatArray, raw_q: FloatArray, cfg: MotionThresholds, rate: float):
-        self.raw_p, self.raw_q, self.cfg = raw_p, raw_q, cfg
+    def __init__(
+        self,
+        raw_p: FloatArray,
+        raw_q: FloatArray,
+        cfg: MotionThresholds,
+        rate: float,
+        lost: BoolArray,
+    ):
+        self.raw_p, self.raw_q, self.cfg, self.lost = raw_p, raw_q, cfg, lost
         self.seen = np.isfinite(raw_p[:, 0])
         self.steps = len(raw_p)
         self.half = max(1, round(cfg.motion_window_s * rate))
@@ -173,7 +299,8 @@ class _Track:
         motion = np.linalg.norm(
             s[np.minimum(index + h, self.steps - 1)] - s[np.maximum(index - h, 0)], axis=1
         )
-        runs = [(a, b) for a, b in _runs(motion <= self.threshold) if b - a >= self.min_rest]
+        still = (motion <= self.threshold) & ~self.lost  # nothing lost is seen to rest
+        runs = [(a, b) for a, b in _runs(still) if b - a >= self.min_rest or self._cut(a, b)]
         if not runs:  # never at rest: no move can be told apart
             return s, self._smooth_quaternions(), [], []
         rests = [(a, b, *self._rest_pose(a, b)) for a, b in runs]
@@ -215,6 +342,11 @@ class _Track:
             seen = (self._seen_near(grasp), self._seen_near(release))
             moves.append((grasp, release, apex, excursion, *seen))
         return positions, quaternions, moves, [(a, b) for a, b, _, _ in merged]
+
+    def _cut(self, a: int, b: int) -> bool:
+        """Whether the still run ``[a, b)`` was cut short by the tracker losing the object right
+        after it (or finding it right before): the object was seen at rest until then."""
+        return bool((b < self.steps and self.lost[b]) or (a > 0 and self.lost[a - 1]))
 
     def _rest_pose(self, a: int, b: int) -> tuple[FloatArray, FloatArray]:
         """The pose of a rest: the median position and the mean orientation of its observed

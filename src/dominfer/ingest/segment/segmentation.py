@@ -19,6 +19,15 @@ actions are found in the data:
      the pre- and post-images are read from that series. Each action's confidence is the
      naming confidence times the evidence of its move: how far the object went (full at
      1.5 × ``min_lift_m``) and how much of its grasp (or release) the tracker saw.
+   - Where the tracker lost an object (:mod:`dominfer.ingest.atoms.unseen`), a move whose
+     middle it did not see (the object vanished at one rest and reappeared at another) is still
+     the move, its confidence times ``hidden_move_confidence`` (in proportion to how much of it
+     was lost); one that cannot have been the carry — the hand moved another object meanwhile,
+     or the object was gone too long — is **inferred** from the changed rest: its steps have
+     source ``"inferred"`` and their confidence is times ``inferred_move_confidence``. While a
+     carried object is unseen, the atoms that follow from its being in the hand (``holding``,
+     resting on nothing) are known and the others unknown; what depends on an object lost at
+     rest is unknown.
 
 2. **Calm periods.** A tick is calm when the gripper (without one: every movable object, on its
    denoised track) is slower than ``speed_threshold`` and no property (the gripper's width
@@ -29,7 +38,11 @@ actions are found in the data:
    starts after the last calm period before it, the last ends at the first calm period after it.
 3. **Naming.** The change between a segment's pre-image and post-image is matched against
    :data:`~dominfer.ingest.segment.action_effects.EFFECT_REGISTRY` by
-   :func:`~dominfer.ingest.segment.action_effects.name_change`.
+   :func:`~dominfer.ingest.segment.action_effects.name_change`, on the best estimate of every
+   atom (the last known value of an unknown one, or the denoised tracks' without a gripper).
+   A step records the atoms observed true in its pre- and post-image and those unknown there;
+   where the tick just before (after) it has unknown atoms, they are read at the tick of the
+   calm period before (after) it with the fewest, as nothing moves in a calm period.
 """
 
 from __future__ import annotations
@@ -50,8 +63,10 @@ from dominfer.ingest.atoms.series import (
     IntArray,
     align,
     evaluate,
+    unknown_atoms,
 )
-from dominfer.ingest.atoms.trajectory import LogicalTrajectory, TrajectoryStep
+from dominfer.ingest.atoms.trajectory import LogicalTrajectory, StepSource, TrajectoryStep
+from dominfer.ingest.atoms.unseen import lost_ticks
 from dominfer.ingest.segment.action_effects import (
     EFFECT_REGISTRY,
     GRIPPER_PREDICATES,
@@ -68,6 +83,7 @@ from dominfer.ingest.segment.object_motion import (
 )
 from dominfer.ingest.tables import IngestedLog
 from dominfer.log_format import GRIPPER_FRAME, GRIPPER_WIDTH
+from dominfer.logic.atoms import Atom
 from dominfer.logic.classifiers import BoolArray
 from dominfer.logic.geometry import FloatArray
 from dominfer.logic.scene import SceneArrays
@@ -107,6 +123,12 @@ class SegmentationConfig:
     actions: tuple[str, ...] | None = field(default=None)
     # Without a tracked gripper: how rests and moves are told apart in each object's motion.
     motion: MotionThresholds = field(default_factory=MotionThresholds)
+    # A move the tracker lost in its middle (seen only where it rests before and after) has its
+    # confidence times this; one lost for part of it, times a share of this in proportion.
+    hidden_move_confidence: float = 0.6
+    # A move never seen at all, inferred from an object resting elsewhere after the tracker lost
+    # it, has its confidence times this (its steps are "inferred").
+    inferred_move_confidence: float = 0.3
 
     def __post_init__(self) -> None:
         for name in (
@@ -119,8 +141,10 @@ class SegmentationConfig:
             value = getattr(self, name)
             if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
                 raise IngestError(f"{name} must be a number >= 0, got {value!r}")
-        if not 0.0 <= self.min_confidence <= 1.0:
-            raise IngestError(f"min_confidence must lie in [0, 1], got {self.min_confidence}")
+        for name in ("min_confidence", "hidden_move_confidence", "inferred_move_confidence"):
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and 0.0 <= value <= 1.0):
+                raise IngestError(f"{name} must lie in [0, 1], got {value!r}")
         if self.actions is not None:
             actions = tuple(self.actions)
             for name in actions:
@@ -169,14 +193,13 @@ def segment(
         return _segment_by_hand(log, series, scene, effects, types, vocab, cfg)
     activity = _activity(scene, scene.positions, True, cfg, rate)
     calm = _calm_runs(activity <= 1.0, max(1, round(cfg.min_calm_s * rate)))
-    events = _event_ticks(series, effects)
+    reading = _Reading(series, series.bridged(), calm)
+    events = _event_ticks(series.atoms, reading.estimate, effects)
     groups = _group(events, max(1, round(cfg.merge_events_s * rate)))
     while True:  # drop the events whose segment no action explains, and place the others again
         steps: list[TrajectoryStep | None] = []
         for start, end in _windows(groups, calm, activity):
-            steps.append(
-                _step(series, start, end, effects, series.predicates, types, vocab, cfg, 1.0)
-            )
+            steps.append(_step(reading, start, end, effects, series.predicates, types, vocab, cfg))
         if all(s is not None for s in steps):
             break
         groups = [g for g, step in zip(groups, steps, strict=True) if step is not None]
@@ -184,8 +207,38 @@ def segment(
     return LogicalTrajectory(series.source, found, series.state_at(0), series.state_at(-1))
 
 
+@dataclass(frozen=True, eq=False)
+class _Reading:
+    """Where steps are read: ``series`` (three-valued) for what was observed, ``estimate``
+    (T, A) for naming, and the ``calm`` periods in which a pre- or post-image may move off the
+    step's ends to a tick with fewer unknown atoms."""
+
+    series: AtomSeries
+    estimate: BoolArray
+    calm: Sequence[tuple[int, int]]
+
+    def state(self, index: int) -> frozenset[Atom]:
+        """The estimated state at tick ``index``."""
+        atoms = self.series.atoms
+        return frozenset(atoms[a] for a in np.flatnonzero(self.estimate[index]))
+
+    def observed(self, index: int, step: int) -> int:
+        """The tick to read the observed state at instead of ``index``, searching the calm period
+        around it in direction ``step`` (-1 before a step, +1 after one) for the fewest unknown
+        atoms; ``index`` itself when nothing is unknown there."""
+        series = self.series
+        if not series.has_unknown or not series.unknowns[index].any():
+            return index
+        for a, b in self.calm:
+            if a <= index < b:
+                span = np.arange(index, a - 1, -1) if step < 0 else np.arange(index, b)
+                counts = series.unknowns[span].sum(axis=1)
+                return int(span[int(np.argmin(counts))])
+        return index
+
+
 def _step(
-    series: AtomSeries,
+    reading: _Reading,
     start: int,
     end: int,
     effects: Sequence[ActionEffect],
@@ -193,21 +246,36 @@ def _step(
     types: Mapping[str, str],
     vocab: Vocabulary,
     cfg: SegmentationConfig,
-    evidence: float,
+    evidence: float = 1.0,
+    source: StepSource = "segmented",
 ) -> TrajectoryStep | None:
-    """The named step of the window ``[start, end)`` of ``series``, or None when no action
-    explains it with at least ``cfg.min_confidence``."""
+    """The named step of the window ``[start, end)``, or None when no action explains it with
+    at least ``cfg.min_confidence``."""
+    series = reading.series
     start_ns = int(series.ticks[start])
     end_ns = int(series.ticks[end]) if end < series.num_steps else series.end_ns
-    pre, post = series.state_before(start_ns), series.state_from(end_ns)
-    named = name_change(pre, post, effects, observable, types, vocab)
+    before, after = series.index_before(start_ns), series.index_from(end_ns)
+    named = name_change(
+        reading.state(before), reading.state(after), effects, observable, types, vocab
+    )
     if named is None:
         return None
     action, confidence = named
     confidence *= evidence
     if confidence < cfg.min_confidence:
         return None
-    return TrajectoryStep(action, start_ns, end_ns, pre, post, "segmented", confidence)
+    before, after = reading.observed(before, -1), reading.observed(after, 1)
+    return TrajectoryStep(
+        action,
+        start_ns,
+        end_ns,
+        series.state_at(before),
+        series.state_at(after),
+        source,
+        confidence,
+        series.unknown_at(before),
+        series.unknown_at(after),
+    )
 
 
 # --- without a gripper -------------------------------------------------------------------------
@@ -240,10 +308,14 @@ def _segment_by_hand(
 ) -> LogicalTrajectory:
     """Segmentation of a log without a tracked gripper (see the module docstring)."""
     rate = series.config.rate_hz
-    movables = tuple(scene.names[i] for i in scene.indices_of_type("movable"))
+    indices = scene.indices_of_type("movable")
+    movables = tuple(scene.names[i] for i in indices)
+    lost = lost_ticks(log, series.ticks, scene.names, series.config.max_unseen_frames)
     merge: frozenset[tuple[int, int]] = frozenset()
     for _ in range(3):  # rests in the air join the moves around them; a few rounds settle it
-        tracks = track_objects(log, series.ticks, movables, cfg.motion, merge=merge)
+        tracks = track_objects(
+            log, series.ticks, movables, cfg.motion, merge=merge, lost=lost[:, indices]
+        )
         clean = evaluate(_hand_log(log, series.ticks, tracks), vocab, series.config)
         in_air = _rests_in_air(clean, tracks) - merge
         if not in_air:
@@ -252,14 +324,22 @@ def _segment_by_hand(
     carried = tracks.carried()
     supported = _supported(clean, tracks.names)
     positions = scene.positions.copy()
-    positions[:, scene.indices_of_type("movable")] = tracks.positions
+    positions[:, indices] = tracks.positions
     activity = _activity(scene, positions, False, cfg, rate)
     calm = _calm_runs(activity <= 1.0, max(1, round(cfg.min_calm_s * rate)))
+    observed = clean
+    if lost.any():  # what the tracker did not see is unknown, except what the carry implies
+        in_hand = np.zeros(lost.shape, dtype=np.bool_)
+        in_hand[:, indices] = carried
+        unknown = unknown_atoms(vocab, scene, clean.atoms, lost, in_hand)
+        observed = replace(clean, values=clean.values & ~unknown, unknown=unknown)
+    reading = _Reading(observed, clean.values, calm)
     events = [_Event(m.grasp, m.grasp, "grasp", m) for m in tracks.moves]
     events += [_Event(m.release, m.release, "release", m) for m in tracks.moves]
     processes = [e for e in effects if e.event != HOLDING]
     gap = max(1, round(cfg.merge_events_s * rate))
-    events += [_Event(a, b, "process") for a, b in _group(_event_ticks(clean, processes), gap)]
+    ticks = _event_ticks(clean.atoms, clean.values, processes)
+    events += [_Event(a, b, "process") for a, b in _group(ticks, gap)]
     while True:  # drop the events whose segment no action explains, and place the others again
         events.sort(key=lambda e: e.order)
         steps: list[TrajectoryStep | None] = []
@@ -267,25 +347,35 @@ def _segment_by_hand(
             events, _hand_windows(events, calm, activity, supported, carried), strict=True
         ):
             evidence = _evidence(event, cfg)
+            inferred = event.move is not None and event.move.inferred
+            source: StepSource = "inferred" if inferred else "segmented"
             steps.append(
-                _step(clean, start, end, effects, clean.predicates, types, vocab, cfg, evidence)
-            )
+                _step(
+                    reading, start, end, effects, clean.predicates, types, vocab, cfg,
+                    evidence, source,
+                )
+            )  # fmt: skip
         if all(s is not None for s in steps):
             break
         events = [e for e, step in zip(events, steps, strict=True) if step is not None]
     found = tuple(s for s in steps if s is not None)
-    return LogicalTrajectory(series.source, found, clean.state_at(0), clean.state_at(-1))
+    return LogicalTrajectory(series.source, found, observed.state_at(0), observed.state_at(-1))
 
 
 def _evidence(event: _Event, cfg: SegmentationConfig) -> float:
     """How surely a grasp or release happened: full once the object went 1.5 × ``min_lift_m``
-    and the tracker saw the moment; half for one the tracker never saw. 1 for a process."""
+    and the tracker saw the moment; half for one the tracker never saw; times
+    ``hidden_move_confidence`` for a move the tracker lost in its middle (a share of it for one
+    lost in part), ``inferred_move_confidence`` for one it never saw. 1 for a process."""
     move = event.move
     if move is None:
         return 1.0
     distance = min(1.0, move.excursion / (1.5 * cfg.motion.min_lift_m))
+    if move.inferred:
+        return distance * cfg.inferred_move_confidence
     seen = move.grasp_seen if event.kind == "grasp" else move.release_seen
-    return distance * (0.5 + 0.5 * min(1.0, seen / 0.6))
+    hidden = 1.0 - (1.0 - cfg.hidden_move_confidence) * move.hidden
+    return distance * (0.5 + 0.5 * min(1.0, seen / 0.6)) * hidden
 
 
 def _hand_log(log: IngestedLog, ticks: IntArray, tracks: ObjectTracks) -> IngestedLog:
@@ -479,13 +569,13 @@ def _calm_runs(calm: BoolArray, min_ticks: int) -> list[tuple[int, int]]:
     return [(a, b) for a, b in _runs(calm) if b - a >= min_ticks]
 
 
-def _event_ticks(series: AtomSeries, effects: Iterable[ActionEffect]) -> list[int]:
-    """Sorted ticks at which an event predicate of ``effects`` switches (the first tick of its
-    new value)."""
+def _event_ticks(
+    atoms: Sequence[Atom], values: BoolArray, effects: Iterable[ActionEffect]
+) -> list[int]:
+    """Sorted ticks at which an event predicate of ``effects`` switches in ``values`` (T, A) of
+    ``atoms`` (the first tick of its new value)."""
     predicates = {e.event for e in effects}
-    columns = [
-        series.values[:, i] for i, atom in enumerate(series.atoms) if atom.predicate in predicates
-    ]
+    columns = [values[:, i] for i, atom in enumerate(atoms) if atom.predicate in predicates]
     if not columns:
         return []
     stacked = np.stack(columns, axis=1)
