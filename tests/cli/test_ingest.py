@@ -8,6 +8,7 @@ from typer.testing import CliRunner
 
 from dominfer.cli.main import app
 from dominfer.rollout.demonstrator import DemoConfig, record_demo
+from dominfer.rollout.human import HumanConfig, TrackerConfig, record_human_demo
 
 runner = CliRunner()
 
@@ -17,6 +18,8 @@ def logs(tmp_path_factory: pytest.TempPathFactory) -> Path:
     folder = tmp_path_factory.mktemp("logs")
     record_demo("stacking", 2, 0, folder / "stacking.mcap")
     record_demo("sorting", 2, 0, folder / "sorting.mcap", DemoConfig(labels=False))
+    tracker = TrackerConfig(drop_rate=0.0, hide_carried=1.0)
+    record_human_demo("stacking", 2, 0, folder / "hidden.mcap", HumanConfig(tracker=tracker))
     return folder
 
 
@@ -101,3 +104,24 @@ def test_ingest_options_change_the_result(logs: Path, tmp_path: Path) -> None:
     a = pl.read_parquet(tmp_path / "a" / "atoms.parquet")
     b = pl.read_parquet(tmp_path / "b" / "atoms.parquet")
     assert a.get_column("t_start_ns").to_list() != b.get_column("t_start_ns").to_list()
+
+
+def test_ingest_print_counts_what_was_not_seen(logs: Path, tmp_path: Path) -> None:
+    hidden = str(logs / "hidden.mcap")
+    result = runner.invoke(app, ["ingest", "--print", hidden])
+    assert result.exit_code == 0, result.output
+    (line,) = [line for line in result.output.splitlines() if "unknown:" in line]
+    assert "intervals of" in line and "2 of 2 steps with unknown atoms" in line
+    assert "unknown 0 before" in result.output  # each step says how many
+    plain = runner.invoke(app, ["ingest", "--print", str(logs / "sorting.mcap")])
+    assert "unknown" not in plain.output  # a fully observed log prints as before
+    kept = runner.invoke(app, ["ingest", "--print", hidden, "--keep-last-pose"])
+    assert kept.exit_code == 0 and "unknown" not in kept.output
+    written = runner.invoke(app, ["ingest", hidden, "-o", str(tmp_path / "h")])
+    assert "unknown:" in written.output
+    import polars as pl
+
+    atoms = pl.read_parquet(tmp_path / "h" / "atoms.parquet")
+    assert set(atoms.get_column("status")) == {"true", "unknown"}
+    more = runner.invoke(app, ["ingest", "--print", hidden, "--max-unseen-frames", "200"])
+    assert more.exit_code == 0 and "unknown" not in more.output  # the threshold is the option's
