@@ -196,3 +196,24 @@ def test_a_log_with_a_static_table_properties_and_no_gripper(tmp_path: Path) -> 
     assert made.summary.actions == len(steps) >= 1
     texts = [t[0] for t in rrd.column(ACTIONS, "TextLog:text")]
     assert "segmented, confidence" in texts[0] and str(steps[0].action) in texts[0]
+
+
+def test_an_atom_unknown_while_its_object_was_hidden_has_a_gap(tmp_path: Path) -> None:
+    from dominfer.rollout.human import HumanConfig, TrackerConfig, record_human_demo
+
+    tracker = TrackerConfig(drop_rate=0.0, hide_carried=1.0)
+    demo = record_human_demo("stacking", 2, 0, tmp_path / "h.mcap", HumanConfig(tracker=tracker))
+    made = write_log_recording(demo.path, tmp_path / "h.rrd")
+    series = made.ingested.series
+    rrd = read_rrd(made.path)
+    gaps = 0
+    for atom in series.changed_atoms():
+        entity = atom_entity(atom)
+        times = rrd.times(entity, LOG_TIMELINE)
+        values = [v[0] for v in rrd.column(entity, "Scalars:scalars", static=False)]
+        unknown = series.unknown_column(atom)
+        for t, v in zip(times, values, strict=True):
+            index = series.index_at_or_before(t)
+            assert np.isnan(v) == unknown[index], (atom, t)
+        gaps += int(np.isnan(values).sum())
+    assert gaps > 0  # the carried cube's atoms are unknown while it is hidden

@@ -16,7 +16,8 @@ Entities:
   (:mod:`dominfer.viz.robot`); its links are not drawn as frames of ``/world`` of their own;
 - ``/predicates/<predicate>/<a>,<b>``: one 0/1 series per ground atom whose value changes, with a
   point at the start of the series, at every switch (the interval bounds of ``atoms.parquet``)
-  and at the last tick; ``/predicates/hand_empty`` for an atom without arguments;
+  and at the last tick, NaN (a gap) where the atom is unknown; ``/predicates/hand_empty`` for an
+  atom without arguments;
 - ``/object_properties/<object>/<property>``: the continuous properties (gripper width too);
 - ``/action_segments``: a text log entry at the start of every action with its window, how it
   was found, the atoms it added and deleted, and its pre- and post-images; one at its end;
@@ -236,16 +237,19 @@ def log_properties(
 
 
 def series_points(series: AtomSeries, atom: Atom) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
-    """The times and 0/1 values logged for ``atom``: the first tick, every switch, the last tick.
+    """The times and 0/1 values logged for ``atom``: the first tick, every switch, the last tick;
+    NaN where it is unknown, so its line has a gap there.
 
-    A switch is a tick whose value differs from the tick before; its time is the bound of an
-    interval of ``series.intervals()`` (``atoms.parquet``).
+    A switch is a tick whose value (true, false or unknown) differs from the tick before; its
+    time is the bound of an interval of ``series.table()`` (``atoms.parquet``).
     """
-    column = series.column(atom)
-    switches = np.flatnonzero(column[1:] != column[:-1]) + 1
+    column = series.column(atom).astype(np.float64)
+    column[series.unknown_column(atom)] = np.nan
+    code = np.nan_to_num(column, nan=2.0)
+    switches = np.flatnonzero(code[1:] != code[:-1]) + 1
     index = np.unique(np.concatenate([[0], switches, [series.num_steps - 1]]))
     times: NDArray[np.int64] = series.ticks[index].astype(np.int64)
-    values: NDArray[np.float64] = column[index].astype(np.float64)
+    values: NDArray[np.float64] = column[index]
     return times, values
 
 
@@ -258,7 +262,8 @@ def log_predicates(rec: Any, series: AtomSeries) -> tuple[int, int]:
     for atom in atoms:
         entity = atom_entity(atom)
         times, values = series_points(series, atom)
-        switches += int(np.count_nonzero(values[1:] != values[:-1]))
+        known = values[np.isfinite(values)]  # a switch is seen: from one known value to another
+        switches += int(np.count_nonzero(known[1:] != known[:-1]))
         rec.log(
             entity, rr.SeriesLines(names=str(atom), interpolation_mode="StepAfter"), static=True
         )
