@@ -216,10 +216,10 @@ def _hidden_moves(
 def _hand_free_between(
     moves: list[ObjectMove], positions: FloatArray, free: int
 ) -> list[ObjectMove]:
-    """The moves, a grasp that starts at the tick another object is released ``free`` ticks
-    later where the tracker lost either of the two (it saw neither moment, so the one hand may
-    have set the one down only just before it took the other): the release and the grasp are
-    then read where the hand is free."""
+    """The moves, where a grasp starts at the very tick another object is released and the
+    tracker lost either of the two, with the grasp ``free`` ticks later: the tracker saw
+    neither moment, and the one hand set the one object down before it took the other, so it
+    is seen free between them."""
     out = []
     for move in moves:
         before = [m for m in moves if m.release == move.grasp and m.index != move.index]

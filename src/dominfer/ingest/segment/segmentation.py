@@ -311,12 +311,13 @@ def _segment_by_hand(
     indices = scene.indices_of_type("movable")
     movables = tuple(scene.names[i] for i in indices)
     lost = lost_ticks(log, series.ticks, scene.names, series.config.max_unseen_frames)
+    estimate = replace(series.config, max_unseen_frames=None)  # the tracks' best guess, in full
     merge: frozenset[tuple[int, int]] = frozenset()
     for _ in range(3):  # rests in the air join the moves around them; a few rounds settle it
         tracks = track_objects(
             log, series.ticks, movables, cfg.motion, merge=merge, lost=lost[:, indices]
         )
-        clean = evaluate(_hand_log(log, series.ticks, tracks), vocab, series.config)
+        clean = evaluate(_hand_log(log, series.ticks, tracks), vocab, estimate)
         in_air = _rests_in_air(clean, tracks) - merge
         if not in_air:
             break
