@@ -6,8 +6,8 @@ Ingest's rooms follow the stages a recording goes through:
   (Foxglove protobuf or JSON, ROS) into an :class:`~dominfer.ingest.tables.IngestedLog` in the
   world frame;
 - :mod:`~dominfer.ingest.atoms`: series and atoms — :func:`evaluate` runs every classifier of
-  the vocabulary on one clock (an :class:`AtomSeries`), :func:`from_labels` reads the logical
-  trajectory off action labels;
+  the vocabulary on one clock (an :class:`AtomSeries`: true, false, or unknown where the tracker
+  lost an object), :func:`from_labels` reads the logical trajectory off action labels;
 - :mod:`~dominfer.ingest.segment`: segmentation — :func:`segment` finds the actions of an
   unlabelled demonstration;
 - :mod:`~dominfer.ingest.scene`: scene files (``--scene``) and problems from recorded scenes;
