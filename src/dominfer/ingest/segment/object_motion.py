@@ -23,12 +23,15 @@ noise, lost frames and the object tilting in the hand:
    (shorter than ``min_rest_s`` where the object was lost right after it, or found right
    before), and an object that reappears where it was lost made no move (its two rests are
    one). One that reappears elsewhere was moved while unseen. That move is the carry when it
-   fits one — the hand moved nothing else meanwhile and the object was gone no longer than
-   ``max_hidden_carry_s`` — carried high above everything (the tracker's straight line between
-   the rests would pass through the others), its apex in the middle of what was not seen, and
-   ``hidden`` says how much of it that was. Otherwise it is ``inferred``: it happened somewhere
-   in the gap, placed where the hand was free (the longest stretch of the gap in which no other
-   object moved, ``hand_free_s`` from either end).
+   fits one — the hand was not seen moving anything else meanwhile, no other move lies wholly
+   within it, and the object was gone no longer than ``max_hidden_carry_s`` — carried high
+   above everything (the tracker's straight line between the rests would pass through the
+   others), its apex in the middle of what was not seen, and ``hidden`` says how much of it
+   that was. Where two moves overlap at ends the tracker did not see, the one hand set one
+   object down before it took the other: they are split ``hand_free_s`` apart. A move that is
+   not the carry is ``inferred``: it happened somewhere in the gap, placed where the hand was
+   free (the longest stretch of the gap in which no other object moved, ``hand_free_s`` from
+   either end).
 
 :func:`track_objects` returns the denoised poses (each rest one pose, each move smoothed), the
 moves and the carried ticks; :mod:`dominfer.ingest.segment.segmentation` evaluates the
@@ -202,32 +205,60 @@ def _hidden_moves(
     for move in moves:
         unseen = lost[move.grasp : move.release, move.index]
         if unseen.any():
-            busy = np.asarray(np.delete(carried, move.index, axis=1).any(axis=1), dtype=np.bool_)
-            move = _hidden_move(move, unseen, busy, positions, cfg, rate)
+            others = np.delete(carried, move.index, axis=1)
+            seen = ~np.delete(lost, move.index, axis=1)
+            busy = np.asarray((others & seen).any(axis=1), dtype=np.bool_)  # seen carrying
+            taken = np.asarray(others.any(axis=1), dtype=np.bool_)  # perhaps carrying
+            within = any(
+                o.index != move.index and move.grasp <= o.grasp and o.release <= move.release
+                for o in moves
+            )
+            move = _hidden_move(move, unseen, busy | (taken & within), taken, positions, cfg, rate)
+        out.append(move)
+    out = _one_hand_unseen(out, lost, positions, max(1, round(cfg.hand_free_s * rate)))
+    for move in out:
+        if move.hidden:
             span = slice(move.grasp, move.release)
             lifted = positions[span, move.index, 2]
             positions[span, move.index, 2] = np.where(
                 lost[span, move.index], np.maximum(lifted, height), lifted
             )
-        out.append(move)
-    return _hand_free_between(out, positions, max(1, round(cfg.hand_free_s * rate)))
+    return out
 
 
-def _hand_free_between(
-    moves: list[ObjectMove], positions: FloatArray, free: int
+def _one_hand_unseen(
+    moves: list[ObjectMove], lost: BoolArray, positions: FloatArray, free: int
 ) -> list[ObjectMove]:
-    """The moves, where a grasp starts at the very tick another object is released and the
-    tracker lost either of the two, with the grasp ``free`` ticks later: the tracker saw
-    neither moment, and the one hand set the one object down before it took the other, so it
-    is seen free between them."""
-    out = []
-    for move in moves:
-        before = [m for m in moves if m.release == move.grasp and m.index != move.index]
-        if any(m.hidden or move.hidden for m in before) and move.release - move.grasp > 2 * free:
-            start = move.grasp + free
-            positions[move.grasp : start, move.index] = positions[move.grasp - 1, move.index]
-            move = replace(move, grasp=start, apex=max(move.apex, start))
-        out.append(move)
+    """The moves, where a grasp starts before (or less than ``free`` ticks after) another
+    object's release and the tracker lost either move, with the two ``free`` ticks apart: one
+    hand set the one object down before it took the other, so the release holds where the
+    first object was seen landing, the grasp where the second was seen leaving, and else they
+    meet halfway through what was not seen. Each object rests where it was seen to rest until
+    its grasp and from its release."""
+    out = sorted(moves, key=lambda m: (m.grasp, m.index))
+    for i in range(len(out) - 1):
+        first, second = out[i], out[i + 1]
+        if first.index == second.index or not (first.hidden or second.hidden):
+            continue
+        if second.grasp >= first.release + free:
+            continue
+        overlap = slice(min(second.grasp, first.release), max(second.grasp, first.release))
+        if not lost[overlap, first.index].any():  # its landing was seen
+            release, grasp = first.release, first.release + free
+        elif not lost[overlap, second.index].any():  # its lift was seen
+            release, grasp = second.grasp - free, second.grasp
+        else:
+            release = (second.grasp + first.release) // 2
+            grasp = release + free
+        if release <= first.grasp + 1 or grasp >= second.release - 1:
+            continue
+        a, b = first.index, second.index
+        if release < first.release:
+            positions[release : first.release, a] = positions[first.release, a]
+        if grasp > second.grasp:
+            positions[second.grasp : grasp, b] = positions[second.grasp - 1, b]
+        out[i] = replace(first, release=release, apex=min(first.apex, release - 1))
+        out[i + 1] = replace(second, grasp=grasp, apex=max(second.apex, grasp))
     return out
 
 
@@ -235,23 +266,25 @@ def _hidden_move(
     move: ObjectMove,
     unseen: BoolArray,
     busy: BoolArray,
+    taken: BoolArray,
     positions: FloatArray,
     cfg: MotionThresholds,
     rate: float,
 ) -> ObjectMove:
     """``move``, of whose ticks the tracker lost ``unseen``, while the hand moved another object
-    at the ticks ``busy`` (T,): the carry, its apex where it was not seen; or, when the hand
-    was busy meanwhile or the object gone too long, inferred and placed in the longest
-    stretch where the hand was free, at its rests before and after that in ``positions``."""
+    at the ticks ``busy`` (T,: seen carrying it, or carrying one whose whole move lies within
+    this one), and perhaps at ``taken``: the carry, its apex where it was not seen; or, when
+    the hand was busy meanwhile or the object gone too long,
+    inferred and placed in the longest stretch where the hand was free of every other move, at
+    its rests before and after that in ``positions``."""
     a, b, k = move.grasp, move.release, move.index
     hidden = float(unseen.mean())
     if hidden < 0.5:  # seen in the air: its apex is an observed one
         return replace(move, hidden=hidden)
-    others = busy[a:b]
-    if others.sum() <= round(cfg.overlap_s * rate) and b - a <= cfg.max_hidden_carry_s * rate:
+    if busy[a:b].sum() <= round(cfg.overlap_s * rate) and b - a <= cfg.max_hidden_carry_s * rate:
         where = np.flatnonzero(unseen)
         return replace(move, hidden=hidden, apex=a + int(where[len(where) // 2]))
-    free = _runs(~others)
+    free = _runs(~taken[a:b])
     if free:
         first, last = max(free, key=lambda run: (run[1] - run[0], -run[0]))
         margin = max(1, round(cfg.hand_free_s * rate))
