@@ -18,6 +18,20 @@ noise, lost frames and the object tilting in the hand:
    put back); otherwise the gap was jitter, an outlier or an occlusion and the rests are one. A
    move's ends are refined to the first tick the object is off its rest pose and the first it
    is on its new one; ``apex`` is the tick it is farthest from both, where it is surely carried.
+5. **Lost frames.** Where the tracker lost the object (:func:`~dominfer.ingest.atoms.unseen.
+   lost_ticks`: longer than a few frames) nothing is still: a rest is made of seen ticks only
+   (shorter than ``min_rest_s`` where the object was lost right after it, or found right
+   before), and an object that reappears where it was lost made no move (its two rests are
+   one). One that reappears elsewhere was moved while unseen. That move is the carry when it
+   fits one — the hand was not seen moving anything else meanwhile, no other move lies wholly
+   within it, and the object was gone no longer than ``max_hidden_carry_s`` — carried high
+   above everything (the tracker's straight line between the rests would pass through the
+   others), its apex in the middle of what was not seen, and ``hidden`` says how much of it
+   that was. Where two moves overlap at ends the tracker did not see, the one hand set one
+   object down before it took the other: they are split ``hand_free_s`` apart. A move that is
+   not the carry is ``inferred``: it happened somewhere in the gap, placed where the hand was
+   free (the longest stretch of the gap in which no other object moved, ``hand_free_s`` from
+   either end).
 
 :func:`track_objects` returns the denoised poses (each rest one pose, each move smoothed), the
 moves and the carried ticks; :mod:`dominfer.ingest.segment.segmentation` evaluates the
@@ -63,6 +77,15 @@ class MotionThresholds:
     # s: a grasp that starts less than this before another object's release is taken to start
     # at that release (one hand: the person set one object down before taking the next).
     overlap_s: float = 0.3
+    # s: an object lost for longer than this before it reappears elsewhere was not carried all
+    # that while: its move is inferred, placed where the hand was free.
+    max_hidden_carry_s: float = 6.0
+    # m: an unseen carry is drawn this far above the highest thing in the scene.
+    hidden_carry_clearance_m: float = 0.05
+    # s: a move the tracker did not see starts at least this long after the hand set another
+    # object down, and ends as long before it takes the next, so that the free hand between
+    # them outlasts the series' flicker filter (SeriesConfig.min_duration_s).
+    hand_free_s: float = 0.15
 
 
 @dataclass(frozen=True)
@@ -70,7 +93,9 @@ class ObjectMove:
     """One move of object ``index`` (scene order of the movables): carried over the ticks
     ``[grasp, release)``, surely in the air at ``apex``; ``excursion`` is how far (m) it went
     from its rests; ``grasp_seen`` and ``release_seen`` the shares of the ticks near its grasp
-    and its release that the tracker saw."""
+    and its release that the tracker saw; ``hidden`` the share of its ticks where the tracker
+    had lost it; ``inferred`` whether it was never seen at all, only implied by the object
+    resting elsewhere after it was lost (see the module docstring)."""
 
     index: int
     grasp: int
@@ -79,6 +104,8 @@ class ObjectMove:
     excursion: float
     grasp_seen: float
     release_seen: float
+    hidden: float = 0.0
+    inferred: bool = False
 
 
 @dataclass(frozen=True)
@@ -110,11 +137,13 @@ def track_objects(
     config: MotionThresholds | None = None,
     *,
     merge: frozenset[tuple[int, int]] = frozenset(),
+    lost: BoolArray | None = None,
 ) -> ObjectTracks:
     """The denoised motion of the objects ``names`` of ``log`` on the clock ``ticks``.
 
     ``merge`` names rests, as (object index, rest start tick), that are not rests: the object
-    was held still in the air there, so the moves on either side are one move.
+    was held still in the air there, so the moves on either side are one move. ``lost`` (T, M)
+    says where the tracker lost each object (None: nowhere).
     """
     cfg = config or MotionThresholds()
     period = float(ticks[1] - ticks[0]) if len(ticks) > 1 else 1e9 / 30
@@ -134,22 +163,152 @@ def track_objects(
         raw_q = np.full((steps, 4), np.nan)
         raw_p[index] = rows.select("x", "y", "z").to_numpy()
         raw_q[index] = rows.select("qx", "qy", "qz", "qw").to_numpy()
-        track = _Track(raw_p, raw_q, cfg, rate)
+        unseen = np.zeros(steps, dtype=np.bool_) if lost is None else lost[:, k]
+        track = _Track(raw_p, raw_q, cfg, rate, unseen)
         skip = {start for obj, start in merge if obj == k}
         p, q, found, runs = track.solve(skip)
         positions[:, k], quaternions[:, k], noise[k] = p, q, track.sigma
         moves.extend(ObjectMove(k, *move) for move in found)
         rests.append(tuple(runs))
     moves = _one_hand(moves, positions, round(cfg.overlap_s * rate))
+    if lost is not None and lost.any():
+        height = _scene_top(log) + cfg.hidden_carry_clearance_m
+        moves = _hidden_moves(moves, lost, positions, height, cfg, rate)
     moves.sort(key=lambda m: (m.grasp, m.index))
     return ObjectTracks(names, positions, quaternions, tuple(moves), noise, tuple(rests))
+
+
+def _scene_top(log: IngestedLog) -> float:
+    """The highest point an object of the scene reaches (m): its highest centre plus half its
+    height."""
+    half = {o.name: o.size[2] / 2 for o in log.scene.objects}
+    scene = log.poses.filter(pl.col("frame").is_in(list(half)))
+    tops = scene.group_by("frame").agg(pl.col("z").max())
+    return max((z + half[f] for f, z in tops.iter_rows()), default=0.0)
+
+
+def _hidden_moves(
+    moves: list[ObjectMove],
+    lost: BoolArray,
+    positions: FloatArray,
+    height: float,
+    cfg: MotionThresholds,
+    rate: float,
+) -> list[ObjectMove]:
+    """The moves, each with the share of it the tracker lost; those it lost for the most part
+    and that cannot be the carry inferred; the lost ticks of every move carried at ``height``
+    in ``positions`` (see the module docstring)."""
+    carried = np.zeros(lost.shape, dtype=np.bool_)
+    for m in moves:
+        carried[m.grasp : m.release, m.index] = True
+    out = []
+    for move in moves:
+        unseen = lost[move.grasp : move.release, move.index]
+        if unseen.any():
+            others = np.delete(carried, move.index, axis=1)
+            seen = ~np.delete(lost, move.index, axis=1)
+            busy = np.asarray((others & seen).any(axis=1), dtype=np.bool_)  # seen carrying
+            taken = np.asarray(others.any(axis=1), dtype=np.bool_)  # perhaps carrying
+            within = any(
+                o.index != move.index and move.grasp <= o.grasp and o.release <= move.release
+                for o in moves
+            )
+            move = _hidden_move(move, unseen, busy | (taken & within), taken, positions, cfg, rate)
+        out.append(move)
+    out = _one_hand_unseen(out, lost, positions, max(1, round(cfg.hand_free_s * rate)))
+    for move in out:
+        if move.hidden:
+            span = slice(move.grasp, move.release)
+            lifted = positions[span, move.index, 2]
+            positions[span, move.index, 2] = np.where(
+                lost[span, move.index], np.maximum(lifted, height), lifted
+            )
+    return out
+
+
+def _one_hand_unseen(
+    moves: list[ObjectMove], lost: BoolArray, positions: FloatArray, free: int
+) -> list[ObjectMove]:
+    """The moves, where a grasp starts before (or less than ``free`` ticks after) another
+    object's release and the tracker lost either move, with the two ``free`` ticks apart: one
+    hand set the one object down before it took the other, so the release holds where the
+    first object was seen landing, the grasp where the second was seen leaving, and else they
+    meet halfway through what was not seen. Each object rests where it was seen to rest until
+    its grasp and from its release."""
+    out = sorted(moves, key=lambda m: (m.grasp, m.index))
+    for i in range(len(out) - 1):
+        first, second = out[i], out[i + 1]
+        if first.index == second.index or not (first.hidden or second.hidden):
+            continue
+        if second.grasp >= first.release + free:
+            continue
+        overlap = slice(min(second.grasp, first.release), max(second.grasp, first.release))
+        if not lost[overlap, first.index].any():  # its landing was seen
+            release, grasp = first.release, first.release + free
+        elif not lost[overlap, second.index].any():  # its lift was seen
+            release, grasp = second.grasp - free, second.grasp
+        else:
+            release = (second.grasp + first.release) // 2
+            grasp = release + free
+        if release <= first.grasp + 1 or grasp >= second.release - 1:
+            continue
+        a, b = first.index, second.index
+        if release < first.release:
+            positions[release : first.release, a] = positions[first.release, a]
+        if grasp > second.grasp:
+            positions[second.grasp : grasp, b] = positions[second.grasp - 1, b]
+        out[i] = replace(first, release=release, apex=min(first.apex, release - 1))
+        out[i + 1] = replace(second, grasp=grasp, apex=max(second.apex, grasp))
+    return out
+
+
+def _hidden_move(
+    move: ObjectMove,
+    unseen: BoolArray,
+    busy: BoolArray,
+    taken: BoolArray,
+    positions: FloatArray,
+    cfg: MotionThresholds,
+    rate: float,
+) -> ObjectMove:
+    """``move``, of whose ticks the tracker lost ``unseen``, while the hand moved another object
+    at the ticks ``busy`` (T,: seen carrying it, or carrying one whose whole move lies within
+    this one), and perhaps at ``taken``: the carry, its apex where it was not seen; or, when
+    the hand was busy meanwhile or the object gone too long,
+    inferred and placed in the longest stretch where the hand was free of every other move, at
+    its rests before and after that in ``positions``."""
+    a, b, k = move.grasp, move.release, move.index
+    hidden = float(unseen.mean())
+    if hidden < 0.5:  # seen in the air: its apex is an observed one
+        return replace(move, hidden=hidden)
+    if busy[a:b].sum() <= round(cfg.overlap_s * rate) and b - a <= cfg.max_hidden_carry_s * rate:
+        where = np.flatnonzero(unseen)
+        return replace(move, hidden=hidden, apex=a + int(where[len(where) // 2]))
+    free = _runs(~taken[a:b])
+    if free:
+        first, last = max(free, key=lambda run: (run[1] - run[0], -run[0]))
+        margin = max(1, round(cfg.hand_free_s * rate))
+        if last - first > 4 * margin:  # the hand is seen free before and after it
+            first += margin if first > 0 else 0
+            last -= margin if last < b - a else 0
+        positions[a : a + first, k] = positions[max(a - 1, 0), k]
+        positions[a + last : b, k] = positions[min(b, len(positions) - 1), k]
+        a, b = a + first, a + last
+    return replace(move, grasp=a, release=b, apex=(a + b) // 2, hidden=1.0, inferred=True)
 
 
 class _Track:
     """The motion analysis of one object (see the module docstring)."""
 
-    def __init__(self, raw_p: FloatArray, raw_q: FloatArray, cfg: MotionThresholds, rate: float):
-        self.raw_p, self.raw_q, self.cfg = raw_p, raw_q, cfg
+    def __init__(
+        self,
+        raw_p: FloatArray,
+        raw_q: FloatArray,
+        cfg: MotionThresholds,
+        rate: float,
+        lost: BoolArray,
+    ):
+        self.raw_p, self.raw_q, self.cfg, self.lost = raw_p, raw_q, cfg, lost
         self.seen = np.isfinite(raw_p[:, 0])
         self.steps = len(raw_p)
         self.half = max(1, round(cfg.motion_window_s * rate))
@@ -173,7 +332,8 @@ class _Track:
         motion = np.linalg.norm(
             s[np.minimum(index + h, self.steps - 1)] - s[np.maximum(index - h, 0)], axis=1
         )
-        runs = [(a, b) for a, b in _runs(motion <= self.threshold) if b - a >= self.min_rest]
+        still = (motion <= self.threshold) & ~self.lost  # nothing lost is seen to rest
+        runs = [(a, b) for a, b in _runs(still) if b - a >= self.min_rest or self._cut(a, b)]
         if not runs:  # never at rest: no move can be told apart
             return s, self._smooth_quaternions(), [], []
         rests = [(a, b, *self._rest_pose(a, b)) for a, b in runs]
@@ -215,6 +375,11 @@ class _Track:
             seen = (self._seen_near(grasp), self._seen_near(release))
             moves.append((grasp, release, apex, excursion, *seen))
         return positions, quaternions, moves, [(a, b) for a, b, _, _ in merged]
+
+    def _cut(self, a: int, b: int) -> bool:
+        """Whether the still run ``[a, b)`` was cut short by the tracker losing the object right
+        after it (or finding it right before): the object was seen at rest until then."""
+        return bool((b < self.steps and self.lost[b]) or (a > 0 and self.lost[a - 1]))
 
     def _rest_pose(self, a: int, b: int) -> tuple[FloatArray, FloatArray]:
         """The pose of a rest: the median position and the mean orientation of its observed
