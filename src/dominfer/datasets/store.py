@@ -130,14 +130,57 @@ def _alive(pid: int) -> bool:
     return True
 
 
-def remove_stale_stages(folder: Path) -> None:
-    """Remove staging folders in ``folder`` whose writing process is gone."""
+def remove_stale_stages(folder: Path, name: str | None = None) -> None:
+    """Remove staging folders in ``folder`` whose writing process is gone (only those of the
+    folder ``name`` when given: a folder that is not a dataset's may hold others' files)."""
     if not folder.is_dir():
         return
     for entry in folder.iterdir():
         match = _STAGE.match(entry.name)
-        if match and int(match["pid"]) != os.getpid() and not _alive(int(match["pid"])):
+        if (
+            match
+            and (name is None or match["version"] == name)
+            and int(match["pid"]) != os.getpid()
+            and not _alive(int(match["pid"]))
+        ):
             shutil.rmtree(entry, ignore_errors=True)
+
+
+def publish_folder(
+    target: Path,
+    fill: Callable[[Path], None],
+    *,
+    exists: DatasetError,
+    appeared: DatasetError | None = None,
+) -> None:
+    """Write the folder ``target`` in one step: ``fill`` writes its files into a staging folder
+    beside it (``.<name>.<pid>.tmp``), which is flushed to disk and renamed to ``target``.
+
+    ``exists`` is raised when ``target`` is there before, ``appeared`` (default ``exists``) when
+    it appeared while the stage was written: it is never overwritten. Nothing is left behind
+    when ``fill`` raises, and a killed process's staging folder is hidden and removed by the
+    next write of the same name.
+    """
+    if target.exists():
+        raise exists
+    target.parent.mkdir(parents=True, exist_ok=True)
+    remove_stale_stages(target.parent, target.name)
+    stage = target.parent / f".{target.name}.{os.getpid()}.tmp"
+    shutil.rmtree(stage, ignore_errors=True)
+    stage.mkdir()
+    try:
+        fill(stage)
+        _fsync_tree(stage)
+        try:
+            os.rename(stage, target)  # a non-empty target makes this fail: never overwritten
+        except OSError:
+            raise (appeared or exists) from None
+        with contextlib.suppress(OSError):
+            fd = os.open(target.parent, os.O_RDONLY)
+            os.fsync(fd)
+            os.close(fd)
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)
 
 
 def write_version(
@@ -151,36 +194,25 @@ def write_version(
     parse_version(version)
     folder = Path(root) / check_name(name)
     target = folder / version
-    if target.exists():
-        raise DatasetError(
-            f"dataset {name}@{version} exists and versions are immutable",
-            file=target,
-            hint="choose another --version",
-        )
     folder.mkdir(parents=True, exist_ok=True)
     remove_stale_stages(folder)
-    stage = folder / f".{version}.{os.getpid()}.tmp"
-    shutil.rmtree(stage, ignore_errors=True)
-    stage.mkdir()
-    try:
+
+    def write(stage: Path) -> None:
         manifest = fill(stage)
         atomic_write_text(stage / MANIFEST, manifest.to_json() + "\n")
         os.chmod(stage / MANIFEST, 0o644)  # readable by all, as the tables are
-        _fsync_tree(stage)
-        try:
-            os.rename(stage, target)  # a non-empty target makes this fail: never overwritten
-        except OSError:
-            raise DatasetError(
-                f"dataset {name}@{version} appeared while this one was written",
-                file=target,
-                hint="versions are immutable; choose another --version",
-            ) from None
-        with contextlib.suppress(OSError):
-            fd = os.open(folder, os.O_RDONLY)
-            os.fsync(fd)
-            os.close(fd)
-    finally:
-        shutil.rmtree(stage, ignore_errors=True)
+
+    exists = DatasetError(
+        f"dataset {name}@{version} exists and versions are immutable",
+        file=target,
+        hint="choose another --version",
+    )
+    appeared = DatasetError(
+        f"dataset {name}@{version} appeared while this one was written",
+        file=target,
+        hint="versions are immutable; choose another --version",
+    )
+    publish_folder(target, write, exists=exists, appeared=appeared)
     return target
 
 
