@@ -200,10 +200,11 @@ class PluginError(StageError, ValueError):
 class MissingExtraError(DominferError, ImportError):
     """An optional dependency is needed for this feature and is not installed."""
 
-    def __init__(self, module: str, extra: str) -> None:
+    def __init__(self, module: str, extra: str, install: str | None = None) -> None:
         self.module = module
         self.extra = extra
+        # ``install``: the commands, where the extra alone does not install the module
+        self.install = install or f"pip install 'dominfer[{extra}]'"
         super().__init__(
-            f"{module!r} is needed for this and is not installed; "
-            f"install it with: pip install 'dominfer[{extra}]'"
+            f"{module!r} is needed for this and is not installed; install it with: {self.install}"
         )
