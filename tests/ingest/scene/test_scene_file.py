@@ -88,6 +88,50 @@ def test_round_trips_through_both_writers(tmp_path: Path) -> None:
     assert again.scene_info() == info and again.fixed_poses() == made.fixed_poses()
 
 
+COLUMNS_YAML = (
+    SCENE_YAML
+    + """\
+lerobot_columns:
+  cube_a: {position: [0, 1, 2], quaternion: [3, 4, 5, 6]}
+  cube_b: {feature: observation.environment_state, position: [b_x, b_y, b_z], dirt: 3}
+  gripper: {position: [7, 8, 9], width: gripper_width}
+"""
+)
+
+
+def test_the_lerobot_columns_read_and_round_trip(tmp_path: Path) -> None:
+    scene = read_scene(_write(tmp_path, COLUMNS_YAML))
+    assert dict(scene.lerobot_columns["cube_a"]) == {
+        "position": (0, 1, 2),
+        "quaternion": (3, 4, 5, 6),
+    }
+    assert scene.lerobot_columns["cube_b"]["feature"] == "observation.environment_state"
+    assert scene.lerobot_columns["cube_b"]["dirt"] == 3
+    assert scene.lerobot_columns["gripper"]["width"] == "gripper_width"
+    for name in ("again.yaml", "again.json"):
+        assert read_scene(write_scene(scene, tmp_path / name)).lerobot_columns == (
+            scene.lerobot_columns
+        )
+    assert not read_scene(_write(tmp_path, SCENE_YAML, "plain.yaml")).lerobot_columns
+
+
+@pytest.mark.parametrize(
+    ("columns", "message"),
+    [
+        ("  cube_c: {position: [0, 1, 2]}\n", "cube_c: not an object of the scene"),
+        ("  cube_a: {quaternion: [3, 4, 5, 6]}\n", "needs 'position'"),
+        ("  cube_a: {position: [0, 1]}\n", "position takes 3 column"),
+        ("  cube_a: {position: [0, 1, 2], spin: 3}\n", "unknown key"),
+        ("  cube_a: {position: [0, 1, -2]}\n", "an index"),
+    ],
+)
+def test_bad_lerobot_columns_say_where(tmp_path: Path, columns: str, message: str) -> None:
+    path = _write(tmp_path, SCENE_YAML + "lerobot_columns:\n" + columns)
+    with pytest.raises(IngestError, match=message) as caught:
+        read_scene(path)
+    assert "lerobot_columns" in str(caught.value)
+
+
 def test_the_json_of_older_ingest_scene_files_still_reads(tmp_path: Path) -> None:
     old = {
         "objects": [

@@ -31,6 +31,13 @@ scene.yaml (YAML, or the same keys as JSON in a ``.json`` file)::
     world:                           # markers fixed on the table: the world frame
       - {id: 0, size: 0.08, position: [0.45, 0.25, 0.0], rpy_deg: [0, 0, 0]}
     # and, on an object, `markers: [{id: 10, size: 0.032, position: [0, 0, 0.02]}, …]`
+    # for `dataset build --from-lerobot` only (see dominfer.datasets.lerobot_import): where each
+    # object's pose is in a LeRobot dataset's vectors, by column index or by the column's name
+    lerobot_columns:
+      block0: {position: [0, 1, 2], quaternion: [3, 4, 5, 6]}         # of observation.state
+      mug: {feature: observation.environment_state, position: [x, y, z]}  # no turn: identity
+      gripper: {position: [14, 15, 16], quaternion: [17, 18, 19, 20], width: 21}
+      # a property (temperature, dirt, ink, label) of an object by its column: `dirt: 22`
 
 A pose is ``{position: [x, y, z], quaternion: [x, y, z, w]}``, ``rpy_deg: [roll, pitch, yaw]``
 instead of the quaternion, or a 4×4 matrix as 16 numbers. It places the object in the world
@@ -49,8 +56,9 @@ from __future__ import annotations
 
 import json
 from collections.abc import Mapping
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -67,6 +75,7 @@ from dominfer.ingest.scene.config_files import (
     read_pose,
 )
 from dominfer.log_format import SceneInfo, SceneObject, as_pose
+from dominfer.logic.decision import property_names
 from dominfer.logic.geometry import Pose, Vec3
 
 FORMAT_VERSION = 1
@@ -74,7 +83,10 @@ FORMAT_VERSION = 1
 DEFAULT_DICTIONARY = "DICT_4X4_50"
 IDENTITY: Pose = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0))
 
-_TOP_KEYS = {"format_version", "task", "seed", "objects", "dictionary", "world"}
+_TOP_KEYS = {"format_version", "task", "seed", "objects", "dictionary", "world", "lerobot_columns"}
+# The keys of a lerobot_columns entry beside one per property (property_names(), plugins'
+# included): the vector it reads, the pose's columns, the gripper's opening.
+COLUMN_KEYS = frozenset({"feature", "position", "quaternion", "width"})
 _OBJECT_KEYS = {"name", "type", "size", "mesh", "color", "fixture", "pose", "markers"}
 
 
@@ -149,6 +161,8 @@ class SceneFile:
     dictionary: str = DEFAULT_DICTIONARY
     world: tuple[Marker, ...] = ()
     source: str = "scene file"
+    # object (or "gripper") → where its pose is in a LeRobot dataset's vectors (module docstring)
+    lerobot_columns: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         objects, world = tuple(self.objects), tuple(self.world)
@@ -157,6 +171,8 @@ class SceneFile:
         names = [o.name for o in objects]
         if len(set(names)) != len(names):
             raise IngestError(f"{self.source}: an object name is listed twice: {names}")
+        columns = _columns(self.lerobot_columns, f"{self.source}: lerobot_columns", names)
+        object.__setattr__(self, "lerobot_columns", columns)
         seen: dict[int, str] = {}
         for owner, marker in [("world", m) for m in world] + [
             (o.name, m) for o in objects for m in o.markers
@@ -255,6 +271,11 @@ class SceneFile:
                 item["markers"] = [_marker_dict(m) for m in o.markers]
             objects.append(item)
         data["objects"] = objects
+        if self.lerobot_columns:
+            data["lerobot_columns"] = {
+                name: {k: list(v) if isinstance(v, tuple) else v for k, v in spec.items()}
+                for name, spec in self.lerobot_columns.items()
+            }
         return data
 
     def to_json(self) -> str:
@@ -290,7 +311,55 @@ class SceneFile:
             if o.markers:
                 lines.append("    markers:")
                 lines.extend(f"      - {marker_line(m)}" for m in o.markers)
+        if self.lerobot_columns:
+            lines.append("lerobot_columns:")
+            for name, spec in self.lerobot_columns.items():
+                items = ", ".join(f"{k}: {_flow(v)}" for k, v in spec.items())
+                lines.append(f"  {name}: {{{items}}}")
         return "\n".join(lines) + "\n"
+
+
+def _flow(value: Any) -> str:
+    """A column spec's value as YAML flow: a name, an index or a list of them."""
+    if isinstance(value, list | tuple):
+        return "[" + ", ".join(str(v) for v in value) + "]"
+    return str(value)
+
+
+def _columns(value: object, where: str, names: list[str]) -> Mapping[str, Mapping[str, Any]]:
+    """The ``lerobot_columns`` map, checked for its shape (the LeRobot import checks the
+    columns against the dataset it reads), read-only."""
+    data = expect_map(dict(value) if isinstance(value, Mapping) else value, where) if value else {}
+    out: dict[str, Mapping[str, Any]] = {}
+    for name, raw in data.items():
+        here = f"{where}: {name}"
+        if name not in names and name != "gripper":
+            known = ", ".join([*names, "gripper"])
+            raise IngestError(f"{here}: not an object of the scene (objects: {known})")
+        spec = expect_map(dict(raw) if isinstance(raw, Mapping) else raw, here)
+        check_keys(spec, {*COLUMN_KEYS, *property_names()}, here)
+        if "position" not in spec:
+            raise IngestError(f"{here}: needs 'position', the columns of x, y and z")
+        checked: dict[str, Any] = {}
+        for key, item in spec.items():
+            if key == "feature":
+                if not isinstance(item, str) or not item:
+                    raise IngestError(f"{here}: feature must name a feature, got {item!r}")
+                checked[key] = item
+                continue
+            size = {"position": 3, "quaternion": 4}.get(key)
+            items = item if size is not None else [item]
+            if not isinstance(items, list | tuple) or len(items) != (size or 1):
+                raise IngestError(f"{here}: {key} takes {size or 1} column(s), got {item!r}")
+            for column in items:
+                bad = isinstance(column, bool) or not isinstance(column, int | str)
+                if bad or (isinstance(column, int) and column < 0):
+                    raise IngestError(
+                        f"{here}: {key}: a column is an index (0, 1, …) or a name, got {column!r}"
+                    )
+            checked[key] = tuple(items) if size is not None else item
+        out[str(name)] = MappingProxyType(checked)
+    return MappingProxyType(out)
 
 
 def _marker_dict(m: Marker) -> dict[str, Any]:
@@ -355,7 +424,8 @@ def read_scene(
     seed = data.get("seed")
     if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int)):
         raise IngestError(f"{where}: seed must be a whole number, got {seed!r}")
-    return SceneFile(objects, task, seed, dictionary, world, where)
+    columns = data.get("lerobot_columns") or {}
+    return SceneFile(objects, task, seed, dictionary, world, where, columns)
 
 
 def _marker(value: object, where: str) -> Marker:
