@@ -1,14 +1,17 @@
 #!/usr/bin/env bash
 # Set up everything dominfer needs on a fresh Debian machine: missing apt packages, a virtual
 # environment in .venv, the CPU build of torch (first, so nothing pulls a CUDA build), then
-# dominfer itself in editable mode with its dev tools. Re-running it when all is in place takes
-# about a second: it checks a stamp of pyproject.toml and this script.
+# dominfer itself in editable mode with its dev tools, and lerobot without its dependencies.
+# Re-running it when all is in place takes about a second: it checks a stamp of pyproject.toml
+# and this script (which holds every pin it installs).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 VENV=${VENV:-.venv}
 PYTHON=${PYTHON:-python3}
 TORCH_SPEC="torch==2.13.0"
+LEROBOT_SPEC="lerobot==0.4.4"          # the same pins as dominfer.datasets.lerobot_compat
+TORCHVISION_SPEC="torchvision==0.28.0"
 STAMP="$VENV/.dominfer-setup"
 
 log() { printf '[setup] %s\n' "$*" >&2; }
@@ -48,5 +51,11 @@ log "installing $TORCH_SPEC (CPU build) first"
 "${pip[@]}" install "${torch_args[@]}" "$TORCH_SPEC"
 log "installing dominfer (editable) with its dev tools"
 "${pip[@]}" install -e ".[dev]"
+# lerobot, to load dataset exports with its own LeRobotDataset (the dev extra brings what it
+# imports): its pins (torch<2.11, rerun-sdk<0.27) would replace dominfer's torch and rerun, so it
+# goes in without its dependencies, with the torchvision of torch 2.13, whose CUDA operators
+# dominfer.datasets.lerobot_compat lets it do without. About 8 s.
+log "installing $LEROBOT_SPEC and $TORCHVISION_SPEC without their dependencies"
+"${pip[@]}" install --no-deps "$LEROBOT_SPEC" "$TORCHVISION_SPEC"
 echo "$want" > "$STAMP"
 log "done: $VENV"
