@@ -128,3 +128,34 @@ def test_errors_exit_1_with_a_message(tmp_path: Path) -> None:
     assert code == 2
     code, out = run("generate", "x", "--objects", "2")
     assert code == 2 and "--task" in out  # required
+
+
+def test_export_writes_a_lerobot_dataset_once_and_build_reads_it_back(
+    root: Path, tmp_path: Path
+) -> None:
+    out = tmp_path / "lerobot"
+    code, text = run("export", "cli@1.0.0", "--format", "lerobot", "--out", out, "--root", root)
+    assert code == 0, text
+    assert f"cli@1.0.0 → {out} (LeRobot v3.0)" in text
+    assert "2 episodes" in text and "at 30 fps, 2 tasks, 4 object slots" in text  # 2 and 3 blocks
+    info = (out / "meta" / "info.json").read_text()
+    code, text = run("export", "cli@1.0.0", "--format", "lerobot", "--out", out, "--root", root)
+    assert code == 0 and "left as it is" in text
+    assert (out / "meta" / "info.json").read_text() == info
+    code, text = run(
+        "export", "cli@1.0.0", "--format", "lerobot", "--out", out, "--root", root, "--fps", "10"
+    )
+    assert code == 1 and "holds something else" in text
+    code, text = run("export", "cli", "--format", "rlds", "--out", tmp_path / "x", "--root", root)
+    assert code == 2 and "unknown format 'rlds'" in text
+    code, text = run("build", "back", "--from-lerobot", out, "--root", tmp_path / "ds")
+    assert code == 0, text
+    assert "back@1.0.0: 2 episodes" in text and "labelled 2" in text
+
+
+def test_build_takes_logs_or_a_lerobot_dataset(root: Path, tmp_path: Path) -> None:
+    code, text = run("build", "x", "--root", tmp_path)
+    assert code == 2 and "--from-lerobot" in text
+    logs = root / "cli" / "1.0.0" / "logs"
+    code, text = run("build", "x", "--from", logs, "--from-lerobot", tmp_path, "--root", tmp_path)
+    assert code == 2

@@ -1,4 +1,4 @@
-"""``dominfer dataset``: build, generate, verify, list, show and diff versioned datasets."""
+"""``dominfer dataset``: build, generate, verify, list, show, diff and export versioned datasets."""
 
 from __future__ import annotations
 
@@ -13,14 +13,17 @@ from dominfer.cli.list_options import ListAlias, accepting, whole_number
 from dominfer.cli.options import EXECUTOR, RAY_ADDRESS, executor_config
 from dominfer.cli.output import failure, print_error, reports_errors
 from dominfer.cli.scene_option import FRAME_NAME, GRIPPER_FRAME, POSE_TOPIC, SCENE, log_reader
+from dominfer.errors import DominferError
 
 if TYPE_CHECKING:
     from dominfer.datasets.build import BuildResult
+    from dominfer.ingest.scene.scene_file import SceneFile
 
 app = typer.Typer(
     help=(
         "Versioned datasets: <root>/<name>/<version>/ with manifest.json, Parquet tables "
-        "(episodes, transitions, atoms, poses, problems, labels) and the logs."
+        "(episodes, transitions, atoms, poses, properties, problems, labels) and the logs; "
+        "exported to and built from LeRobot v3.0 datasets."
     ),
     no_args_is_help=True,
 )
@@ -55,6 +58,19 @@ def _run_with_progress(label: str, run: Any) -> BuildResult:
 
         result: BuildResult = run(advance)
     return result
+
+
+def _scene_file(path: Path | None) -> SceneFile | None:
+    """The scene file at ``path`` (None without one); one that does not read is a usage error
+    naming ``--scene``."""
+    from dominfer.ingest.scene.scene_file import read_scene
+
+    if path is None:
+        return None
+    try:
+        return read_scene(path)
+    except DominferError as exc:
+        raise typer.BadParameter(str(exc), param_hint="--scene") from None
 
 
 def _report(result: BuildResult) -> None:
@@ -127,7 +143,21 @@ def generate(
 def build_(
     name: str = typer.Argument(..., help="Dataset name."),
     sources: list[Path] = typer.Option(
-        ..., "--from", help="MCAP logs or folders of them (repeat --from for several)."
+        [], "--from", help="MCAP logs or folders of them (repeat --from for several)."
+    ),
+    lerobot: Path | None = typer.Option(
+        None,
+        "--from-lerobot",
+        help=(
+            "A LeRobot v3.0 dataset folder instead of logs: each episode becomes a log. A "
+            "dominfer export says which columns hold which object; any other dataset needs "
+            "--scene with the key lerobot_columns."
+        ),
+    ),
+    action_labels: bool = typer.Option(
+        True,
+        "--action-labels/--segment",
+        help="--from-lerobot: keep an export's action labels, or segment every episode anew.",
     ),
     version: str | None = typer.Option(
         None, "--version", help="Version to write (default: 1.0.0, or the next minor)."
@@ -144,17 +174,43 @@ def build_(
     frame_name: list[str] = FRAME_NAME,
     gripper_frame: str | None = GRIPPER_FRAME,
 ) -> None:
-    """Turn existing logs (simulated or human, labelled or not) into a dataset version.
+    """Turn existing logs (simulated or human, labelled or not), or the episodes of a LeRobot
+    dataset, into a dataset version.
 
     Logs whose scene names no known task and seed are kept, flagged unlabelled; a log that fails
     to ingest is reported, skipped and recorded in the manifest.
+
+    Example (a LeRobot dataset that `dataset export` wrote):
+
+      dominfer dataset build again --from-lerobot out/lerobot
     """
     from dominfer.datasets.build import BuildConfig, build
     from dominfer.ingest.pipeline import IngestConfig
 
+    if bool(sources) == (lerobot is not None):
+        raise typer.BadParameter("give logs with --from, or one --from-lerobot folder")
+    ex = executor_config(executor, workers, ray_address)
+    if lerobot is not None:
+        from dominfer.datasets.lerobot_import import LeRobotImportConfig, build_from_lerobot
+
+        imported = LeRobotImportConfig(_scene_file(scene), action_labels)
+        result = _run_with_progress(
+            "building",
+            lambda advance: build_from_lerobot(
+                root,
+                name,
+                lerobot,
+                imported,
+                BuildConfig(labels=labels),
+                version=version,
+                executor=ex,
+                progress=advance,
+            ),
+        )
+        _report(result)
+        return
     reader = log_reader(scene, pose_topic, frame_name, gripper_frame)
     config = BuildConfig(labels=labels, ingest=IngestConfig(reader=reader))
-    ex = executor_config(executor, workers, ray_address)
     result = _run_with_progress(
         "building",
         lambda advance: build(
@@ -162,6 +218,49 @@ def build_(
         ),
     )
     _report(result)
+
+
+@app.command("export")
+@reports_errors
+def export(
+    ref: str = typer.Argument(..., help="NAME (latest version) or NAME@VERSION."),
+    fmt: str = typer.Option(..., "--format", help="The format to write: lerobot (LeRobot v3.0)."),
+    out: Path = typer.Option(..., "--out", "-o", help="The folder to write (must not exist)."),
+    root: Path = typer.Option(Path("datasets"), "--root", help=ROOT_HELP),
+    fps: int | None = typer.Option(
+        None, "--fps", min=1, help="Frames per second (default: the version's own pose rate)."
+    ),
+) -> None:
+    """Write a version's episodes as a dataset that robot-learning tools open.
+
+    LeRobot v3.0 (lerobot's LeRobotDataset, Rerun): per frame every object's pose, the
+    gripper's pose and opening (observation.state), where each object was seen
+    (observation.object_mask), the objects' properties, the next frame's gripper command
+    (action) and the action segment under way; per episode the goal as a sentence and
+    dominfer's labels. The same version gives the same bytes; an existing folder is left alone.
+
+    Example:
+
+      dominfer dataset export small@1.0.0 --format lerobot --out out/small-lerobot
+    """
+    from dominfer.datasets.lerobot_export import LeRobotExportConfig, export_lerobot
+
+    formats = ("lerobot",)
+    if fmt not in formats:
+        raise typer.BadParameter(f"unknown format {fmt!r} (known: {', '.join(formats)})")
+    done = export_lerobot(root, ref, out, LeRobotExportConfig(fps=fps))
+    info = done.info
+    if done.reused:
+        typer.echo(f"{done.path} holds this export of {info.dataset} already; left as it is")
+    else:
+        typer.echo(f"{info.dataset} → {done.path} (LeRobot v3.0)")
+    typer.echo(
+        f"  {done.episodes} episodes, {done.frames} frames at {done.fps} fps, "
+        f"{len(done.tasks)} tasks, {info.layout.slots} object slots"
+    )
+    for i in info.episodes_left_out:
+        typer.echo(f"  left out episode {i}: it has no poses")
+    typer.echo(f"  fingerprint: {info.fingerprint}")
 
 
 @app.command("verify")
