@@ -145,7 +145,7 @@ def test_export_writes_a_lerobot_dataset_once_and_build_reads_it_back(
     code, text = run(
         "export", "cli@1.0.0", "--format", "lerobot", "--out", out, "--root", root, "--fps", "10"
     )
-    assert code == 1 and "holds something else" in text
+    assert code == 1 and "holds an export with other settings" in text
     code, text = run("export", "cli", "--format", "rlds", "--out", tmp_path / "x", "--root", root)
     assert code == 2 and "unknown format 'rlds'" in text
     code, text = run("build", "back", "--from-lerobot", out, "--root", tmp_path / "ds")

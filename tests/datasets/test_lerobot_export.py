@@ -98,7 +98,7 @@ def test_exported_twice_gives_the_same_bytes_and_an_export_is_never_overwritten(
     before = _files(again.path)
     same = export_lerobot(tiny_root, "tiny", again.path)  # the same version and config
     assert same.reused and same.tasks == again.tasks and _files(again.path) == before
-    with pytest.raises(DatasetError, match="holds something else"):
+    with pytest.raises(DatasetError, match="holds an export with other settings"):
         export_lerobot(tiny_root, "tiny", again.path, LeRobotExportConfig(fps=10))
     (tmp_path / "other").mkdir()
     with pytest.raises(DatasetError, match="holds something else"):
@@ -268,3 +268,31 @@ def test_rerun_opens_the_export(tiny_lerobot: LeRobotExport, tmp_path: Path) -> 
     data = pl.read_parquet(tiny_lerobot.path / "data/chunk-000/file-000.parquet")
     want = data.filter((pl.col("episode_index") == 2) & (pl.col("frame_index") == 5))[STATE][0]
     np.testing.assert_allclose(batch.column("Scalars:scalars")[frame].as_py(), want.to_list())
+
+
+def test_frames_fill_files_and_chunks_that_lerobot_finds(
+    lerobot_home: Path,
+    tiny_root: Path,
+    tiny_lerobot: LeRobotExport,
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    from dominfer.datasets import lerobot_export
+    from dominfer.datasets.lerobot_compat import open_lerobot
+
+    monkeypatch.setattr(lerobot_export, "_MB", 50_000)  # a "megabyte" of 50 kB: ~170 frames
+    config = LeRobotExportConfig(data_files_size_in_mb=1, chunks_size=2)
+    split = export_lerobot(tiny_root, "tiny@1.0.0", tmp_path / "split", config)
+    assert sorted(p.relative_to(split.path).as_posix() for p in split.path.glob("data/*/*")) == [
+        "data/chunk-000/file-000.parquet",  # episode 0: 107 frames; 0 and 1 would not fit
+        "data/chunk-000/file-001.parquet",  # episode 1
+        "data/chunk-001/file-000.parquet",  # episodes 2 and 3: 369 and 363 frames, one each
+        "data/chunk-001/file-001.parquet",
+    ]
+    loaded = open_lerobot(split.path)
+    whole = open_lerobot(tiny_lerobot.path)
+    assert len(loaded) == len(whole) == split.frames
+    for index in (0, 106, 107, 600, split.frames - 1):
+        assert int(loaded[index]["episode_index"]) == int(whole[index]["episode_index"])
+        assert (loaded[index][STATE] == whole[index][STATE]).all()
+    assert loaded.meta.episodes[3]["data/chunk_index"] == 1

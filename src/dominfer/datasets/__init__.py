@@ -19,14 +19,19 @@ The API, the contract that training code relies on:
     (:mod:`~dominfer.datasets.labels`); the jobs run on :mod:`dominfer.executor`.
 ``build(root, name, logs, BuildConfig())``
     the same from existing MCAP logs.
+``export_lerobot(root, "name@1.0.0", out)`` / ``build_from_lerobot(root, name, folder)``
+    the version as a LeRobot v3.0 dataset, and a version from one
+    (:mod:`~dominfer.datasets.lerobot_export`, :mod:`~dominfer.datasets.lerobot_import`; the
+    layout is :mod:`~dominfer.datasets.lerobot_format`, lerobot's own loader
+    :mod:`~dominfer.datasets.lerobot_compat`).
 ``load_training_view(root, "name@1.0.0", split="task:stacking:train")``
     the labelled problems of a split as PyTorch Geometric graph pairs with ``y_p``/``y_a``
     (:mod:`~dominfer.datasets.training`); the graphs and their feature layout are
     :mod:`dominfer.datasets.graphs` (``scene_graph``, ``problem_graphs``, ``FeatureLayout``),
     the splits :mod:`dominfer.datasets.splits` (``Split``, ``leave_one_task_out``).
 
-``generate``, ``build`` and ``load_training_view`` are imported on first use: opening a
-dataset needs neither the simulator nor torch.
+``generate``, ``build``, ``build_from_lerobot``, ``export_lerobot`` and ``load_training_view``
+are imported on first use: opening a dataset needs neither the simulator nor torch.
 """
 
 from __future__ import annotations
@@ -40,6 +45,8 @@ from dominfer.datasets.store import VerifyReport, verify
 
 if TYPE_CHECKING:
     from dominfer.datasets.build import BuildConfig, BuildResult, GenerateConfig, build, generate
+    from dominfer.datasets.lerobot_export import export_lerobot
+    from dominfer.datasets.lerobot_import import build_from_lerobot
     from dominfer.datasets.training import load_training_view
     from dominfer.executor import ExecutorConfig
 
@@ -53,6 +60,8 @@ __all__ = [
     "Split",
     "VerifyReport",
     "build",
+    "build_from_lerobot",
+    "export_lerobot",
     "generate",
     "leave_one_task_out",
     "load_training_view",
@@ -65,6 +74,8 @@ _LAZY = {
     "GenerateConfig": "dominfer.datasets.build",
     "build": "dominfer.datasets.build",
     "generate": "dominfer.datasets.build",
+    "build_from_lerobot": "dominfer.datasets.lerobot_import",
+    "export_lerobot": "dominfer.datasets.lerobot_export",
     "ExecutorConfig": "dominfer.executor",
     "load_training_view": "dominfer.datasets.training",
 }

@@ -72,6 +72,7 @@ from dominfer.logic.registry import registry
 
 QUANTILES = (0.01, 0.10, 0.50, 0.90, 0.99)
 """The quantiles of ``stats.json`` (LeRobot's ``q01 … q99``), computed exactly."""
+_MB = 1_000_000  # bytes in a megabyte of data_files_size_in_mb
 _PARQUET: dict[str, Any] = {"compression": "snappy", "statistics": True, "row_group_size": 65536}
 """Fixed Parquet writer settings: the same frames give the same bytes."""
 
@@ -185,9 +186,9 @@ def export_lerobot(
     return LeRobotExport(target, info, len(made), frames, fps, tasks, reused=False)
 
 
-def _exists_error(target: Path) -> DatasetError:
+def _exists_error(target: Path, what: str = "something else than this export") -> DatasetError:
     return DatasetError(
-        "the folder exists and holds something else than this export",
+        f"the folder exists and holds {what}",
         file=target,
         hint="remove it or choose another --out; an export is never written over",
     )
@@ -200,8 +201,12 @@ def _existing(target: Path, info: ExportInfo) -> LeRobotExport:
         found = ExportInfo.from_dict(data["dominfer"], target / INFO_PATH)
     except (OSError, ValueError, KeyError, TypeError, DatasetError):
         raise _exists_error(target) from None
+    if found.fingerprint != info.fingerprint:
+        raise _exists_error(target, f"an export of another version ({found.dataset})")
+    if found.config != info.config:
+        raise _exists_error(target, f"an export with other settings ({dict(found.config)})")
     if found != info:
-        raise _exists_error(target)
+        raise _exists_error(target, f"an export by dominfer {found.dominfer_version}")
     tasks = pl.read_parquet(target / TASKS_PATH).sort("task_index").get_column("task")
     return LeRobotExport(
         target,
@@ -390,7 +395,7 @@ def _write(
         for f in features.values()
         if f["dtype"] != "string"
     )
-    limit = cfg.data_files_size_in_mb * 1_000_000
+    limit = cfg.data_files_size_in_mb * _MB
     files: list[list[int]] = [[]]  # episode numbers per data file
     size = 0
     for e, ep in enumerate(episodes):

@@ -226,7 +226,9 @@ def test_the_readme_example_reads(tmp_path: Path) -> None:
     import re
 
     readme = (Path(__file__).resolve().parents[3] / "README.md").read_text()
-    (example,) = re.findall(r"^```yaml\n(.*?)^```", readme, re.S | re.M)
+    example, lerobot = re.findall(r"^```yaml\n(.*?)^```", readme, re.S | re.M)
+    columns = read_scene(_write(tmp_path, lerobot, "lerobot.yaml")).lerobot_columns
+    assert set(columns) == {"block0", "block1", "gripper"} and columns["gripper"]["width"] == 14
     (tmp_path / "meshes").mkdir()
     box = ["v 0 0 0", "v .08 0 0", "v .08 .08 0", "v 0 .08 0"]
     box += ["v 0 0 .1", "v .08 0 .1", "v .08 .08 .1", "v 0 .08 .1"]
