@@ -159,7 +159,7 @@ def test_a_corrupt_log_is_an_error_and_leaves_the_old_recording(
 
 
 def test_a_missing_log_is_a_viz_error(tmp_path: Path) -> None:
-    with pytest.raises(VizError, match=r"missing\.mcap: no such log file"):
+    with pytest.raises(VizError, match=r"missing\.mcap: no such log"):
         write_log_recording(tmp_path / "missing.mcap", tmp_path / "x.rrd")
     assert list(tmp_path.iterdir()) == []
 

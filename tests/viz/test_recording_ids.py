@@ -59,9 +59,23 @@ def test_convert_arguments_and_bad_input(tmp_path: Path) -> None:
     ]
     with pytest.raises(VizError, match="recording_id"):
         RecordingIds("a", " ")
-    with pytest.raises(VizError, match=r"nope\.mcap: cannot read the log"):
+    with pytest.raises(VizError, match=r"nope\.mcap: no such log"):
         recording_ids(tmp_path / "nope.mcap")
-    text = tmp_path / "text.mcap"
-    text.write_text("hello")
-    with pytest.raises(VizError, match=r"text\.mcap: not an MCAP file"):
-        recording_ids(text)
+
+
+def test_a_log_in_another_container_is_named_by_its_files(tmp_path: Path) -> None:
+    bag = tmp_path / "a.bag"
+    bag.write_bytes(b"#ROSBAG V2.0\n" + bytes(range(200)))
+    ids = recording_ids(bag)
+    assert ids.application_id == "dominfer" and ids.recording_id.startswith("log-")
+    folder = tmp_path / "rosbag2"
+    folder.mkdir()
+    (folder / "metadata.yaml").write_text("rosbag2_bagfile_information: {}\n")
+    (folder / "x_0.db3").write_bytes(b"SQLite format 3\x00" + bytes(100))
+    first = recording_ids(folder)
+    assert first.recording_id.startswith("log-") and first == recording_ids(folder)
+    (folder / "x_0.db3").write_bytes(b"SQLite format 3\x00" + bytes(101))
+    assert recording_ids(folder) != first
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(VizError, match="the log folder is empty"):
+        recording_ids(tmp_path / "empty")

@@ -11,7 +11,7 @@ import pybullet as pb
 import pytest
 
 from dominfer.errors import VizError
-from dominfer.ingest import IngestResult
+from dominfer.ingest import IngestConfig, IngestResult
 from dominfer.log_format import GRIPPER_FRAME, JointState, SceneInfo, SceneObject
 from dominfer.log_writer import LogWriter
 from dominfer.viz.log_recording import LOG_TIMELINE, object_entity
@@ -195,3 +195,29 @@ def test_rerun_s_own_import_draws_the_arm_too(stacking_log: Path, tmp_path: Path
     assert imported == LINKS
     children = {r["child"] for r in _rows(rrd, "/tf")}
     assert {f"panda_link{i}" for i in range(1, 8)} <= children
+
+
+def test_a_robot_s_ros1_bag_is_drawn_with_the_urdf_given(tmp_path: Path) -> None:
+    """viz reads every container ingest reads: the same log as a ROS 1 bag, with a scene file."""
+    from dominfer.ingest import read_log
+    from dominfer.ingest.scene.scene_file import SceneFile, write_scene
+    from tests.ingest.read.bags import content_of, write_container
+
+    joints = ("shoulder", "elbow")
+    log = read_log(_bag(tmp_path / "bag.mcap", joints))
+    (bag,) = write_container(content_of(log, joints=log.joints), "ros1-bag", tmp_path / "arm.bag")
+    scene = write_scene(SceneFile.from_info(log.scene, {}), tmp_path / "scene.yaml")
+    config = VizConfig(urdf=_urdf(tmp_path / "arm.urdf", joints), ingest=_with_scene(scene))
+    made = write_log_recording(bag, tmp_path / "arm.rrd", config)
+    assert made.ids.recording_id.startswith("log-")
+    assert (made.summary.robot, made.summary.robot_joints) == ("arm", 2)
+    rows = _rows(read_rrd(made.path), "/world/arm/joints/elbow")
+    assert len({r["quat"] for r in rows}) == 10  # it turns, from the bag's joint states
+    with pytest.raises(VizError, match="reads MCAP files only"):
+        write_log_recording(bag, tmp_path / "both.rrd", config, with_import=True)
+
+
+def _with_scene(scene: Path) -> IngestConfig:
+    from dominfer.ingest.scene.scene_file import read_scene, reader_config
+
+    return IngestConfig(reader=reader_config(read_scene(scene)))

@@ -27,7 +27,7 @@ from dominfer.ingest.pipeline import IngestConfig, IngestResult, ingest
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.viz.blueprint import log_blueprint, overlay_blueprint
 from dominfer.viz.log_recording import LogSummary, log_ingested
-from dominfer.viz.recording_ids import RecordingIds, recording_ids
+from dominfer.viz.recording_ids import RecordingIds, is_mcap, recording_ids
 from dominfer.viz.rerun_tool import convert_mcap, merge_rrds
 from dominfer.viz.robot import robot_model
 
@@ -127,9 +127,22 @@ def _stream_to(out: Path, ids: RecordingIds, blueprint: Any) -> Iterator[Any]:
 def _ingest(log: Path, config: VizConfig, progress: Progress | None) -> IngestResult:
     if progress:
         progress(f"ingesting {log.name}")
-    if not log.is_file():
-        raise VizError("no such log file", log)
+    if not log.exists():
+        raise VizError("no such log", log)
     return ingest(log, config.ingest, Vocabulary.default())
+
+
+def _mcap_to_import(log: Path, with_import: bool) -> Path | None:
+    """The log for Rerun's own importer, which reads MCAP files only."""
+    if not with_import:
+        return None
+    if log.is_dir() or not is_mcap(log):
+        raise VizError(
+            "Rerun's own importer reads MCAP files only, and this log is in another container",
+            log,
+            "leave out --with-import",
+        )
+    return log
 
 
 def write_log_recording(
@@ -156,7 +169,7 @@ def write_log_recording(
     predicates = sorted({a.predicate for a in result.series.changed_atoms()})
     if progress:
         progress(f"writing {Path(out).name}")
-    extra = path if with_import else None
+    extra = _mcap_to_import(path, with_import)
     with robot_model(result.log, cfg.urdf) as robot:
         packages = None if robot is None else robot.packages
         blueprint = log_blueprint(predicates)
@@ -186,8 +199,8 @@ def write_overlay(
 
     cfg = config or VizConfig()
     path = Path(log)
-    if not path.is_file():
-        raise VizError("no such log file", path)
+    if not path.exists():
+        raise VizError("no such log", path)
     ids = recording_ids(path)
     value = read_report(report)
     validations = len(value.validation or ())
@@ -201,7 +214,7 @@ def write_overlay(
         predicates = sorted({a.predicate for a in result.series.changed_atoms()})
     if progress:
         progress(f"writing {Path(out).name}")
-    extra = path if with_import else None
+    extra = _mcap_to_import(path, with_import)
     blueprint = overlay_blueprint(predicates, validations)
     with recording_file(out, ids, blueprint, rerun_import=extra) as rec:
         summary = log_overlay(rec, value, cfg, progress, result)

@@ -9,6 +9,10 @@ the viewer (and ``rerun rrd merge``) shows them as one recording:
 - **recording id**: the ``recording_id`` of that record when the recorder set one, else
   ``mcap-`` followed by the first 32 hex digits of the SHA-256 of the log file. The same bytes
   always give the same id, and any change to the file gives another.
+
+A log in another container (a ROS 1 bag, a rosbag2 folder, a bare ``.db3`` file), which Rerun's
+importer does not read, gets :data:`DEFAULT_APPLICATION_ID` and ``log-`` followed by the digits
+of the SHA-256 of its files' contents (a folder's files in the order of their names).
 """
 
 from __future__ import annotations
@@ -59,17 +63,33 @@ def file_sha256(path: str | Path) -> str:
     return digest.hexdigest()
 
 
-def recording_ids(log: str | Path) -> RecordingIds:
-    """The ids of every Rerun recording made from the MCAP file ``log`` (see the module text).
+def is_mcap(path: Path) -> bool:
+    """True when the file at ``path`` starts with MCAP's magic."""
+    try:
+        with path.open("rb") as f:
+            return f.read(len(_MCAP_MAGIC)) == _MCAP_MAGIC
+    except OSError as exc:
+        raise VizError(f"cannot read the log: {exc.strerror}", path) from None
 
-    VizError when ``log`` cannot be read or is not an MCAP file.
+
+def recording_ids(log: str | Path) -> RecordingIds:
+    """The ids of every Rerun recording made from the log ``log`` (see the module text).
+
+    VizError when ``log`` cannot be read.
     """
-    sha = file_sha256(log)
-    with Path(log).open("rb") as f:
-        head = f.read(len(_MCAP_MAGIC))
-    if head != _MCAP_MAGIC:
-        raise VizError(f"not an MCAP file: it starts with {head!r}", log)
-    record = _recording_metadata(Path(log))
+    path = Path(log)
+    if not path.exists():
+        raise VizError("no such log", path)
+    if path.is_dir() or not is_mcap(path):  # a bag, a rosbag2 folder, a .db3 file
+        files = sorted(p for p in path.rglob("*") if p.is_file()) if path.is_dir() else [path]
+        if not files:
+            raise VizError("the log folder is empty", path)
+        digest = hashlib.sha256()
+        for file in files:
+            digest.update(file_sha256(file).encode("ascii"))
+        return RecordingIds(DEFAULT_APPLICATION_ID, f"log-{digest.hexdigest()[:_HASH_DIGITS]}")
+    sha = file_sha256(path)
+    record = _recording_metadata(path)
     application = record.get("application_id") or DEFAULT_APPLICATION_ID
     recording = record.get("recording_id") or f"mcap-{sha[:_HASH_DIGITS]}"
     return RecordingIds(str(application), str(recording))
