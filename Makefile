@@ -21,7 +21,7 @@ typecheck:
 	$(BIN)/mypy
 
 pytest:
-	$(BIN)/pytest
+	$(BIN)/pytest --durations=30
 
 # Build the wheel, install it into a fresh environment and run dominfer from there (offline).
 wheel-smoke:
