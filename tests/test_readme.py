@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import re
 import shlex
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -14,6 +15,23 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"
 BLOCK = re.compile(r"^```(\w+)\n(.*?)^```", re.S | re.M)
+
+
+def _example_folders() -> set[Path]:
+    """The /tmp/dominfer-readme-… files and folders the README's examples write."""
+    found = re.findall(r"/tmp/dominfer-readme[\w.-]*", README.read_text())
+    return {Path(p) for p in found}
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _fresh_examples() -> None:
+    """The README's examples start from nothing, as a newcomer's do: what an earlier run (of
+    another dominfer, maybe) left in their folders would change what they print or refuse."""
+    for path in _example_folders():
+        if path.is_dir():
+            shutil.rmtree(path)
+        elif path.exists():
+            path.unlink()
 
 
 def _blocks(language: str) -> list[str]:
