@@ -1,5 +1,6 @@
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from dominfer.errors import PDDLError, PlannerError
@@ -45,3 +46,24 @@ def test_the_loops_names_are_reserved() -> None:
     text = domain_to_pddl(task("stacking").reference_domain()).replace("(clear", "(dominfer_x")
     with pytest.raises(PDDLError, match="reserved 'dominfer_'"):
         domain_from_pddl(text)
+
+
+def test_a_failed_run_says_where_it_stood() -> None:
+    """Every failure's detail names what happened: no plan from the start, or where replanning
+    gave up; a goal the executed plan missed."""
+    from dominfer.planning.execute import Reason, TampConfig, plan_and_execute
+    from dominfer.sim.skills import SkillRunner
+    from dominfer.sim.world import World
+
+    problem = sample_problem("stacking", 2, 0)
+    vocab = Vocabulary.default()
+    no_pick = (
+        task("stacking")
+        .reference_domain()
+        .restrict({"on", "on_table", "clear", "holding", "hand_empty"}, {"stack"})
+    )
+    with World(problem) as world:
+        runner = SkillRunner(world, np.random.default_rng(0))
+        outcome = plan_and_execute(no_pick, problem, runner, vocab, TampConfig())
+    assert outcome.reason is Reason.NO_PLAN and outcome.detail == "from the initial state"
+    assert outcome.describe() == "no plan: from the initial state"

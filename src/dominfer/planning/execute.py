@@ -179,10 +179,16 @@ def plan_and_execute(
     missing = unstated_goal(domain, problem)
     if missing:
         return outcome(Reason.GOAL_OUTSIDE_DOMAIN, str(sorted(missing)))
+
+    def progress() -> str:
+        """Where the run stood, in words, for the detail of a failure."""
+        done = f"after {len(executed)} executed step(s)"
+        return f"{done}; last failed {last_failed}" if last_failed else done
+
     for _attempt in range(config.max_replans + 1):
         remaining = deadline - time.perf_counter()
         if remaining <= 0:
-            return outcome(Reason.TIMEOUT)
+            return outcome(Reason.TIMEOUT, progress())
         here = symbolic(world.state(vocabulary), domain)
         blocked = forbidden.get(here, set())
         planning_domain = forbidding(domain, blocked) if blocked else domain
@@ -193,17 +199,22 @@ def plan_and_execute(
             PlannerConfig(timeout_s=max(0.05, min(config.planner_timeout_s, remaining))),
         )
         if result.status is PlanStatus.TIMEOUT:
-            return outcome(Reason.TIMEOUT, "task planner")
+            return outcome(Reason.TIMEOUT, f"task planner, {progress()}")
         if result.status is not PlanStatus.SOLVED or result.plan is None:
             if result.status is PlanStatus.UNSOLVABLE:
-                return outcome(Reason.NO_PLAN)
+                context = (
+                    "from the initial state"
+                    if not executed and not last_failed
+                    else (f"replanning {progress()}" if last_failed else progress())
+                )
+                return outcome(Reason.NO_PLAN, context)
             return outcome(Reason.PLANNER_ERROR, result.message[:200])
         found_plan = True
         failed = False
         for planned in result.plan:
             step = unsplit(planned)
             if time.perf_counter() > deadline:
-                return outcome(Reason.TIMEOUT)
+                return outcome(Reason.TIMEOUT, progress())
             if observer is not None:
                 observer.before_step(len(executed), step)
             before = world.snapshot()
@@ -228,9 +239,11 @@ def plan_and_execute(
             last = world.snapshot()
         if failed:
             continue
-        if problem.goal <= world.state(vocabulary):
+        reached = world.state(vocabulary)
+        if problem.goal <= reached:
             return outcome(Reason.SOLVED)
-        return outcome(Reason.GOAL_NOT_REACHED)
+        unmet = ", ".join(str(a) for a in sorted(problem.goal - reached))
+        return outcome(Reason.GOAL_NOT_REACHED, f"the plan ran, but {unmet} do(es) not hold")
     return outcome(Reason.REPLANS_SPENT, f"after {config.max_replans} replans; last {last_failed}")
 
 
