@@ -116,7 +116,7 @@ def test_infer_invents_a_left_out_predicate_from_a_goal_scene(demo: Path, tmp_pa
     report = InferenceReport.read(out / "report.json")
     kept = [c.name for c in report.invented if c.kept]
     assert kept and f"predicate:{kept[0]}" in report.omega
-    assert f"'{kept[0]}'" in (out / "invented.py").read_text()
+    assert f'"{kept[0]}"' in (out / "invented.py").read_text()
 
 
 def test_infer_invention_usage_errors(demo: Path, tmp_path: Path) -> None:

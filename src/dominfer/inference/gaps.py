@@ -208,7 +208,9 @@ def _step_gaps(
             )
         )
 
-    if not any(set(a.objects) & set(involved) for a in changed):
+    hidden = step.pre_unknown | step.post_unknown  # a change there may be what nobody saw
+    about = set(involved)
+    if not any(set(a.objects) & about for a in changed | hidden):
         gap(
             GapKind.UNCHANGED,
             f"no atom about {', '.join(involved) or 'anything'} changed: what the step did "
@@ -218,7 +220,7 @@ def _step_gaps(
         o
         for o in moved
         if not any(a.predicate in placing and a.objects[:1] == (o,) for a in post)
-        and not any(a.objects[:1] == (o,) for a in step.post_unknown)
+        and not any(o in a.objects for a in hidden)  # lost: its pose is the last one seen
     ]
     if unplaced:
         gap(

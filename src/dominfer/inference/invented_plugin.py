@@ -17,6 +17,7 @@ import keyword
 import re
 import textwrap
 from collections.abc import Sequence
+from pathlib import PurePath
 
 from dominfer.errors import InferenceError
 from dominfer.inference.grammar import Feature, InventedPredicate
@@ -69,7 +70,8 @@ def plugin_source(
         raise InferenceError("no invented predicates to write", hint="nothing was kept")
     plugin = name or plugin_name(task)
     check_name(plugin, "plugin")
-    shown = ", ".join(demos[:3]) + (" …" if len(demos) > 3 else "")
+    names = [PurePath(d).name for d in demos]
+    shown = ", ".join(names[:3]) + (" …" if len(names) > 3 else "")
     text = _HEADER.format(
         task=f" for {task}" if task else "",
         demos=f" from {shown}" if demos else "",

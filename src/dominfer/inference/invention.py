@@ -15,10 +15,12 @@ pre- and post-image of each step, the final state) every grounding of the role's
 example, labelled under one assumption, that the missing predicate is what the unexplained steps
 make true:
 
-- *positive* after an unexplained step, for its own arguments, and from then on until a step
-  involves one of those objects again (takes it as an argument or moves it);
+- *positive* after a step of the action (every one of its steps, also those whose change the
+  tracker hid), for its own arguments, and from then on until a step involves one of those
+  objects again (takes it as an argument or moves it);
 - *unknown* for those objects after such a step (whether it undid the predicate, nobody saw);
-- *negative* everywhere else, and before each unexplained step for its arguments.
+- *negative* everywhere else, and before each unexplained step for its arguments;
+- and unknown wherever the tracker had lost one of its objects (its pose is the last one seen).
 
 **Thresholds.** A literal bounds a feature around the positives' values; a side is bounded only
 where some negative lies beyond it (by more than a resolution: ``length_resolution``, 5 mm, or
@@ -180,7 +182,10 @@ def invent(
     scores: dict[Element, float] = {}
     for name in dict.fromkeys(g.name for g in gaps if g.name):  # gaps between steps name none
         action = vocabulary.action(name)
-        steps = {(g.demo, g.step) for g in gaps if g.name == name}
+        # every step of the action is an instance, also one whose change the tracker hid
+        steps = {
+            (d, k) for d, s in enumerate(states) for k, (a, _) in enumerate(s.steps) if a == name
+        }
         rests = any(g.kind is GapKind.UNPLACED for g in gaps if g.name == name)
         ranked = [
             replace(c, rests=rests and vocabulary.types.is_subtype(c.parameters[0][1], "movable"))
@@ -214,6 +219,9 @@ class _DemoStates:
     involved: tuple[frozenset[str], ...]  # per step, its arguments and the objects it moved
     steps: tuple[tuple[str, tuple[str, ...]], ...]  # per step, (action name, arguments)
     fixtures: frozenset[str]  # the types of the scene's fixtures
+    # per boundary, the objects the tracker had lost there (some atom about them unknown):
+    # their poses are the last ones seen, and no example is made of them
+    lost: tuple[frozenset[str], ...] = ()
 
     @classmethod
     def of(cls, demo: IngestResult) -> _DemoStates:
@@ -230,6 +238,9 @@ class _DemoStates:
             tuple(frozenset(s.action.objects) | set(m) for s, m in zip(steps, moved, strict=True)),
             tuple((s.action.name, s.action.objects) for s in steps),
             frozenset(o.type for o in demo.log.scene.objects if o.fixture),
+            tuple(
+                frozenset(o for a in demo.series.unknown_at(t) for o in a.objects) for t in bounds
+            ),
         )
 
 
@@ -279,6 +290,9 @@ def _labels(
         labels[demo.post[k] : end + 1, g] = POSITIVE
         if later is not None:
             labels[demo.post[later] :, g] = UNKNOWN
+    for b, lost in enumerate(demo.lost):
+        if lost:
+            labels[b, [any(names[i] in lost for i in r) for r in rows]] = UNKNOWN
     return labels
 
 
@@ -572,17 +586,21 @@ def with_predicates(
     added = evaluate(demo.log, extra, demo.series.config)
     series = _merged(demo.series, added)
     trajectory = demo.trajectory
-    steps = tuple(
-        replace(
-            s,
-            pre=s.pre | added.state_before(s.start_ns),
-            post=s.post | added.state_from(s.end_ns),
+    steps = []
+    for s in trajectory.steps:
+        before, after = added.index_before(s.start_ns), added.index_from(s.end_ns)
+        steps.append(
+            replace(
+                s,
+                pre=s.pre | added.state_at(before),
+                post=s.post | added.state_at(after),
+                pre_unknown=s.pre_unknown | added.unknown_at(before),
+                post_unknown=s.post_unknown | added.unknown_at(after),
+            )
         )
-        for s in trajectory.steps
-    )
     merged = LogicalTrajectory(
         trajectory.source,
-        steps,
+        tuple(steps),
         trajectory.initial_state | added.state_at(0),
         trajectory.final_state | added.state_at(-1),
     )
@@ -590,11 +608,13 @@ def with_predicates(
 
 
 def _merged(first: AtomSeries, second: AtomSeries) -> AtomSeries:
+    """The atoms of both series (on the same clock), sorted, their unknowns with them."""
     atoms = (*first.atoms, *second.atoms)
     order = sorted(range(len(atoms)), key=atoms.__getitem__)
     values = np.concatenate([first.values, second.values], axis=1)[:, order]
+    unknown = np.concatenate([first.unknowns, second.unknowns], axis=1)[:, order]
     return AtomSeries(
-        first.source, first.ticks, tuple(atoms[i] for i in order), values, first.config
+        first.source, first.ticks, tuple(atoms[i] for i in order), values, first.config, unknown
     )
 
 
