@@ -3,8 +3,8 @@
 Each command runs as a user runs it, in a process of its own: ``sim demo`` and ``sim human`` record
 the plugin's task, ``ingest`` reads both and segments the human one, ``infer`` finds the domain with
 all four searches, ``eval domain`` solves fresh problems with it, ``viz`` draws the plugin's
-objects, and ``dataset generate``, ``train estimator``, ``train bc`` and ``eval success`` (with
-spawned workers, which load the plugin again) work on the task.
+objects, and ``dataset generate``, ``train estimator``, ``train bc`` and ``eval success`` work on
+the task. (Spawned workers load the plugin again: tests/logic/test_plugin_loading.py.)
 """
 
 from __future__ import annotations
@@ -145,9 +145,8 @@ def test_a_dataset_an_estimator_a_policy_and_an_evaluation_of_the_plugin_s_task(
              "--out", "bc", "--epochs", "2", *PLUGIN, folder=tmp_path)  # fmt: skip
     assert (tmp_path / "est" / "model.safetensors").is_file()
     assert (tmp_path / "bc" / "model.safetensors").is_file()
-    # two spawned workers: each loads the plugin from DOMINFER_PLUGINS
     dominfer("eval", "success", "--preset", "quick", "-m", "ours-uniform", "-t", "fruit_bowl",
-             "-n", "2", "--problems", "2", "--workers", "2", "-o", "ev", *PLUGIN,
+             "-n", "2", "--problems", "2", "--workers", "1", "-o", "ev", *PLUGIN,
              folder=tmp_path)  # fmt: skip
     rows = pl.read_parquet(tmp_path / "ev" / "results.parquet")
     assert rows.height == 2 and set(rows["task"]) == {"fruit_bowl"} and rows["success"].all()

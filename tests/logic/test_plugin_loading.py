@@ -135,6 +135,22 @@ def test_plugins_text_round_trip_and_a_reader_names_what_is_missing(tmp_path: Pa
         require_plugins((("fruit_bowl", "0.9"),), "x.mcap")
 
 
+def _has_the_example_task(_: int) -> bool:
+    from dominfer.logic.tasks import TASKS
+
+    return "fruit_bowl" in TASKS
+
+
+def test_spawned_workers_of_the_executor_load_the_plugins_of_their_parent() -> None:
+    from dominfer.executor import ExecutorConfig, parallel_map
+
+    load_plugins([EXAMPLE_PLUGIN])
+    assert list(parallel_map(_has_the_example_task, [0, 1], ExecutorConfig("local", 2))) == [
+        True,
+        True,
+    ]
+
+
 def test_the_environment_variable_loads_plugins_in_a_new_process() -> None:
     code = "from dominfer.logic.tasks import TASKS; print('fruit_bowl' in TASKS)"
     env = {**os.environ, ENV_VAR: str(EXAMPLE_PLUGIN)}
