@@ -1,13 +1,48 @@
-"""Writes that never leave a half-written file where a good one was."""
+"""Writes that never leave a half-written file where a good one was.
+
+The temporary files and folders are created with the modes a plain ``open`` or ``mkdir`` would
+give them (``0o666`` and ``0o777`` less the process's umask), not ``tempfile``'s private
+``0o600`` and ``0o700``: what replaces the target is a file the user's other tools may read.
+"""
 
 from __future__ import annotations
 
 import os
+import secrets
 import shutil
-import tempfile
 from collections.abc import Collection, Iterator
 from contextlib import contextmanager
 from pathlib import Path
+
+_TRIES = 100  # random names tried before giving up (each taken one is a file of that name)
+
+
+def _fresh(folder: Path, prefix: str, suffix: str, *, is_folder: bool) -> Path:
+    """A new empty file or folder of a random name in ``folder``; the kernel applies the umask
+    to the mode asked for."""
+    for _ in range(_TRIES):
+        path = folder / f"{prefix}{secrets.token_hex(6)}{suffix}"
+        try:
+            if is_folder:
+                os.mkdir(path, 0o777)
+            else:
+                os.close(os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
+        except FileExistsError:
+            continue
+        return path
+    raise FileExistsError(f"no free temporary name in {folder} after {_TRIES} tries")
+
+
+def temporary_file(folder: Path, prefix: str, suffix: str = ".tmp") -> Path:
+    """A new empty file in ``folder`` named ``PREFIX<random>SUFFIX``, mode 0o666 less the umask
+    (``tempfile.mkstemp`` would make it 0o600)."""
+    return _fresh(folder, prefix, suffix, is_folder=False)
+
+
+def temporary_folder(folder: Path, prefix: str, suffix: str = ".tmp") -> Path:
+    """A new empty folder in ``folder`` named ``PREFIX<random>SUFFIX``, mode 0o777 less the umask
+    (``tempfile.mkdtemp`` would make it 0o700)."""
+    return _fresh(folder, prefix, suffix, is_folder=True)
 
 
 @contextmanager
@@ -18,9 +53,7 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
     """
     target = Path(path)
     target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
-    os.close(fd)
-    tmp_path = Path(tmp)
+    tmp_path = temporary_file(target.parent, f".{target.name}.")
     try:
         yield tmp_path
         os.replace(tmp_path, target)
@@ -57,7 +90,7 @@ def atomic_folder(path: str | Path, names: Collection[str]) -> Iterator[Path]:
     shared = target.is_dir() and not _holds_only(target, wanted)
     where = target if shared else target.parent
     where.mkdir(parents=True, exist_ok=True)
-    stage = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".tmp", dir=where))
+    stage = temporary_folder(where, f".{target.name}.")
     try:
         yield stage
         written = {p.name for p in stage.iterdir()}
@@ -82,7 +115,7 @@ def _holds_only(folder: Path, names: frozenset[str]) -> bool:
 
 def _swap(stage: Path, target: Path) -> None:
     """Put the folder ``stage`` where the folder ``target`` is, and remove the old one."""
-    old = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".old", dir=target.parent))
+    old = temporary_folder(target.parent, f".{target.name}.", ".old")
     os.rename(target, old / target.name)
     try:
         os.rename(stage, target)
