@@ -73,3 +73,39 @@ def test_rerun_verifies_our_recordings_and_rejects_a_cut_one(
     cut.write_bytes(log_recording.path.read_bytes()[:5000])
     with pytest.raises(VizError, match="rrd verify"):
         verify_rrds([cut])
+
+
+def test_rerun_reads_dominfer_s_settings_as_analytics_off(monkeypatch: pytest.MonkeyPatch) -> None:
+    import json
+    import subprocess
+
+    from dominfer.viz.rerun_tool import analytics_off
+
+    monkeypatch.delenv("CI", raising=False)  # the CLI switches analytics off on CI by itself
+    with analytics_off() as env:
+        done = subprocess.run(
+            [str(rerun_executable()), "analytics", "config"],
+            capture_output=True,
+            text=True,
+            check=True,
+            env={**os.environ, **env},
+        )
+    assert "failed to load analytics config" not in done.stderr  # else it writes its own, on
+    assert json.loads(done.stdout)["analytics_enabled"] is False
+
+
+def test_the_import_leaves_no_rerun_settings_in_the_user_s_folders(
+    log_recording: LogRecording,
+    stacking_log: Path,
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    monkeypatch.delenv("CI", raising=False)
+    config, data = tmp_path / "config", tmp_path / "data"
+    monkeypatch.setenv("XDG_CONFIG_HOME", str(config))
+    monkeypatch.setenv("XDG_DATA_HOME", str(data))
+    imported = convert_mcap(stacking_log, tmp_path / "import.rrd", log_recording.ids)
+    verify_rrds([imported])
+    # left to itself the CLI writes config/rerun/analytics.json (analytics_enabled: true) and
+    # queues events in data/rerun/analytics
+    assert not config.exists() and not data.exists()

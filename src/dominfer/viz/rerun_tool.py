@@ -1,18 +1,26 @@
 """Rerun's own command-line tool: MCAP import, merging .rrd files, opening the viewer.
 
-The ``rerun`` executable ships with the ``rerun-sdk`` wheel (package ``rerun_cli``). It keeps
-analytics settings under ``$XDG_CONFIG_HOME`` and ``$XDG_DATA_HOME`` (default: in the home folder);
-callers that must leave the home folder untouched point those variables elsewhere.
+The ``rerun`` executable ships with the ``rerun-sdk`` wheel (package ``rerun_cli``). Left to
+itself, its first run writes analytics settings with analytics switched on
+(``$XDG_CONFIG_HOME/rerun/analytics.json``, ``analytics_enabled: true``) and queues usage events
+under ``$XDG_DATA_HOME/rerun/analytics``. dominfer runs it with analytics off and out of the user's
+folders: each run gets ``XDG_CONFIG_HOME`` and ``XDG_DATA_HOME`` of its own, holding a config that
+says ``analytics_enabled: false`` (:func:`analytics_off`), so nothing is sent and nothing is left
+in the user's configuration. The viewer (:func:`open_viewer`) keeps the user's data folder (its
+layout and recent files) and gets only the analytics-off config.
 """
 
 from __future__ import annotations
 
 import importlib.util
+import json
 import os
 import re
 import shutil
 import subprocess
-from collections.abc import Sequence
+import tempfile
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 
 from dominfer.atomic import atomic_path
@@ -41,21 +49,56 @@ def rerun_executable() -> Path:
     return Path(found)
 
 
+ANALYTICS_CONFIG = "rerun/analytics.json"
+"""Where the rerun CLI reads its analytics settings, under ``$XDG_CONFIG_HOME``."""
+
+
+def write_analytics_off(config_home: Path, data_home: Path) -> Path:
+    """Write the rerun CLI's analytics settings, switched off, under ``config_home``; the path.
+
+    The CLI refuses a partial file (and would then write its own, switched on), so every field
+    it reads is given; ``data_home`` is where it would keep queued events.
+    """
+    path = config_home / ANALYTICS_CONFIG
+    path.parent.mkdir(parents=True, exist_ok=True)
+    settings = {
+        "analytics_enabled": False,
+        "analytics_id": "0" * 32,
+        "metadata": {},
+        "config_file_path": str(path),
+        "data_dir_path": str(data_home / "rerun" / "analytics"),
+    }
+    path.write_text(json.dumps(settings), encoding="utf-8")
+    return path
+
+
+@contextmanager
+def analytics_off() -> Iterator[dict[str, str]]:
+    """The environment additions under which one run of the rerun CLI sends nothing and writes
+    nothing into the user's folders: XDG config and data folders of its own (removed after),
+    with analytics switched off."""
+    with tempfile.TemporaryDirectory(prefix="dominfer-rerun-") as tmp:
+        config, data = Path(tmp) / "config", Path(tmp) / "data"
+        write_analytics_off(config, data)
+        yield {"XDG_CONFIG_HOME": str(config), "XDG_DATA_HOME": str(data)}
+
+
 def _run(
     args: Sequence[str], what: str, timeout_s: float, env: dict[str, str] | None = None
 ) -> str:
-    """Run ``rerun ARGS`` (with ``env`` added to the environment); its output without
-    colours, or VizError when it fails."""
+    """Run ``rerun ARGS`` (with ``env`` added to the environment, analytics off); its output
+    without colours, or VizError when it fails."""
     command = [str(rerun_executable()), *args]
     try:
-        done = subprocess.run(
-            command,
-            capture_output=True,
-            text=True,
-            timeout=timeout_s,
-            check=False,
-            env=None if env is None else {**os.environ, **env},
-        )
+        with analytics_off() as quiet:
+            done = subprocess.run(
+                command,
+                capture_output=True,
+                text=True,
+                timeout=timeout_s,
+                check=False,
+                env={**os.environ, **(env or {}), **quiet},
+            )
     except subprocess.TimeoutExpired:
         raise VizError(f"{what}: `rerun {args[0]}` ran longer than {timeout_s:g} s") from None
     except OSError as exc:
@@ -110,11 +153,23 @@ def merge_rrds(inputs: Sequence[str | Path], out: str | Path, timeout_s: float =
 
 
 def open_viewer(paths: Sequence[str | Path]) -> subprocess.Popen[bytes]:
-    """Start the Rerun viewer on ``paths``, detached; the caller does not wait for it."""
+    """Start the Rerun viewer on ``paths``, detached; the caller does not wait for it.
+
+    The viewer keeps the user's data folder (its layout, recent recordings) but reads its
+    analytics settings, switched off, from a config folder of its own in the system's temporary
+    folder: it outlives this process, so the folder is left for the system to clear.
+    """
     command = [str(rerun_executable()), *map(str, paths)]
+    config = Path(tempfile.mkdtemp(prefix="dominfer-rerun-viewer-"))
+    data = Path(os.environ.get("XDG_DATA_HOME") or Path.home() / ".local" / "share")
+    write_analytics_off(config, data)
     try:
         return subprocess.Popen(
-            command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True
+            command,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            start_new_session=True,
+            env={**os.environ, "XDG_CONFIG_HOME": str(config)},
         )
     except OSError as exc:
         raise VizError(f"cannot start the Rerun viewer {command[0]}: {exc.strerror}") from None
