@@ -11,7 +11,7 @@ import pytest
 from dominfer.errors import IngestError
 from dominfer.ingest import ingest
 from dominfer.ingest.pipeline import IngestConfig
-from dominfer.ingest.read.mcap_reader import read_log
+from dominfer.ingest.read.mcap_reader import ReaderConfig, read_log
 from dominfer.ingest.scene.scene_file import (
     SceneEntry,
     SceneFile,
@@ -21,7 +21,9 @@ from dominfer.ingest.scene.scene_file import (
 )
 from dominfer.log_format import SceneInfo, SceneObject
 from dominfer.logic.atoms import Atom
+from dominfer.rollout.human_tracker import Observation
 from tests.ingest.conftest import SECOND, LogWriter
+from tests.ingest.scene.conftest import HandDemo
 
 SCENE_YAML = """\
 # a human demonstration of stacking: two cubes seen by a tracker, the table known
@@ -191,3 +193,76 @@ def test_the_readme_example_reads(tmp_path: Path) -> None:
     scene = read_scene(_write(tmp_path, example))
     assert scene.entry("mug").object.size == pytest.approx((0.08, 0.08, 0.1))
     assert scene.fixed_poses()["table"] == ((0.6, 0.0, -0.025), ID)
+
+
+def _frames_at_the_bottom(demo: HandDemo) -> Observation:
+    """The tracker's view with each cube's frame at the centre of its bottom face: the box
+    centre minus half its height along the cube's own z axis."""
+    from dominfer.logic.geometry import rotation_matrices
+
+    sizes = {o.name: o.size for o in demo.motion.problem.objects}
+    positions = {
+        name: p - rotation_matrices(demo.seen.quaternions[name]) @ (0.0, 0.0, sizes[name][2] / 2)
+        for name, p in demo.seen.positions.items()
+    }
+    return Observation(positions, demo.seen.quaternions, demo.seen.seen)
+
+
+def test_a_tracker_whose_frames_sit_at_the_cubes_bottoms_gives_the_same_trajectory(
+    hand_demo: HandDemo, tmp_path: Path
+) -> None:
+    from dominfer.rollout.human_files import write_recording
+
+    bag, plain = write_recording(
+        hand_demo.motion, _frames_at_the_bottom(hand_demo), tmp_path / "bottom.mcap", "ros2"
+    )
+    text = plain.read_text()
+    assert "origin" not in text
+    said = _write(
+        tmp_path, text.replace("    type: block\n", "    type: block\n    origin: bottom\n")
+    )
+    scene = read_scene(said)
+    assert scene.entry("block0").box_offset == (0.0, 0.0, 0.02)  # the centre, from the frame
+    centred = ingest(
+        hand_demo.path, IngestConfig(reader=reader_config(read_scene(hand_demo.scene_file)))
+    )
+    bottom = ingest(bag, IngestConfig(reader=reader_config(scene)))
+    assert len(centred.trajectory.actions) == 4
+    assert bottom.trajectory.actions == centred.trajectory.actions
+    assert bottom.trajectory.initial_state == centred.trajectory.initial_state
+    assert bottom.trajectory.final_state == centred.trajectory.final_state
+    a, b = (r.log.poses.filter(r.log.poses["frame"] == "block1") for r in (centred, bottom))
+    assert (a["z"] - b["z"]).abs().max() < 1e-9  # moved back to the box centre exactly
+    # the same frames read as box centres put every cube 2 cm into what it stands on
+    wrong = ingest(bag, IngestConfig(reader=reader_config(read_scene(plain))))
+    assert wrong.trajectory.initial_state != centred.trajectory.initial_state
+    # written back, the scene keeps the convention
+    again = read_scene(write_scene(scene, tmp_path / "again.yaml"))
+    assert (
+        again.box_offsets() == scene.box_offsets() == {f"block{i}": (0, 0, 0.02) for i in range(3)}
+    )
+
+
+def test_origins_explicit_and_wrong(tmp_path: Path) -> None:
+    base = "objects:\n  - {name: a, type: block, size: [0.04, 0.06, 0.1], origin: %s}\n"
+    assert read_scene(_write(tmp_path, base % "top")).entry("a").box_offset == (0, 0, -0.05)
+    offset = read_scene(_write(tmp_path, base % "[0.01, 0, -0.05]")).entry("a").box_offset
+    assert offset == (-0.01, 0, 0.05)
+    with pytest.raises(IngestError, match=r"unknown origin 'base'; give center, bottom, top"):
+        read_scene(_write(tmp_path, base % "base"))
+    with pytest.raises(IngestError, match=r"outside the box .* in metres"):
+        read_scene(_write(tmp_path, base % "[0, 0, -50]"))  # millimetres
+
+
+def test_a_dominfer_log_s_poses_are_not_moved_again(tmp_path: Path) -> None:
+    from tests.ingest.conftest import SCENE
+
+    path = tmp_path / "sim.mcap"
+    with LogWriter(path, "protobuf", scene=SCENE) as w:
+        for k in range(10):
+            w.transforms("/tf", k * SECOND // 10, [("world", "block0", (0.5, 0, 0.02), ID)])
+            w.transforms("/tf", k * SECOND // 10, [("world", "block1", (0.5, 0.2, 0.025), ID)])
+    config = ReaderConfig(box_offsets={"block0": (0.0, 0.0, 0.02)})
+    read = read_log(path, config)
+    assert read.poses.filter(read.poses["frame"] == "block0")["z"].to_list() == [0.02] * 10
+    assert any("box centres already" in str(w) for w in read.warnings)

@@ -20,6 +20,8 @@ Two kinds of input in a folder ``DIR`` are read:
   the tracker lost an object simply has no file for it. FoundationPose poses the mesh's frame;
   where the mesh's origin is not its box centre, the pose is moved to the box centre (the
   scene entry's ``box_offset``), which is what the classifiers take an object's pose to be.
+  The same holds for the frames of a pose table and the scene's fixed poses, where the scene
+  file's ``origin`` puts an object's frame elsewhere on its box (its base, a face).
 - **Pose tables**: ``DIR/poses.csv`` or ``DIR/poses.json`` (or the file itself) with columns
   ``t`` (seconds) or ``t_ns`` (integer nanoseconds), ``object``, ``x, y, z, qx, qy, qz, qw``,
   poses in the world frame. JSON is a list of such records.
@@ -266,7 +268,7 @@ def import_poses(
         raise IngestError(f"{path}: no such folder or pose table")
     camera: Pose | None = None
     if table is not None:
-        frames, kind, parent = read_table(table), "table", WORLD_FRAME
+        frames, kind, parent = _box_centres(read_table(table), scene), "table", WORLD_FRAME
     elif is_foundationpose(path):
         run = read_foundationpose(path, fps, object_name)
         frames, camera = _box_centres(run.frames, scene), run.camera
@@ -296,14 +298,16 @@ def import_poses(
             writer.write_static_transform(times[0], CAMERA_FRAME, camera)
         for obj in scene.objects:
             if obj.pose is not None and obj.name not in names:
-                writer.write_static_transform(times[0], obj.name, obj.pose)
+                fixed = _box_centres({0: {obj.name: obj.pose}}, scene)[0][obj.name]
+                writer.write_static_transform(times[0], obj.name, fixed)
     return ImportSummary(Path(out), kind, len(times), dict(counts))
 
 
 def _box_centres(
     frames: dict[int, dict[str, Pose]], scene: SceneFile
 ) -> dict[int, dict[str, Pose]]:
-    """Mesh-frame poses moved to the box centre of each object whose mesh is not centred."""
+    """Poses of the objects' own frames moved to their box centres, for each object whose frame
+    is not its box centre (a scene file's ``origin``, or a mesh whose origin is elsewhere)."""
     offsets = {o.name: o.box_offset for o in scene.objects if any(o.box_offset)}
     if not offsets:
         return frames

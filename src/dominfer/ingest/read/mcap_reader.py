@@ -94,7 +94,7 @@ from dominfer.log_format import (
     SceneInfo,
     as_pose,
 )
-from dominfer.logic.geometry import Pose
+from dominfer.logic.geometry import Pose, Vec3, rotation_matrices
 
 ACCEPTED = (
     ", ".join(foxglove.SCHEMAS)
@@ -148,6 +148,10 @@ class ReaderConfig:
     # World poses of frames the log does not pose (a fixture no frame tracks: a scene file's
     # `pose`, see dominfer.ingest.scene.scene_file); a frame the log poses keeps the log's poses.
     fixed_poses: Mapping[str, Pose] = field(default_factory=dict)
+    # The box centre in the frame of each object whose frame is elsewhere on it (a scene file's
+    # `origin`): every pose of the frame, fixed ones too, is moved there. Not applied to a log
+    # with a dominfer.scene record, whose poses are box centres already (warned).
+    box_offsets: Mapping[str, Vec3] = field(default_factory=dict)
     # Largest chunk read, decompressed, in bytes; a chunk claiming more is refused before it is
     # decompressed (a damaged size field would otherwise allocate it).
     max_chunk_bytes: int = 1 << 30
@@ -211,13 +215,20 @@ class ReaderConfig:
             for frame, pose in self.fixed_poses.items()
         }
         object.__setattr__(self, "fixed_poses", MappingProxyType(fixed))
+        if not isinstance(self.box_offsets, Mapping):
+            raise _config(f"box_offsets must map frames to offsets, got {self.box_offsets!r}")
+        offsets: dict[str, Vec3] = {}
+        for frame, offset in self.box_offsets.items():
+            x, y, z = _offset(offset, f"box_offsets[{frame!r}]")
+            offsets[_name(frame, "box_offsets frame")] = (x, y, z)
+        object.__setattr__(self, "box_offsets", MappingProxyType(offsets))
         for name in ("max_chunk_bytes", "max_samples"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value <= 0:
                 raise _config(f"{name} must be a positive integer, got {value!r}")
 
     def __hash__(self) -> int:
-        maps = ("frame_names", "fixed_poses")
+        maps = ("frame_names", "fixed_poses", "box_offsets")
         fields = [getattr(self, f) for f in self.__dataclass_fields__ if f not in maps]
         return hash((*fields, *(tuple(getattr(self, m).items()) for m in maps)))
 
@@ -250,6 +261,19 @@ def _time(t_ns: int, what: str, here: Place, log_time: int) -> int:
 
 def _config(what: str) -> IngestError:
     return IngestError(f"ReaderConfig: {what}")
+
+
+def _offset(value: object, what: str) -> tuple[float, float, float]:
+    if (
+        not isinstance(value, tuple | list)
+        or len(value) != 3
+        or not all(
+            isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+            for v in value
+        )
+    ):
+        raise _config(f"{what} must be three finite numbers (metres), got {value!r}")
+    return (float(value[0]), float(value[1]), float(value[2]))
 
 
 def _name(value: object, what: str) -> str:
@@ -622,6 +646,8 @@ class _LogReader:
             self.warnings,
         )
         trajectories = {**_fixed(cfg.fixed_poses), **trajectories}
+        if cfg.box_offsets:
+            trajectories = self._box_centres(trajectories, place.at(topic=topics))
         missing = [n for n in scene.names if n not in trajectories]
         if missing:
             self.warnings.append(
@@ -700,6 +726,31 @@ class _LogReader:
             raise self.place.error(
                 f"{SCENE_METADATA}: a number is too large ({exc})", hint=hint
             ) from None
+
+    def _box_centres(
+        self, trajectories: dict[str, PoseTrack], place: Place
+    ) -> dict[str, PoseTrack]:
+        """``trajectories`` with each frame of ``box_offsets`` moved to its box centre; as they
+        are (warned) for a dominfer log, whose poses are box centres already."""
+        offsets = {f: o for f, o in self.cfg.box_offsets.items() if f in trajectories}
+        if not offsets:
+            return trajectories
+        if SCENE_METADATA in self.metadata_records:
+            self.warnings.append(
+                place.warning(
+                    f"the scene file puts the frames of {', '.join(sorted(offsets))} off their "
+                    f"box centres, but this log has a {SCENE_METADATA!r} record: its poses are "
+                    "box centres already, so they are used as they are (drop `origin` from the "
+                    "scene file, or --scene itself, to silence this)"
+                )
+            )
+            return trajectories
+        moved = dict(trajectories)
+        for frame, offset in offsets.items():
+            track = trajectories[frame]
+            shift = np.einsum("nij,j->ni", rotation_matrices(track.quaternion), np.asarray(offset))
+            moved[frame] = PoseTrack(track.t_ns, track.position + shift, track.quaternion)
+        return moved
 
     def _renamed(self, trajectories: dict[str, PoseTrack]) -> dict[str, PoseTrack]:
         """``trajectories`` with the gripper's frame called ``gripper``."""

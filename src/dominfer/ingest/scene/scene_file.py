@@ -15,8 +15,9 @@ scene.yaml (YAML, or the same keys as JSON in a ``.json`` file)::
     seed: 3                          # optional: the seed of a simulated problem
     objects:
       - name: block0                 # the object's frame in the log
-        type: block                  # a vocabulary type (block, food, disk, table, sink, …)
+        type: block                  # an object type (`dominfer vocab` lists them: block, food, …)
         size: [0.04, 0.04, 0.04]     # box extent in the object frame, metres; or a mesh:
+        origin: bottom               # optional: where the frame sits on the box (see below)
       - name: mug
         type: food
         mesh: meshes/mug.obj         # OBJ/PLY/STL (relative to this file): the size is its box
@@ -33,12 +34,30 @@ scene.yaml (YAML, or the same keys as JSON in a ``.json`` file)::
     # and, on an object, `markers: [{id: 10, size: 0.032, position: [0, 0, 0.02]}, …]`
 
 A pose is ``{position: [x, y, z], quaternion: [x, y, z, w]}``, ``rpy_deg: [roll, pitch, yaw]``
-instead of the quaternion, or a 4×4 matrix as 16 numbers. It places the object in the world
-frame for as long as no frame of the log poses it (a frame the log does have wins). An object's
-pose is the centre of its box, which is what the classifiers take an object's pose to be; with a
-mesh whose origin is not its box centre, marker poses are given in the mesh frame and moved to
-the box's. The JSON that older versions of ``ingest --scene`` took (``objects`` with ``name``,
-``type``, ``size``, ``color`` and ``fixture``, and ``task`` and ``seed``) is this format too.
+instead of the quaternion, or a 4×4 matrix as 16 numbers. It places an object that no frame of
+the log poses (the table, which nothing tracks), in the world frame; for an object the log does
+pose, the log's frame is used, and the scene's pose is checked against it (ingest says so when
+they agree, and stops when they do not: :mod:`dominfer.ingest.scene.checks`).
+
+**Frame conventions.** The classifiers take an object's pose to be the pose of its box's
+*centre*, with the box's axes. A real tracker's frame often sits elsewhere: on the base of the
+object, on a face, at a mesh's origin. ``origin`` says where the object's frame (the one the
+log, its ``pose`` and its markers give) sits on its box, in the box's axes:
+
+- ``center`` (the default): the frame is the box centre;
+- ``bottom``: the centre of the box's bottom face (z up through the box), as a pose tracker that
+  puts objects' frames on the surface they stand on gives it;
+- ``top``: the centre of the top face;
+- ``[x, y, z]``: the frame's origin in metres from the box centre, along the box's axes
+  (``bottom`` of a 4 cm cube is ``[0, 0, -0.02]``).
+
+Ingest moves every pose of the object from its frame to its box centre before anything reads
+it (:class:`~dominfer.ingest.read.mcap_reader.ReaderConfig`'s ``box_offsets``). With a mesh and
+no ``origin``, the frame is the mesh's own (its origin need not be its box centre). Logs written
+by dominfer (simulated, captured: those with a ``dominfer.scene`` record) hold box-centre poses
+already, so a scene file's offsets are not applied to them again (ingest warns). The JSON that
+older versions of ``ingest --scene`` took (``objects`` with ``name``, ``type``, ``size``,
+``color`` and ``fixture``, and ``task`` and ``seed``) is this format too.
 
 :class:`SceneFile` is the one type of the format: :func:`read_scene` reads it,
 :meth:`SceneFile.to_yaml` / :meth:`SceneFile.to_json` / :func:`write_scene` write it, and
@@ -75,7 +94,9 @@ DEFAULT_DICTIONARY = "DICT_4X4_50"
 IDENTITY: Pose = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0))
 
 _TOP_KEYS = {"format_version", "task", "seed", "objects", "dictionary", "world"}
-_OBJECT_KEYS = {"name", "type", "size", "mesh", "color", "fixture", "pose", "markers"}
+_OBJECT_KEYS = {"name", "type", "size", "mesh", "color", "fixture", "pose", "markers", "origin"}
+ORIGINS = ("center", "bottom", "top")
+"""The named values of an object's ``origin`` (or a list of three numbers)."""
 
 
 @dataclass(frozen=True)
@@ -114,9 +135,9 @@ class SceneEntry:
     the file can say: the markers on it, its mesh, and its fixed world pose (``pose``, for a
     fixture that no frame tracks).
 
-    ``box_offset`` is the position of the box centre in the mesh's frame when the size came
-    from a mesh whose origin is not its box centre (zero otherwise); a tracker that poses the
-    mesh frame poses the object at that offset.
+    ``box_offset`` is the position of the box centre in the object's own frame (the frame the
+    log, ``pose`` and the markers give): minus the file's ``origin``, or, without one, the box
+    centre in the frame of the mesh the size came from; zero when the frame is the box centre.
     """
 
     object: SceneObject
@@ -136,6 +157,17 @@ class SceneEntry:
     def name(self) -> str:
         """The object's name, its frame in the log."""
         return self.object.name
+
+    def object_markers(self) -> tuple[Marker, ...]:
+        """The markers with their poses in the object's own frame, as the file gives them
+        (``markers`` holds them in the box frame)."""
+        if not any(self.box_offset):
+            return self.markers
+        shift = np.asarray(self.box_offset)
+        return tuple(
+            Marker(m.id, m.size, (tuple(np.asarray(m.pose[0]) + shift), m.pose[1]))
+            for m in self.markers
+        )
 
 
 @dataclass(frozen=True)
@@ -186,6 +218,10 @@ class SceneFile:
         """The world pose of each object the file places (the fixtures no frame tracks)."""
         return {o.name: o.pose for o in self.objects if o.pose is not None}
 
+    def box_offsets(self) -> dict[str, Vec3]:
+        """The box centre in the frame of each object whose frame is not its box centre."""
+        return {o.name: o.box_offset for o in self.objects if any(o.box_offset)}
+
     def entry(self, name: str) -> SceneEntry:
         """The object called ``name``; IngestError listing the known names if there is none."""
         for o in self.objects:
@@ -231,8 +267,9 @@ class SceneFile:
     def to_dict(self) -> dict[str, Any]:
         """The file's keys as JSON values (what :meth:`to_json` writes).
 
-        Sizes are written as numbers, also where they came from a mesh (marker poses are then
-        already in the box frame), so the file reads back the same without the mesh.
+        Sizes are written as numbers, also where they came from a mesh, and an object whose
+        frame is not its box centre gets its ``origin`` (markers in its own frame, as read), so
+        the file reads back the same without the mesh.
         """
         data: dict[str, Any] = {"format_version": FORMAT_VERSION}
         if self.task is not None:
@@ -246,13 +283,15 @@ class SceneFile:
         for o in self.objects:
             s = o.object
             item: dict[str, Any] = {"name": s.name, "type": s.type, "size": list(s.size)}
+            if any(o.box_offset):
+                item["origin"] = [-v for v in o.box_offset]
             if s.color is not None:
                 item["color"] = list(s.color)
             item["fixture"] = s.fixture
             if o.pose is not None:
                 item["pose"] = {"position": list(o.pose[0]), "quaternion": list(o.pose[1])}
             if o.markers:
-                item["markers"] = [_marker_dict(m) for m in o.markers]
+                item["markers"] = [_marker_dict(m) for m in o.object_markers()]
             objects.append(item)
         data["objects"] = objects
         return data
@@ -282,6 +321,8 @@ class SceneFile:
             lines.append(f"  - name: {s.name}")
             lines.append(f"    type: {s.type}")
             lines.append(f"    size: [{', '.join(map(repr, s.size))}]")
+            if any(o.box_offset):
+                lines.append(f"    origin: [{', '.join(repr(-v) for v in o.box_offset)}]")
             if s.color is not None:
                 lines.append(f"    color: [{', '.join(map(repr, s.color))}]")
             lines.append(f"    fixture: {'true' if s.fixture else 'false'}")
@@ -289,7 +330,7 @@ class SceneFile:
                 lines.append(f"    pose: {{{pose_text(o.pose)}}}")
             if o.markers:
                 lines.append("    markers:")
-                lines.extend(f"      - {marker_line(m)}" for m in o.markers)
+                lines.extend(f"      - {marker_line(m)}" for m in o.object_markers())
         return "\n".join(lines) + "\n"
 
 
@@ -409,6 +450,8 @@ def _entry(
         size = expect_numbers(data["size"], 3, f"{where}: size")
     else:
         raise IngestError(f"{where}: an object needs a size [x, y, z] in metres, or a mesh")
+    if "origin" in data:  # given, it wins over the mesh's own frame
+        box_offset = -np.asarray(_origin(data["origin"], size, f"{where}: origin"))
     color: tuple[float, float, float, float] | None = None
     if data.get("color") is not None:
         r, g, b, a = expect_numbers(data["color"], 4, f"{where}: color")
@@ -421,7 +464,7 @@ def _entry(
     if not isinstance(raw_markers, list):
         raise IngestError(f"{where}: markers must be a list")
     markers = tuple(_marker(m, f"{where} markers[{i}]") for i, m in enumerate(raw_markers))
-    if np.any(box_offset):  # marker poses are given in the mesh frame: move them to the box's
+    if np.any(box_offset):  # marker poses are given in the object's frame: move them to the box's
         markers = tuple(
             Marker(m.id, m.size, (tuple(np.asarray(m.pose[0]) - box_offset), m.pose[1]))
             for m in markers
@@ -440,6 +483,28 @@ def _entry(
     return SceneEntry(scene, markers, mesh, pose, offset)
 
 
+def _origin(value: object, size: list[float], where: str) -> tuple[float, float, float]:
+    """The frame's origin from the box centre, in the box's axes: ``center``, ``bottom``,
+    ``top`` or three numbers (metres)."""
+    if isinstance(value, str):
+        named = {"center": 0.0, "bottom": -size[2] / 2, "top": size[2] / 2}
+        if value not in named:
+            raise IngestError(
+                f"{where}: unknown origin {value!r}; give {', '.join(ORIGINS)}, or [x, y, z]: "
+                "the frame's origin in metres from the box centre, along the box's axes"
+            )
+        return (0.0, 0.0, named[value])
+    x, y, z = expect_numbers(value, 3, where)
+    half = [s / 2 for s in size]
+    if any(abs(v) > h + 1e-9 for v, h in zip((x, y, z), half, strict=True)):
+        raise IngestError(
+            f"{where}: origin [{x:g}, {y:g}, {z:g}] lies outside the box of size "
+            f"[{', '.join(f'{s:g}' for s in size)}]: it is the frame's origin from the box "
+            "centre, in metres (at most half the size along each axis)"
+        )
+    return (x, y, z)
+
+
 # --- using it ----------------------------------------------------------------------------------
 
 
@@ -448,4 +513,9 @@ def reader_config(scene: SceneFile, base: ReaderConfig | None = None) -> ReaderC
     ``scene``: its objects instead of the log's scene record, its fixed poses for the frames
     the log does not pose."""
     config = base or ReaderConfig()
-    return replace(config, scene=scene.scene_info(), fixed_poses=scene.fixed_poses())
+    return replace(
+        config,
+        scene=scene.scene_info(),
+        fixed_poses=scene.fixed_poses(),
+        box_offsets=scene.box_offsets(),
+    )
