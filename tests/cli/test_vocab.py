@@ -2,6 +2,7 @@ from __future__ import annotations
 
 import json
 
+import pytest
 from typer.testing import CliRunner
 
 from dominfer.cli.main import app
@@ -42,3 +43,36 @@ def test_help_lists_the_commands() -> None:
 
 def test_unknown_command_is_a_usage_error() -> None:
     assert runner.invoke(app, ["no-such-command"]).exit_code == 2
+
+
+def test_vocab_lists_the_object_types_a_scene_may_use_with_their_plugin() -> None:
+    from dominfer.logic.registry import registry
+
+    result = runner.invoke(app, ["vocab"], terminal_width=200)
+    assert result.exit_code == 0, result.output
+    assert "Object types" in result.output
+    row = next(line for line in result.output.splitlines() if "│ block " in line)
+    assert "movable" in row and "0.04 × 0.04 × 0.04" in row and "dominfer" in row
+    peg = next(line for line in result.output.splitlines() if "│ peg " in line)
+    assert "fixture (a support)" in peg
+    payload = json.loads(runner.invoke(app, ["vocab", "--json"]).output)
+    listed = {t["name"]: t for t in payload["object_types"]}
+    assert set(listed) == set(registry().object_types)
+    assert listed["table"] == {
+        "name": "table",
+        "parent": "fixture",
+        "fixture": True,
+        "size": [0.9, 1.2, 0.05],
+        "plugin": "dominfer",
+    }
+
+
+@pytest.mark.usefixtures("isolated_registry")
+def test_a_plugin_s_object_types_are_listed_with_its_name() -> None:
+    from tests.conftest import EXAMPLE_PLUGIN
+
+    result = runner.invoke(app, ["--plugin", str(EXAMPLE_PLUGIN), "vocab", "--json"])
+    assert result.exit_code == 0, result.output
+    listed = {t["name"]: t for t in json.loads(result.output)["object_types"]}
+    assert listed["fruit"]["plugin"] == listed["bowl"]["plugin"] == "fruit_bowl"
+    assert listed["block"]["plugin"] == "dominfer"

@@ -21,21 +21,28 @@ if TYPE_CHECKING:
 
 
 def _one(
-    paths: tuple[Path, ...], config: IngestConfig, out: Path | None, several: bool, print_only: bool
+    paths: tuple[Path, ...],
+    config: IngestConfig,
+    out: Path | None,
+    several: bool,
+    print_only: bool,
+    absolute_times: bool,
 ) -> None:
     """Ingest one log (a file or folder, or the split files of one recording) and print or
-    write what it gave."""
+    write what it gave; IngestError (after the output) when it holds no action."""
     from dominfer.ingest.pipeline import ingest, write_outputs
 
     result = ingest(paths[0] if len(paths) == 1 else paths, config)
     if print_only:
-        typer.echo(result.trajectory.to_text(), nl=False)
+        start = None if absolute_times else result.log.start_ns
+        typer.echo(result.trajectory.to_text(start), nl=False)
         typer.echo(f"  {result.read_line()}")
-        return
-    target = out or Path()
-    written = write_outputs(result, target / _name(paths) if several else target)
-    typer.echo(result.summary())
-    typer.echo(f"  wrote {', '.join(str(p) for p in written)}")
+    else:
+        target = out or Path()
+        written = write_outputs(result, target / _name(paths) if several else target)
+        typer.echo(result.summary())
+        typer.echo(f"  wrote {', '.join(str(p) for p in written)}")
+    result.require_actions()  # a trajectory without actions is a failure, said with why
 
 
 def _name(paths: tuple[Path, ...]) -> str:
@@ -66,10 +73,20 @@ def ingest(
         exists=True,
     ),
     out: Path | None = typer.Option(
-        None, "--out", "-o", help="Output folder (one subfolder per log for several logs)."
+        None,
+        "--out",
+        "-o",
+        help="Output folder (one subfolder per log for several logs); required unless --print.",
+        show_default=False,
     ),
     print_only: bool = typer.Option(
         False, "--print", help="Print the logical trajectory; write nothing."
+    ),
+    absolute_times: bool = typer.Option(
+        False,
+        "--absolute-times",
+        help="--print times as the log stamps them (Unix time for a real log) instead of "
+        "seconds from its first pose.",
     ),
     rate: float = typer.Option(30.0, "--rate", help="Clock of the predicate series, Hz."),
     min_duration: float = typer.Option(
@@ -89,8 +106,12 @@ def ingest(
     ROS 2 messages), a ROS 1 bag (or the split bags of one recording, read as one log), a
     rosbag2 folder (metadata.yaml with .db3 or .mcap files) or a bare .db3 file. For each log it
     writes poses.parquet, atoms.parquet (atom intervals) and trajectory.json, and
-    prints a summary. A bad log is reported and skipped, and so is a log that makes dominfer fail
-    unexpectedly (a bug: the message says so); the exit code is then 1.
+    prints a summary. The scene (the log's own, or --scene) is checked against the log first:
+    an object without a pose, an unknown type, sizes in another unit than metres, no table, a
+    scene pose the log's frame contradicts each stop with the fix. A bad log is reported and
+    skipped, and so is a log that makes dominfer fail unexpectedly (a bug: the message says so);
+    a log in which no action is found is written or printed, then reported with why (what never
+    moved, what never rested). The exit code is then 1.
     """
     from dominfer.ingest.atoms.series import SeriesConfig
     from dominfer.ingest.pipeline import IngestConfig
@@ -129,7 +150,7 @@ def ingest(
         bar = progress.add_task("ingest", total=len(files))
         for paths in files:
             try:
-                _one(paths, config, out, several, print_only)
+                _one(paths, config, out, several, print_only, absolute_times)
             except DominferError as exc:
                 failed += 1
                 print_error(exc, console=console)

@@ -13,9 +13,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from dominfer.atomic import atomic_folder
+from dominfer.errors import IngestError
 from dominfer.ingest.atoms.series import AtomSeries, SeriesConfig, evaluate
 from dominfer.ingest.atoms.trajectory import LogicalTrajectory, from_labels
 from dominfer.ingest.read.mcap_reader import LogPaths, ReaderConfig, read_log
+from dominfer.ingest.scene.checks import check_log, no_action_reasons
 from dominfer.ingest.segment.segmentation import SegmentationConfig, segment
 from dominfer.ingest.tables import IngestedLog
 from dominfer.log_format import PLUGINS_EXTRA
@@ -51,6 +53,26 @@ class IngestResult:
         labelled = bool(steps) and all(s.source == "label" for s in steps)
         return "labels" if labelled else "segmented"
 
+    def no_action_reasons(self) -> tuple[str, ...]:
+        """Why the trajectory has no action (what never moved, what never rested); empty when
+        it has actions. See :func:`~dominfer.ingest.scene.checks.no_action_reasons`."""
+        if self.trajectory.steps:
+            return ()
+        reasons = no_action_reasons(self.log, self.series)
+        return reasons or ("the objects moved and rested, but no move matched an action",)
+
+    def require_actions(self) -> None:
+        """IngestError saying why, when the trajectory has no action (for a caller that asked
+        for one: ``dominfer ingest``, ``infer``)."""
+        reasons = self.no_action_reasons()
+        if reasons:
+            raise IngestError(
+                f"no action found: {'; '.join(reasons)}",
+                file=self.log.source,
+                hint="`dominfer ingest --print LOG` shows the states it read, and `dominfer viz "
+                "LOG` draws the scene's boxes on the log's poses",
+            )
+
     def summary(self) -> str:
         """A few lines about the log: duration, objects, changing atoms, actions, repairs."""
         log = self.log
@@ -69,6 +91,7 @@ class IngestResult:
             + ", ".join(str(s.action) for s in steps[:8])
             + (" …" if len(steps) > 8 else ""),
         ]
+        lines.extend(f"  why: {reason}" for reason in self.no_action_reasons())
         for warning in log.warnings:
             lines.append(f"  warning: {warning}")
         return "\n".join(lines)
@@ -98,6 +121,7 @@ def ingest(
     log = read_log(path, cfg.reader)
     if log.scene.extra.get(PLUGINS_EXTRA):  # a recording of a plugin's task needs the plugin
         require_plugins(parse_plugins_text(log.scene.extra[PLUGINS_EXTRA]), log.files[0])
+    check_log(log)  # a scene that does not fit the log stops here, with the fix named
     series = evaluate(log, vocab, cfg.series)
     if log.labelled and not cfg.ignore_labels:
         trajectory = from_labels(series, log.actions)

@@ -118,23 +118,32 @@ def test_the_table_pose_comes_from_the_scene_file(tmp_path: Path) -> None:
     # without the table's pose the table is nowhere: said when read, an error when evaluated
     bare = IngestConfig(reader=replace(config, fixed_poses={}))
     assert any("without a pose" in str(w) for w in read_log(log, bare.reader).warnings)
-    with pytest.raises(IngestError, match=r"no pose at all for object\(s\) table"):
+    with pytest.raises(IngestError, match=r"no pose for object\(s\) table of the scene"):
         ingest(log, bare)
 
 
-def test_a_frame_the_log_poses_wins_over_the_fixed_pose(tmp_path: Path) -> None:
+def test_a_frame_the_log_poses_wins_over_the_fixed_pose_which_must_agree(tmp_path: Path) -> None:
     log = _cubes_log(tmp_path / "tracker.mcap")
     scene = read_scene(_write(tmp_path, SCENE_YAML))
-    moved = SceneFile(
-        tuple(
-            SceneEntry(o.object, pose=((0.5, 0.2, 0.3), ID)) if o.name == "cube_a" else o
-            for o in scene.objects
-        ),
-        scene.task,
-    )
-    read = read_log(log, reader_config(moved))
+
+    def placed(pose: tuple[float, float, float]) -> SceneFile:
+        return SceneFile(
+            tuple(
+                SceneEntry(o.object, pose=(pose, ID)) if o.name == "cube_a" else o
+                for o in scene.objects
+            ),
+            scene.task,
+        )
+
+    read = read_log(log, reader_config(placed((0.505, 0.2, 0.02))))  # where it starts, ±5 mm
     cube = read.poses.filter(read.poses["frame"] == "cube_a")
     assert cube.height == 40 and cube["z"].max() == pytest.approx(0.07)
+    (said,) = [str(w) for w in read.warnings if "is not used" in str(w)]
+    assert "frame 'cube_a'" in said and "agree within 5 mm" in said
+    with pytest.raises(IngestError, match=r"places 'cube_a' at \(0\.500, 0\.200, 0\.300\)") as e:
+        read_log(log, reader_config(placed((0.5, 0.2, 0.3))))
+    assert "never poses that frame there" in str(e.value)
+    assert "drop `pose` from 'cube_a' in the scene file" in str(e.value)
 
 
 def test_a_log_without_a_scene_names_the_option_and_the_field(tmp_path: Path) -> None:

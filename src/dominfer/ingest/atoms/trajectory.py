@@ -198,15 +198,18 @@ class LogicalTrajectory:
             _parse_state(obj["final_state"], f"{where} final_state"),
         )
 
-    def to_text(self) -> str:
+    def to_text(self, start_ns: int | None = None) -> str:
         """The trajectory for reading: one line per step with its action and the atoms it added
-        (``+``) and deleted (``-``)."""
+        (``+``) and deleted (``-``); times in seconds from ``start_ns`` (the log's first pose,
+        say), or as stamped when None."""
+        origin = start_ns or 0
         lines = [
             f"{self.source}: {len(self.steps)} step(s)",
             f"  initial: {' '.join(_atom_strings(self.initial_state)) or '(empty)'}",
         ]
         for i, step in enumerate(self.steps):
-            window = f"{step.start_ns / 1e9:8.3f}-{step.end_ns / 1e9:8.3f} s"
+            begin, end = (step.start_ns - origin) / 1e9, (step.end_ns - origin) / 1e9
+            window = f"{begin:8.3f}-{end:8.3f} s"
             how = step.source if step.source == "label" else f"{step.source} {step.confidence:.2f}"
             changes = [f"+{a}" for a in _atom_strings(step.added)]
             changes += [f"-{a}" for a in _atom_strings(step.deleted)]

@@ -57,6 +57,7 @@ from dominfer.ingest.read import containers, foxglove, ros
 from dominfer.ingest.read.mcap_records import MAX_TIME_NS, Messages, ScanLimits
 from dominfer.ingest.read.places import Place
 from dominfer.ingest.read.pose_checks import (
+    check_fixed_poses,
     check_time_order,
     drop_nonfinite,
     frame_samples,
@@ -643,6 +644,12 @@ class _LogReader:
             trajectories,
             {f: places[log_names.get(f, f)] for f in trajectories},
             round(cfg.max_gap_s * 1e9),
+            self.warnings,
+        )
+        check_fixed_poses(
+            cfg.fixed_poses,
+            trajectories,
+            {f: places.get(f, place.at(frame=f)) for f in cfg.fixed_poses},
             self.warnings,
         )
         trajectories = {**_fixed(cfg.fixed_poses), **trajectories}

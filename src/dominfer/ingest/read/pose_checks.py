@@ -11,6 +11,7 @@ quaternion norm off by more       error
 time going backwards              error naming the topic, the frame and both times
 two samples of a frame at one t   the last one read is kept, counted
 a frame gone longer than max gap  warning with the frame and the times it was missing
+a scene pose of a tracked frame   warned when it agrees with the log's poses, else an error
 ================================  ===========================================================
 """
 
@@ -24,6 +25,7 @@ from numpy.typing import NDArray
 from dominfer.ingest.read.places import Place
 from dominfer.ingest.read.transforms import ALWAYS, FrameSamples, PoseTrack, RawTransforms
 from dominfer.ingest.tables import IngestWarning
+from dominfer.logic.geometry import Pose
 
 _SHOWN_GAPS = 3  # gaps spelled out in one warning
 
@@ -236,4 +238,50 @@ def gap_warnings(
                 len(gaps),
                 int(times[gaps[0]]),
             )
+        )
+
+
+FIXED_POSE_TOLERANCE_M = 0.02
+"""How far (metres) a scene file's pose of a frame may lie from the log's own poses of it."""
+FIXED_POSE_TOLERANCE_DEG = 10.0
+"""How far (degrees) a scene file's orientation of a frame may turn from the log's."""
+
+
+def check_fixed_poses(
+    fixed: Mapping[str, Pose],
+    tracked: Mapping[str, PoseTrack],
+    places: Mapping[str, Place],
+    warnings: list[IngestWarning],
+) -> None:
+    """A scene file's ``fixed`` pose of a frame the log also poses is not used (the log's frame
+    is): warned when the two agree (within :data:`FIXED_POSE_TOLERANCE_M` and
+    :data:`FIXED_POSE_TOLERANCE_DEG`, at the log's sample nearest to it), an IngestError naming
+    both when they do not (one of them is wrong, and the results would silently follow the log).
+    """
+    for frame in sorted(set(fixed) & set(tracked)):
+        track = tracked[frame]
+        (x, y, z), q = fixed[frame]
+        distance = np.linalg.norm(track.position - np.array([x, y, z]), axis=1)
+        nearest = int(np.argmin(distance))  # a moving object may stand there only at times
+        dot = min(1.0, abs(float(track.quaternion[nearest] @ np.array(q, dtype=np.float64))))
+        off_m = float(distance[nearest])
+        off_deg = float(np.degrees(2 * np.arccos(dot)))
+        place = places[frame]
+        if off_m <= FIXED_POSE_TOLERANCE_M and off_deg <= FIXED_POSE_TOLERANCE_DEG:
+            warnings.append(
+                place.warning(
+                    f"the scene file's pose of {frame!r} is not used: the log poses the frame "
+                    f"itself (they agree within {off_m * 1000:.0f} mm and {off_deg:.0f}°)"
+                )
+            )
+            continue
+        seen = track.position[nearest]
+        raise place.error(
+            f"the scene file places {frame!r} at ({x:.3f}, {y:.3f}, {z:.3f}) m, but the log "
+            f"never poses that frame there (nearest: ({seen[0]:.3f}, {seen[1]:.3f}, "
+            f"{seen[2]:.3f}) m, {off_m:.3f} m and {off_deg:.0f}° away), and the log's frame "
+            "would be used",
+            hint=f"if the log's frame is right, drop `pose` from {frame!r} in the scene file; "
+            "if the scene's pose is, the log's frame is not that object (rename it, or the "
+            "scene object); check that both are in the same world frame",
         )

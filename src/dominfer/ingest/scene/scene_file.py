@@ -25,7 +25,7 @@ scene.yaml (YAML, or the same keys as JSON in a ``.json`` file)::
       - name: table                  # a fixture: it never moves
         type: table
         size: [0.9, 1.2, 0.05]
-        fixture: true
+        fixture: true                # optional: a table, sink, stove, … is one anyway
         pose: {position: [0.6, 0.0, -0.025]}   # where it stands: no frame tracks it
     # for `capture aruco` only (see dominfer.ingest.capture.markers):
     dictionary: DICT_4X4_50          # the OpenCV ArUco dictionary of the markers
@@ -77,6 +77,7 @@ import numpy as np
 from dominfer.atomic import atomic_write_text
 from dominfer.errors import IngestError
 from dominfer.ingest.read.mcap_reader import ReaderConfig
+from dominfer.ingest.scene.checks import check_types
 from dominfer.ingest.scene.config_files import (
     check_keys,
     expect_map,
@@ -396,6 +397,7 @@ def read_scene(
     seed = data.get("seed")
     if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int)):
         raise IngestError(f"{where}: seed must be a whole number, got {seed!r}")
+    check_types([o.object for o in objects], where)
     return SceneFile(objects, task, seed, dictionary, world, where)
 
 
@@ -456,7 +458,7 @@ def _entry(
     if data.get("color") is not None:
         r, g, b, a = expect_numbers(data["color"], 4, f"{where}: color")
         color = (r, g, b, a)
-    fixture = data.get("fixture", 0)
+    fixture = data.get("fixture", _fixture_type(data["type"]))
     if fixture not in (0, 1, "true", "false", True, False):
         raise IngestError(f"{where}: fixture must be true or false, got {fixture!r}")
     fixture = fixture in (1, "true", True)
@@ -481,6 +483,14 @@ def _entry(
         raise IngestError(f"{where}: {exc}") from None
     offset = (float(box_offset[0]), float(box_offset[1]), float(box_offset[2]))
     return SceneEntry(scene, markers, mesh, pose, offset)
+
+
+def _fixture_type(type_name: str) -> bool:
+    """Whether objects of ``type_name`` are fixtures when the file does not say (a table is)."""
+    from dominfer.logic.registry import registry
+
+    known = registry().object_types.get(type_name)
+    return known is not None and known.fixture
 
 
 def _origin(value: object, size: list[float], where: str) -> tuple[float, float, float]:
