@@ -153,7 +153,10 @@ def test_ingest_reads_split_bags_as_one_log_with_the_reading_options(
     assert "read: ros1-bag, 2 files; encodings: ros1" in result.output
     unnamed = runner.invoke(app, ["ingest", "--print", *parts, *options])  # blocks_0, blocks_1
     assert unnamed.exit_code == 1
-    assert "no pose at all for object(s) block0, block1" in unnamed.output
+    said = " ".join(unnamed.output.split())
+    assert "no pose for object(s) block0, block1 of the scene" in said
+    assert "The log's other frames: blocks_0 (moving), blocks_1 (moving)" in said  # PoseArray's
+    assert "--frame-name TOPIC=NAME" in said
 
 
 def test_ingest_writes_a_folder_of_containers_one_log_each(bags: Path, tmp_path: Path) -> None:

@@ -116,9 +116,10 @@ def _check_poses(log: IngestedLog) -> None:
         f"that name and the scene file gives none a pose. The log's other frames: "
         f"{listed or 'none'}{guess}",
         file=log.source,
-        hint="name each object after its frame in the scene file (`name:`), or a PoseStamped "
-        "topic's object with --frame-name TOPIC=NAME; give a fixture nothing tracks (the "
-        "table) its `pose` in the scene file; or leave the object out of the scene",
+        hint="name each object after its frame in the scene file (`name:`), or name a "
+        "PoseStamped topic's object with --frame-name TOPIC=NAME (a PoseArray's objects: "
+        "TOPIC=A,B,…); give a fixture nothing tracks (the table) its `pose` in the scene "
+        "file; or leave the object out of the scene",
     )
 
 
