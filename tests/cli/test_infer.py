@@ -97,3 +97,45 @@ def test_the_learned_prior_is_the_default(demo: Path, tmp_path: Path) -> None:
     assert report.prior == "gat"
     assert report.model is not None and report.model["folder"] == "default"
     assert report.success
+
+
+def test_infer_says_which_model_and_which_problems_before_searching(
+    demo: Path, tmp_path: Path
+) -> None:
+    args = ["infer", str(demo), "-k", "1", "--probes", "0", "-o", str(tmp_path / "out")]
+    result = runner.invoke(app, args, terminal_width=200)
+    assert result.exit_code == 0, result.output
+    said = " ".join(result.output.split())
+    assert "gat prior: the model shipped with dominfer, trained on basic-train@1.0.0" in said
+    assert (
+        "validation: 1 validation problem sampled by stacking's sampler in the simulator's "
+        "setting" in said
+    )
+    assert "the demonstrations' scene differs" not in said  # a simulated demo: the same setup
+    assert said.index("gat prior:") < said.index("validation:") < said.index("candidate")
+    header = next(line for line in result.output.splitlines() if "method" in line)
+    assert "queries requested" in header and "issued" in header and "cached" not in header
+
+
+def test_a_bad_model_is_refused_before_the_demos_are_read(demo: Path, tmp_path: Path) -> None:
+    missing = runner.invoke(
+        app, ["infer", str(demo), "--model", str(tmp_path / "none"), "-o", str(tmp_path)]
+    )
+    assert missing.exit_code == 2 and "--model" in missing.output
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    result = runner.invoke(app, ["infer", str(demo), "--model", str(empty), "-o", str(tmp_path)])
+    assert result.exit_code == 1
+    assert "error:" in result.output and "actions (" not in result.output  # no demo read
+    assert not (tmp_path / "report.json").exists()
+
+
+def test_a_demo_without_actions_stops_infer_with_why(tmp_path: Path) -> None:
+    from dominfer.rollout.human import record_human_demo
+
+    still = record_human_demo("stacking", 2, 5, tmp_path / "still.mcap", still="initial")
+    args = ["infer", str(still.path), "--prior", "uniform", "-o", str(tmp_path / "out")]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 1
+    said = " ".join(result.output.split())
+    assert "no action found: nothing moved" in said and "searching" not in said

@@ -23,7 +23,16 @@ def infer(
         [3], "--objects", "-n", help="Object counts of sampled validation problems (repeatable)."
     ),
     problems: list[Path] = typer.Option(
-        [], "--problem", help="A validation problem file (JSON; repeatable) instead of sampling."
+        [],
+        "--problem",
+        help="A validation problem file (JSON; repeatable) instead of sampling: problems of "
+        "your own setup (dominfer problem from-log makes one from two still scenes).",
+    ),
+    from_scene: bool = typer.Option(
+        False,
+        "--validation-from-scene",
+        help="Sample the validation problems with the demos' table size and object sizes "
+        "instead of the simulator's (0.9 × 1.2 m table, 4 cm cubes).",
     ),
     prior: str = typer.Option(
         "gat",
@@ -34,6 +43,8 @@ def infer(
         None,
         "--model",
         help="The gat prior's model folder (dominfer train estimator); default: the shipped one.",
+        exists=True,
+        file_okay=False,
     ),
     search: str = typer.Option("ours", "--search", help="ours, rib, contraction or hill-climbing."),
     probes: int = typer.Option(
@@ -59,12 +70,19 @@ def infer(
     gripper_frame: str | None = GRIPPER_FRAME,
 ) -> None:
     """Ingest the demos, search the smallest domain that solves the validation problems with
-    Fast Downward and the motion planners, and write domain.pddl and report.json."""
+    Fast Downward and the motion planners, and write domain.pddl and report.json.
+
+    Before the search it says which model the gat prior loaded and where the validation
+    problems come from: sampled by the task's sampler in the simulator's setting (its table,
+    its object sizes) unless --validation-from-scene samples them in the demos' own, or
+    --problem gives them. A demo in which no action is found stops it, with why.
+    """
     from dominfer.inference.operators import LearnConfig
     from dominfer.inference.pipeline import InferConfig
     from dominfer.inference.pipeline import infer as run
     from dominfer.inference.priors import PRIORS
     from dominfer.inference.search import SEARCHES, Candidate
+    from dominfer.inference.validation import ValidationSource
     from dominfer.ingest import IngestConfig, IngestResult
     from dominfer.logic.task_problem import read_task_problems
     from dominfer.planning.execute import TampConfig
@@ -82,6 +100,7 @@ def infer(
         problems=read_task_problems(problems),
         validation=validation,
         objects=tuple(objects),
+        validation_from_scene=from_scene,
         seed=seed,
         probes=probes,
         learn=LearnConfig(negatives=negatives, support=support),
@@ -90,37 +109,57 @@ def infer(
     )
     console = Console(stderr=True)
 
+    def loaded(record: dict[str, str]) -> None:
+        folder = (
+            "the model shipped with dominfer"
+            if record["folder"] == "default"
+            else (record["folder"])
+        )
+        trained = f", trained on {record['dataset']}" if record.get("dataset") else ""
+        console.print(f"gat prior: {folder}{trained} (weights {record['weights_sha256'][:12]}…)")
+
     def shown(result: IngestResult) -> None:
         console.print(
             f"{result.trajectory.source}: {len(result.trajectory)} actions ({result.method})"
         )
+
+    def sourced(source: ValidationSource) -> None:
+        console.print(f"validation: {source.describe()}")
         console.print(f"searching ({search}, {prior} prior) …")
 
     def show(candidate: Candidate) -> None:
         mark = "solved" if candidate.success else f"{candidate.solved}/{candidate.total}"
+        requested = candidate.queries + candidate.cached_queries
         console.print(
             f"  candidate {candidate.index:3d} {candidate.phase:8s} {candidate.change:28s} "
-            f"|ω|={len(candidate.omega):2d} {mark:7s} queries {candidate.queries}"
+            f"|ω|={len(candidate.omega):2d} {mark:7s} queries requested {requested}, "
+            f"issued {candidate.queries}"
         )
 
-    found = run(demos, config, on_demo=shown, on_candidate=show)
+    found = run(
+        demos, config, on_demo=shown, on_candidate=show, on_validation=sourced, on_model=loaded
+    )
     written = found.write(out)
     totals = found.report.totals
     table = Table(title=f"dominfer infer: {found.task or 'custom'}", title_justify="left")
-    for column in ("method", "solved Q_v", "|ω|", "candidates", "queries", "cached", "FD calls"):
+    columns = ("method", "solved Q_v", "|ω|", "candidates", "queries requested", "issued")
+    for column in (*columns, "FD calls", "time s"):
         table.add_column(column)
-    table.add_column("time s")
     table.add_row(
         found.search.method,
         "yes" if found.success else "no",
         str(len(found.search.omega)),
         str(totals.candidates),
+        str(totals.requested_queries),
         str(totals.queries),
-        str(totals.cached_queries),
         str(totals.task_planner_calls),
         f"{totals.time_s:.1f}",
     )
     Console(width=120).print(table)
+    typer.echo(
+        "queries: motion-planner queries the TAMP checks requested; issued: those left "
+        "after the cache of identical ones"
+    )
     typer.echo(f"ω = {found.search.omega}")
     typer.echo(f"wrote {', '.join(map(str, written))}")
     if not found.success:

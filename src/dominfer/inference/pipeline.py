@@ -11,6 +11,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import Literal
 
 from dominfer.atomic import atomic_folder
 from dominfer.errors import InferenceError
@@ -27,9 +28,15 @@ from dominfer.inference.priors import (
 from dominfer.inference.report import InferenceReport
 from dominfer.inference.scoring import Element
 from dominfer.inference.search import SEARCHES, Candidate, SearchResult, run_search
-from dominfer.inference.validation import sample_validation
+from dominfer.inference.validation import (
+    ValidationSource,
+    sample_validation,
+    setting_differences,
+    setting_from_scenes,
+)
 from dominfer.ingest.pipeline import IngestConfig, IngestResult, ingest
 from dominfer.logic.domain import Domain
+from dominfer.logic.layout import DEFAULT_SETTING
 from dominfer.logic.pddl_io import domain_to_pddl
 from dominfer.logic.task_problem import TaskProblem
 from dominfer.logic.vocabulary import Vocabulary
@@ -64,6 +71,9 @@ class InferConfig:
     # How many validation problems to sample, and their object counts (cycled).
     validation: int = 3
     objects: tuple[int, ...] = (3,)
+    # Sample them in the demonstrations' own setting (their table's size, their objects'
+    # sizes: dominfer.inference.validation.setting_from_scenes) instead of the simulator's.
+    validation_from_scene: bool = False
     # Seed of the search (rib's random orders) and of the skills; the sampled validation
     # problems take seeds from 1000 + seed on, away from the demonstrations' small seeds.
     seed: int = 0
@@ -94,6 +104,11 @@ class InferConfig:
             )
         if not self.problems and (self.validation < 1 or not self.objects):
             raise InferenceError("need at least one validation problem and one object number")
+        if self.problems and self.validation_from_scene:
+            raise InferenceError(
+                "validation problems were given and also asked to be sampled from the scene",
+                hint="give problem files (--problem) or --validation-from-scene, not both",
+            )
         if self.probes < 0:
             raise InferenceError(f"probes must be >= 0, got {self.probes}")
         object.__setattr__(self, "problems", tuple(self.problems))
@@ -112,6 +127,7 @@ class InferenceResult:
     scores: dict[Element, float]
     search: SearchResult
     report: InferenceReport
+    validation: ValidationSource  # where Q_v came from
 
     @property
     def domain(self) -> Domain:
@@ -142,28 +158,36 @@ def infer(
     vocabulary: Vocabulary | None = None,
     on_demo: Callable[[IngestResult], None] | None = None,
     on_candidate: Callable[[Candidate], None] | None = None,
+    on_validation: Callable[[ValidationSource], None] | None = None,
+    on_model: Callable[[dict[str, str]], None] | None = None,
 ) -> InferenceResult:
-    """Infer a domain from ``demos`` (MCAP logs, or their :class:`IngestResult`)."""
+    """Infer a domain from ``demos`` (MCAP logs, or their :class:`IngestResult`).
+
+    The gat prior's model is loaded before anything else (a bad model folder stops here); a
+    demonstration in which no action is found stops with why (see
+    :meth:`~dominfer.ingest.IngestResult.require_actions`), before the search. ``on_demo``,
+    ``on_validation`` (where Q_v comes from), ``on_model`` (the gat prior's model, as
+    ``report.json`` records it) and ``on_candidate`` report progress.
+    """
     cfg = config or InferConfig()
     vocab = vocabulary or Vocabulary.default()
     if not demos:
         raise InferenceError("no demonstrations given", hint="give at least one demo log")
+    prior = make_prior(cfg.prior, cfg.model)
+    model = prior.model_record(vocab) if isinstance(prior, GatPrior) else {}
+    if model and on_model is not None:
+        on_model(model)
     ingested = []
     for demo in demos:
         result = demo if isinstance(demo, IngestResult) else ingest(demo, cfg.ingest, vocab)
         ingested.append(result)
         if on_demo is not None:
             on_demo(result)
+        result.require_actions()
     task = cfg.task or _task_of(ingested)
-    if cfg.problems:
-        problems = cfg.problems
-    elif task is None:
-        raise InferenceError(
-            "the demonstrations name no task, so no validation problems can be sampled",
-            hint="name the task (--task) or give validation problems (--problem FILE)",
-        )
-    else:
-        problems = sample_validation(task, cfg.validation, cfg.objects, seed=1000 + cfg.seed)
+    problems, source = _validation(cfg, task, ingested)
+    if on_validation is not None:
+        on_validation(source)
     steps = [step for r in ingested for step in r.trajectory.steps]
     query = PriorQuery(
         task,
@@ -176,9 +200,7 @@ def infer(
         ),
         evidence_ranks(vocab, steps, [p.goal for p in problems]),
     )
-    prior = make_prior(cfg.prior, cfg.model)
     scores = prior.scores(vocab, query)
-    model = prior.model_record(vocab) if isinstance(prior, GatPrior) else {}
     with TampValidator(problems, vocab, replace(cfg.tamp, seed=cfg.seed)) as validator:
         found = run_search(
             cfg.search,
@@ -201,7 +223,32 @@ def infer(
         model=model,
         plugins=vocab.plugins(),
     )
-    return InferenceResult(task, tuple(ingested), tuple(problems), scores, found, report)
+    return InferenceResult(task, tuple(ingested), tuple(problems), scores, found, report, source)
+
+
+def _validation(
+    cfg: InferConfig, task: str | None, demos: Sequence[IngestResult]
+) -> tuple[tuple[TaskProblem, ...], ValidationSource]:
+    """Q_v (given, or sampled in the simulator's or the demonstrations' setting) and where it
+    came from."""
+    scene = setting_from_scenes([r.log.scene for r in demos])
+    if cfg.problems:
+        problems = cfg.problems
+        kind: Literal["given", "sampled", "scene"] = "given"
+        setting = DEFAULT_SETTING
+    elif task is None:
+        raise InferenceError(
+            "the demonstrations name no task, so no validation problems can be sampled",
+            hint="name the task (--task) or give validation problems (--problem FILE)",
+        )
+    else:
+        kind = "scene" if cfg.validation_from_scene else "sampled"
+        setting = scene if cfg.validation_from_scene else DEFAULT_SETTING
+        problems = sample_validation(
+            task, cfg.validation, cfg.objects, seed=1000 + cfg.seed, setting=setting
+        )
+    differences = setting_differences(scene, problems)
+    return problems, ValidationSource(kind, len(problems), task, setting, differences)
 
 
 def _task_of(demos: Sequence[IngestResult]) -> str | None:

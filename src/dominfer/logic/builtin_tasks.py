@@ -18,7 +18,7 @@ import numpy as np
 
 from dominfer.logic.atoms import Atom
 from dominfer.logic.layout import Layout, LayoutError, grid_offsets
-from dominfer.logic.object_models import COLOR_NAMES, PALETTE, disk_size, model
+from dominfer.logic.object_models import COLOR_NAMES, PALETTE, disk_size
 from dominfer.logic.registry import DOMINFER
 from dominfer.logic.task_problem import ObjectSpec
 
@@ -126,7 +126,7 @@ def _sorting(layout: Layout, n: int) -> frozenset[Atom]:
     reference_domain=_DOMAINS / "washing.pddl",
 )
 def _washing(layout: Layout, n: int) -> frozenset[Atom]:
-    layout.add_fixture("sink", "sink", SINK_XY, model("sink").size)
+    layout.add_fixture("sink", "sink", SINK_XY, layout.size_of("sink"))
     return frozenset(_each("cleaned", _foods(layout, n, dirty=True)))
 
 
@@ -137,7 +137,7 @@ def _washing(layout: Layout, n: int) -> frozenset[Atom]:
     reference_domain=_DOMAINS / "grilling.pddl",
 )
 def _grilling(layout: Layout, n: int) -> frozenset[Atom]:
-    layout.add_fixture("stove", "stove", STOVE_XY, model("stove").size)
+    layout.add_fixture("stove", "stove", STOVE_XY, layout.size_of("stove"))
     return frozenset(_each("cooked", _foods(layout, n, dirty=False)))
 
 
@@ -148,8 +148,8 @@ def _grilling(layout: Layout, n: int) -> frozenset[Atom]:
     reference_domain=_DOMAINS / "cooking.pddl",
 )
 def _cooking(layout: Layout, n: int) -> frozenset[Atom]:
-    layout.add_fixture("sink", "sink", SINK_XY, model("sink").size)
-    layout.add_fixture("stove", "stove", STOVE_XY, model("stove").size)
+    layout.add_fixture("sink", "sink", SINK_XY, layout.size_of("sink"))
+    layout.add_fixture("stove", "stove", STOVE_XY, layout.size_of("stove"))
     foods = _foods(layout, n, dirty=True)
     return frozenset(_each("cleaned", foods) | _each("cooked", foods))
 
@@ -161,7 +161,7 @@ def _cooking(layout: Layout, n: int) -> frozenset[Atom]:
     reference_domain=_DOMAINS / "table_cleaning.pddl",
 )
 def _table_cleaning(layout: Layout, n: int) -> frozenset[Atom]:
-    layout.add_fixture("bin", "bin", BIN_XY, model("bin").size)
+    layout.add_fixture("bin", "bin", BIN_XY, layout.size_of("bin"))
     n_food = n // 2
     items = _blocks(layout, n - n_food) + [
         layout.add_on_table(f"food{i}", "food", properties=_food_props()) for i in range(n_food)
@@ -192,7 +192,7 @@ def _painting(layout: Layout, n: int) -> frozenset[Atom]:
 )
 def _hanoi(layout: Layout, n: int) -> frozenset[Atom]:
     pegs = [
-        layout.add_fixture(f"peg_{k}", "peg", (0.5, y), model("peg").size)
+        layout.add_fixture(f"peg_{k}", "peg", (0.5, y), layout.size_of("peg"))
         for k, y in zip("abc", (-0.22, 0.0, 0.22), strict=True)
     ]
     below = pegs[0]
@@ -218,8 +218,8 @@ def _hanoi(layout: Layout, n: int) -> frozenset[Atom]:
     reference_domain=_DOMAINS / "unpack_and_cook.pddl",
 )
 def _unpack_and_cook(layout: Layout, n: int) -> frozenset[Atom]:
-    bin_ = layout.add_fixture("bin", "bin", BIN_XY, model("bin").size)
-    layout.add_fixture("stove", "stove", STOVE_XY, model("stove").size)
+    bin_ = layout.add_fixture("bin", "bin", BIN_XY, layout.size_of("bin"))
+    layout.add_fixture("stove", "stove", STOVE_XY, layout.size_of("stove"))
     foods = [
         layout.add_on(f"food{i}", "food", bin_, properties=_food_props(), offset=offset)
         for i, offset in enumerate(grid_offsets(n, bin_.size))
@@ -235,7 +235,7 @@ def _unpack_and_cook(layout: Layout, n: int) -> frozenset[Atom]:
     reference_domain=_DOMAINS / "cook_and_plate.pddl",
 )
 def _cook_and_plate(layout: Layout, n: int) -> frozenset[Atom]:
-    layout.add_fixture("stove", "stove", STOVE_XY, model("stove").size)
+    layout.add_fixture("stove", "stove", STOVE_XY, layout.size_of("stove"))
     n_plates = n // 2
     plates = [layout.add_on_table(f"plate{i}", "plate") for i in range(n_plates)]
     foods = _foods(layout, n - n_plates, dirty=False)

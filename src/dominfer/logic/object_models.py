@@ -39,6 +39,68 @@ PEG_RADIUS = 0.006
 WORKSPACE_X = (0.3, 0.72)
 WORKSPACE_Y = (-0.42, 0.42)
 WORKSPACE_RADIUS = 0.74  # from the robot's base axis
+TABLE_MARGIN = 0.02  # m between a drawn spot's centre range and the table's edge
+
+
+@dataclass(frozen=True)
+class Tabletop:
+    """The table a problem is laid out on: its box and centre (world frame, metres), and the part
+    of its top where objects are drawn and put down: the arm's comfortable reach
+    (:data:`WORKSPACE_X`, :data:`WORKSPACE_Y`, :data:`WORKSPACE_RADIUS`) cut to the table's
+    footprint less :data:`TABLE_MARGIN`. The default is the simulator's own table, whose top is
+    all within reach, so its workspace is exactly the reach.
+    """
+
+    size: Vec3 = TABLE_SIZE
+    center: Vec3 = TABLE_CENTER
+
+    def __post_init__(self) -> None:
+        if len(self.size) != 3 or any(not 0 < v < 100 for v in self.size):
+            raise LogicError(f"a table's size must be three lengths in metres, got {self.size}")
+        (x0, x1), (y0, y1) = self.workspace_x, self.workspace_y
+        if x1 - x0 < 0.05 or y1 - y0 < 0.05:
+            raise LogicError(
+                f"{self.describe()} at ({self.center[0]:.2f}, {self.center[1]:.2f}) leaves no "
+                f"room within the arm's reach (x {WORKSPACE_X[0]}–{WORKSPACE_X[1]} m, "
+                f"y {WORKSPACE_Y[0]}–{WORKSPACE_Y[1]} m)"
+            )
+
+    @classmethod
+    def before_arm(cls, size: Vec3) -> Tabletop:
+        """A table of ``size`` standing where the simulator's stands: its near edge as far in
+        front of the arm's base, centred on it, its top at z = 0."""
+        if tuple(size) == TABLE_SIZE:
+            return cls()
+        near = TABLE_CENTER[0] - TABLE_SIZE[0] / 2
+        return cls(size, (near + size[0] / 2, 0.0, -size[2] / 2))
+
+    @property
+    def workspace_x(self) -> tuple[float, float]:
+        """The range of x where objects are drawn (their centre ranges shrink by their size)."""
+        half = self.size[0] / 2 - TABLE_MARGIN
+        low, high = self.center[0] - half, self.center[0] + half
+        return (max(WORKSPACE_X[0], low), min(WORKSPACE_X[1], high))
+
+    @property
+    def workspace_y(self) -> tuple[float, float]:
+        """The range of y where objects are drawn."""
+        half = self.size[1] / 2 - TABLE_MARGIN
+        low, high = self.center[1] - half, self.center[1] + half
+        return (max(WORKSPACE_Y[0], low), min(WORKSPACE_Y[1], high))
+
+    @property
+    def workspace_radius(self) -> float:
+        """How far from the arm's base axis an object's footprint may reach."""
+        return WORKSPACE_RADIUS
+
+    def describe(self) -> str:
+        """``a 0.90 × 1.20 m table``."""
+        return f"a {self.size[0]:.2f} × {self.size[1]:.2f} m table"
+
+
+DEFAULT_TABLETOP = Tabletop()
+"""The simulator's table (0.9 × 1.2 m, top at z = 0, x from 0.15 to 1.05 m)."""
+
 
 PALETTE: dict[str, Color] = {
     "red": (0.85, 0.15, 0.15, 1.0),

@@ -17,14 +17,12 @@ import numpy as np
 
 from dominfer.errors import LogicError, PluginError
 from dominfer.logic.atoms import Atom
-from dominfer.logic.layout import Layout, LayoutError
-from dominfer.logic.object_models import TABLE_CENTER
+from dominfer.logic.layout import DEFAULT_SETTING, Layout, LayoutError, ProblemSetting
 from dominfer.logic.registry import TaskEntry, registry
 from dominfer.logic.task_catalogue import MAX_OBJECTS, PAPER_MAX_OBJECTS, TaskInfo
 from dominfer.logic.task_problem import TaskProblem
 
 LAYOUT_ATTEMPTS = 20  # draws of a layout before a sampler gives up on a seed
-TABLE_CENTER_XY = (TABLE_CENTER[0], TABLE_CENTER[1])
 
 
 class _Tasks(Mapping[str, TaskEntry]):
@@ -60,8 +58,11 @@ def is_composed(name: str | None) -> bool:
     return entry is not None and entry.info.composed
 
 
-def sample_problem(task_name: str, n_objects: int, seed: int) -> TaskProblem:
-    """A problem of ``task_name`` with ``n_objects`` movable objects; same seed, same problem."""
+def sample_problem(
+    task_name: str, n_objects: int, seed: int, setting: ProblemSetting = DEFAULT_SETTING
+) -> TaskProblem:
+    """A problem of ``task_name`` with ``n_objects`` movable objects laid out in ``setting``
+    (the simulator's table and model sizes by default); same seed, same problem."""
     t = task(task_name)
     if not t.min_objects <= n_objects <= t.max_objects:
         raise LogicError(
@@ -71,8 +72,9 @@ def sample_problem(task_name: str, n_objects: int, seed: int) -> TaskProblem:
     for attempt in range(LAYOUT_ATTEMPTS):
         # a crowded draw that leaves no room for the last objects is drawn again, from a key
         # that still depends only on the seed; the first attempt keeps the original key
-        layout = Layout(np.random.default_rng(key if attempt == 0 else [*key, attempt]))
-        layout.add_fixture("table", "table", TABLE_CENTER_XY)
+        rng = np.random.default_rng(key if attempt == 0 else [*key, attempt])
+        layout = Layout(rng, setting)
+        layout.add_table()
         try:
             goal = frozenset(t.sampler(layout, n_objects))
         except LayoutError:
@@ -80,8 +82,8 @@ def sample_problem(task_name: str, n_objects: int, seed: int) -> TaskProblem:
         _check_goal(t, goal)
         return TaskProblem(task_name, seed, n_objects, tuple(layout.objects), goal)
     raise LogicError(
-        f"task {task_name}: no layout of {n_objects} objects fits the table in "
-        f"{LAYOUT_ATTEMPTS} draws from seed {seed}"
+        f"task {task_name}: no layout of {n_objects} objects fits "
+        f"{setting.tabletop.describe()} in {LAYOUT_ATTEMPTS} draws from seed {seed}"
     )
 
 

@@ -18,6 +18,7 @@ from dominfer.errors import SimError
 from dominfer.logic.action import GroundAction
 from dominfer.logic.action_names import skill_action
 from dominfer.logic.geometry import Pose
+from dominfer.logic.layout import DEFAULT_SETTING, ProblemSetting
 from dominfer.logic.registry import registry
 from dominfer.logic.task_problem import TaskProblem
 from dominfer.logic.tasks import sample_problem, task
@@ -74,15 +75,18 @@ def changed_property(step: Step) -> str | None:
     return changed[0] if changed else None
 
 
-def place_objects(task_name: str, n_objects: int, seed: int) -> Placements:
-    """Sample the problem and run its reference plan kinematically (see the module docstring)."""
+def place_objects(
+    task_name: str, n_objects: int, seed: int, setting: ProblemSetting = DEFAULT_SETTING
+) -> Placements:
+    """Sample the problem (in ``setting``: the simulator's table and object sizes by default)
+    and run its reference plan kinematically (see the module docstring)."""
     if task_name not in human_tasks():
         task(task_name)  # an unknown task lists the known ones
         raise SimError(
             f"no human demonstration of {task_name}: a held tool is not seen by a tracker of "
             f"objects (tasks: {', '.join(human_tasks())})"
         )
-    problem = sample_problem(task_name, n_objects, seed)
+    problem = sample_problem(task_name, n_objects, seed, setting)
     domain = task(task_name).reference_domain()
     vocab = Vocabulary.default()
     loop = TampConfig(fidelity=Fidelity.KINEMATIC, timeout_s=math.inf, max_replans=0)

@@ -10,11 +10,12 @@ from math import hypot
 
 import numpy as np
 
+from dominfer.errors import LogicError
 from dominfer.logic.object_models import (
+    DEFAULT_TABLETOP,
     WORKSPACE_RADIUS,
-    WORKSPACE_X,
-    WORKSPACE_Y,
     Shape,
+    Tabletop,
     model,
     support_height,
 )
@@ -45,15 +46,30 @@ def _clear_of(
     return True
 
 
+def tabletop(world: World) -> Tabletop:
+    """The world's table as a :class:`~dominfer.logic.object_models.Tabletop`: where on it
+    objects may be put down (the simulator's own table gives exactly the arm's reach)."""
+    tables = world.of_type("table")
+    if not tables:
+        return DEFAULT_TABLETOP
+    spec = tables[0].spec
+    try:
+        return Tabletop(spec.size, spec.position)
+    except LogicError:  # a table out of the arm's reach: put down within reach, as ever
+        return DEFAULT_TABLETOP
+
+
 def table_spot(world: World, held: str, rng: np.random.Generator) -> Spot | None:
     """A free spot on the table for ``held``, outside every fixture, within reach."""
     size = world.obj(held).spec.size
     hx, hy = size[0] / 2, size[1] / 2
     regions = [_footprint(world, r.name) for r in world.of_type("region")]
+    table = tabletop(world)
+    (x0, x1), (y0, y1) = table.workspace_x, table.workspace_y
     for _ in range(400):
-        x = float(rng.uniform(WORKSPACE_X[0] + hx, WORKSPACE_X[1] - hx))
-        y = float(rng.uniform(WORKSPACE_Y[0] + hy, WORKSPACE_Y[1] - hy))
-        if hypot(x, y) + max(hx, hy) > WORKSPACE_RADIUS:
+        x = float(rng.uniform(x0 + hx, x1 - hx))
+        y = float(rng.uniform(y0 + hy, y1 - hy))
+        if hypot(x, y) + max(hx, hy) > table.workspace_radius:
             continue
         in_region = any(
             abs(x - rx) < hx + rhx + GAP and abs(y - ry) < hy + rhy + GAP
