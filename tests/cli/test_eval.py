@@ -28,13 +28,23 @@ def test_eval_domain_solves_fresh_problems_and_report_redraws(tmp_path: Path) ->
     assert (out / "figures" / "success.png").stat().st_size > 1000
 
 
-def test_a_domain_without_the_goal_predicates_fails_every_problem(tmp_path: Path) -> None:
-    domain = tmp_path / "small.pddl"
+def test_a_domain_without_the_goal_predicates_fails_every_problem(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    domain = tmp_path / "infer" / "small.pddl"
+    domain.parent.mkdir()
     write_domain(domain, task("stacking").reference_domain().restrict({"holding"}, {"pick"}))
+    elsewhere = tmp_path / "cwd"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
     args = ["eval", "domain", str(domain), "-t", "stacking", "-n", "2", "--problems", "1"]
-    result = runner.invoke(app, [*args, "-j", "1", "-o", str(tmp_path / "e")])
+    result = runner.invoke(app, [*args, "-j", "1"])
     assert result.exit_code == 1
     assert "the goal needs predicates outside D" in result.output
+    # without --out the results go beside the domain, not into ./out/eval
+    assert read_results(tmp_path / "infer" / "eval")["success"].to_list() == [False]
+    assert f"results in {tmp_path / 'infer' / 'eval'}" in " ".join(result.output.split())
+    assert list(elsewhere.iterdir()) == []
 
 
 @pytest.mark.parametrize(

@@ -1,6 +1,7 @@
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -58,3 +59,20 @@ def test_bad_names_fail_with_a_message(root: Path, tmp_path: Path) -> None:
     )
     assert result.exit_code == 1 and "error:" in result.output
     assert not (tmp_path / "m").exists()
+
+
+def test_a_tiny_training_set_is_warned_about_and_the_figures_explained(
+    root: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from dominfer.cli import train
+
+    args = ["train", "estimator", "-d", "tiny", "--root", str(root), "--epochs", "2"]
+    result = runner.invoke(app, [*args, "-o", str(tmp_path / "a")])
+    assert result.exit_code == 0, result.output
+    said = " ".join(result.output.split())
+    assert re.search(r"warning: \d problem\(s\) trained on, \d validated on: too few", said)
+    assert "T is the temperature" in said and "0.25 a coin toss" in said and "AP is" in said
+    monkeypatch.setattr(train, "FEW_TRAINING_PROBLEMS", 1)
+    monkeypatch.setattr(train, "FEW_VALIDATION_PROBLEMS", 1)
+    enough = runner.invoke(app, [*args, "-o", str(tmp_path / "b")])
+    assert enough.exit_code == 0 and "warning:" not in enough.output

@@ -210,13 +210,23 @@ def domain(
     ),
     problems: int = typer.Option(2, "--problems", min=1, help="Fresh problems per count."),
     limit_s: float = _LIMIT,
-    out: Path = _OUT,
+    out: Path | None = typer.Option(
+        None,
+        "--out",
+        "-o",
+        help="Results folder (default: eval/ beside the domain file, not the experiments' "
+        "out/eval).",
+        show_default=False,
+    ),
     workers: int = _WORKERS,
 ) -> None:
-    """A given domain on fresh problems of a task, solved in simulation: a table of success."""
+    """A given domain on fresh problems of a task, solved in simulation: a table of success,
+    its rows written to --out (by default the folder eval beside the domain file)."""
     from rich.table import Table
 
     from dominfer.eval.experiments import given_domain
+
+    out = out if out is not None else domain_file.parent / "eval"
 
     table = given_domain(
         domain_file, task, out, objects=objects, problems=problems, limit_s=limit_s,

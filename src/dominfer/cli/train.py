@@ -11,6 +11,21 @@ from rich.table import Table
 
 from dominfer.cli.output import reports_errors
 
+FEW_TRAINING_PROBLEMS = 50
+"""Fewer problems trained on than this get a warning: a model of so few is not to be trusted."""
+FEW_VALIDATION_PROBLEMS = 10
+"""Fewer validation problems than this get a warning: early stopping and calibration read them."""
+READING = (
+    "How to read it, all on the validation problems: T is the temperature the network's "
+    "logits are divided by so that its scores are calibrated (1 leaves them as they are, "
+    "below 1 sharpens them, above 1 softens them); Brier is the mean squared difference "
+    "between the scores and the 0/1 labels (0 is perfect, 0.25 a coin toss), before and "
+    "after T; ECE is how far the scores are from the share of labels that are 1 at each "
+    "score (0 is perfect); AP is the average precision of the scores ranking the needed "
+    "predicates and actions first (1 is perfect); val loss is the binary cross-entropy."
+)
+"""What the figures of ``train estimator``'s summary mean."""
+
 app = typer.Typer(
     help="Train models from versioned datasets (dominfer dataset generate/build).",
     no_args_is_help=True,
@@ -73,6 +88,16 @@ def estimator(
         progress.update(bar, total=len(result.history))
     written = result.estimator.save(out)
     card = result.estimator.card
+    trained, validated = len(result.train_problems), len(result.val_problems)
+    if trained < FEW_TRAINING_PROBLEMS or validated < FEW_VALIDATION_PROBLEMS:
+        console.print(
+            f"warning: {trained} problem(s) trained on, {validated} validated on: too few for "
+            "a model to trust. The weights are the best epoch's on those "
+            f"{validated}, and the temperature, Brier, ECE and AP below are measured on them, "
+            "so they say little (the model that ships was trained on 270 problems of 9 tasks: "
+            "README, Learned prior)",
+            markup=False,
+        )
     table = Table(title=f"dominfer train estimator: {card.dataset}", title_justify="left")
     for column in ("estimator", "T", "Brier before", "after", "ECE before", "after"):
         table.add_column(column)
@@ -91,11 +116,12 @@ def estimator(
     Console(width=120).print(table)
     metrics = card.metrics
     typer.echo(
-        f"{len(result.train_problems)} problems trained on, {len(result.val_problems)} validated "
+        f"{trained} problems trained on, {validated} validated "
         f"on; best epoch {result.best_epoch} of {len(result.history)}; "
         f"val loss {metrics['val_loss']:.4f}, val AP {metrics['val_average_precision']:.3f}; "
         f"{result.time_s:.1f} s"
     )
+    typer.echo(READING)
     typer.echo(f"wrote {written}")
 
 
