@@ -3,7 +3,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 SRC := src tests benchmarks
 
-.PHONY: setup demo test lint typecheck pytest wheel-smoke clean
+.PHONY: setup demo test lint typecheck pytest wheel-smoke docs clean
 
 setup:
 	@bash scripts/setup.sh
@@ -23,9 +23,14 @@ typecheck:
 pytest:
 	$(BIN)/pytest
 
+# The documentation site (docs/, mkdocs.yml) into site/: offline, strict (tests/test_docs.py
+# builds it too, so `make test` checks it).
+docs: setup
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --site-dir site
+
 # Build the wheel, install it into a fresh environment and run dominfer from there (offline).
 wheel-smoke:
 	@VENV=$(VENV) bash scripts/wheel_smoke.sh
 
 clean:
-	rm -rf $(VENV) out .pytest_cache .mypy_cache .ruff_cache
+	rm -rf $(VENV) out site .pytest_cache .mypy_cache .ruff_cache

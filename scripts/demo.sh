@@ -21,8 +21,6 @@ echo "== simulated demonstration: stacking, 3 cubes, Franka Panda in PyBullet ==
 
 echo
 echo "== the log as a Rerun recording (poses, predicate timelines, action segments) =="
-# Rerun's CLI keeps analytics settings under XDG folders: keep them out of the home folder.
-export XDG_CONFIG_HOME="$PWD/$OUT/.rerun" XDG_DATA_HOME="$PWD/$OUT/.rerun"
 "$BIN/dominfer" viz "$OUT/stacking.mcap" --with-import --out "$OUT/stacking.rrd"
 
 echo
