@@ -62,9 +62,9 @@ def test_bad_names_fail_with_a_message(root: Path, tmp_path: Path) -> None:
 
 
 def test_a_tiny_training_set_is_warned_about_and_the_figures_explained(
-    root: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+    root: Path, tmp_path: Path
 ) -> None:
-    from dominfer.cli import train
+    from dominfer.cli.train import too_few
 
     args = ["train", "estimator", "-d", "tiny", "--root", str(root), "--epochs", "2"]
     result = runner.invoke(app, [*args, "-o", str(tmp_path / "a")])
@@ -72,7 +72,4 @@ def test_a_tiny_training_set_is_warned_about_and_the_figures_explained(
     said = " ".join(result.output.split())
     assert re.search(r"warning: \d problem\(s\) trained on, \d validated on: too few", said)
     assert "T is the temperature" in said and "0.25 a coin toss" in said and "AP is" in said
-    monkeypatch.setattr(train, "FEW_TRAINING_PROBLEMS", 1)
-    monkeypatch.setattr(train, "FEW_VALIDATION_PROBLEMS", 1)
-    enough = runner.invoke(app, [*args, "-o", str(tmp_path / "b")])
-    assert enough.exit_code == 0 and "warning:" not in enough.output
+    assert too_few(270, 54) is None and too_few(270, 9) and too_few(49, 54)

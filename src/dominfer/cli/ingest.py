@@ -107,11 +107,11 @@ def ingest(
     rosbag2 folder (metadata.yaml with .db3 or .mcap files) or a bare .db3 file. For each log it
     writes poses.parquet, atoms.parquet (atom intervals) and trajectory.json, and
     prints a summary. The scene (the log's own, or --scene) is checked against the log first:
-    an object without a pose, an unknown type, sizes in another unit than metres, no table, a
-    scene pose the log's frame contradicts each stop with the fix. A bad log is reported and
-    skipped, and so is a log that makes dominfer fail unexpectedly (a bug: the message says so);
-    a log in which no action is found is written or printed, then reported with why (what never
-    moved, what never rested). The exit code is then 1.
+    an object without a pose, an unknown type, sizes in another unit than metres, no table or
+    a scene pose that the log's frame contradicts stops the log, with the fix. A bad log is
+    reported and skipped, and so is a log that makes dominfer fail unexpectedly (a bug: the
+    message says so); a log in which no action is found is written or printed, then reported
+    with why (what never moved, what never rested). The exit code is then 1.
     """
     from dominfer.ingest.atoms.series import SeriesConfig
     from dominfer.ingest.pipeline import IngestConfig

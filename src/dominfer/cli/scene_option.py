@@ -16,9 +16,10 @@ if TYPE_CHECKING:
     from dominfer.ingest.read.mcap_reader import ReaderConfig
 
 SCENE_HELP = (
-    "Scene file (YAML or JSON: each object's name, type, size or mesh, optional colour and "
-    "fixture flag, and the pose of fixtures no frame tracks, such as the table) for logs "
-    "without dominfer.scene metadata; it wins over the metadata."
+    "Scene file (YAML or JSON: each object's name, type (dominfer vocab lists them), size in "
+    "metres or mesh, optional colour, fixture flag and origin (where its frame sits on its "
+    "box: center, bottom, top or [x, y, z]), and the pose of fixtures no frame tracks, such "
+    "as the table) for logs without dominfer.scene metadata; it wins over the metadata."
 )
 POSE_TOPIC_HELP = (
     "Also read TOPIC as poses, beside /tf and /tf_static (repeatable); a topic of an accepted "

@@ -26,6 +26,20 @@ READING = (
 )
 """What the figures of ``train estimator``'s summary mean."""
 
+
+def too_few(trained: int, validated: int) -> str | None:
+    """The warning for a model trained on ``trained`` problems and validated on ``validated``,
+    or None when they are enough."""
+    if trained >= FEW_TRAINING_PROBLEMS and validated >= FEW_VALIDATION_PROBLEMS:
+        return None
+    return (
+        f"{trained} problem(s) trained on, {validated} validated on: too few for a model to "
+        f"trust. The weights are the best epoch's on those {validated}, and the temperature, "
+        "Brier, ECE and AP below are measured on them, so they say little (the model that "
+        "ships was trained on 270 problems of 9 tasks: README, Learned prior)"
+    )
+
+
 app = typer.Typer(
     help="Train models from versioned datasets (dominfer dataset generate/build).",
     no_args_is_help=True,
@@ -89,15 +103,9 @@ def estimator(
     written = result.estimator.save(out)
     card = result.estimator.card
     trained, validated = len(result.train_problems), len(result.val_problems)
-    if trained < FEW_TRAINING_PROBLEMS or validated < FEW_VALIDATION_PROBLEMS:
-        console.print(
-            f"warning: {trained} problem(s) trained on, {validated} validated on: too few for "
-            "a model to trust. The weights are the best epoch's on those "
-            f"{validated}, and the temperature, Brier, ECE and AP below are measured on them, "
-            "so they say little (the model that ships was trained on 270 problems of 9 tasks: "
-            "README, Learned prior)",
-            markup=False,
-        )
+    warning = too_few(trained, validated)
+    if warning:
+        console.print(f"warning: {warning}", markup=False)
     table = Table(title=f"dominfer train estimator: {card.dataset}", title_justify="left")
     for column in ("estimator", "T", "Brier before", "after", "ECE before", "after"):
         table.add_column(column)

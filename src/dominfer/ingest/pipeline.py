@@ -9,7 +9,7 @@ outputs as they were, never a mix of old and new files.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from dominfer.atomic import atomic_folder
@@ -121,7 +121,9 @@ def ingest(
     log = read_log(path, cfg.reader)
     if log.scene.extra.get(PLUGINS_EXTRA):  # a recording of a plugin's task needs the plugin
         require_plugins(parse_plugins_text(log.scene.extra[PLUGINS_EXTRA]), log.files[0])
-    check_log(log)  # a scene that does not fit the log stops here, with the fix named
+    found = check_log(log)  # a scene that does not fit the log stops here, with the fix named
+    if found:
+        log = replace(log, warnings=(*log.warnings, *found))
     series = evaluate(log, vocab, cfg.series)
     if log.labelled and not cfg.ignore_labels:
         trajectory = from_labels(series, log.actions)

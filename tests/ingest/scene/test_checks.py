@@ -47,8 +47,11 @@ def test_the_readme_s_scene_ingests_to_the_four_moves(hand_demo: HandDemo, tmp_p
 def test_a_scene_without_the_table_says_so_and_where_the_table_would_stand(
     hand_demo: HandDemo, tmp_path: Path
 ) -> None:
+    scene = read_scene(_scene(hand_demo, tmp_path, table=False))
+    result = ingest(hand_demo.path, IngestConfig(reader=reader_config(scene)))
+    assert any("no table" in str(w) for w in result.log.warnings)  # said when read
     with pytest.raises(IngestError, match="the scene has no table nor any other fixture") as e:
-        _ingest(hand_demo, _scene(hand_demo, tmp_path, table=False))
+        result.require_actions()  # and the first reason why no action was found
     said = str(e.value)
     assert "add the table to the scene file" in said
     # the suggested entry stands under the objects: its top within a few mm of z = 0

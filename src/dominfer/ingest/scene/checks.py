@@ -13,9 +13,13 @@ first, with an :class:`~dominfer.errors.IngestError` that names the fix, when:
   whole space its objects move in, a fixture larger than 20 m; a likely unit mistake is named
   (*sizes look like millimetres*); a log whose positions span more than 20 m is said to be in
   another unit than metres;
-- nothing can be **rested on**: the scene has no table, nor any other fixture (what every
-  ``on``, ``on_table``, ``in_…`` atom needs under the lowest object); the message suggests a
-  table entry at the height the objects stand at.
+
+and warns (:func:`check_log` returns the warning, and the log carries it) when nothing can be
+**rested on**: the scene has no table, nor any other fixture (what every ``on``, ``on_table``,
+``in_…`` atom needs under the lowest object); the warning suggests a table entry at the height the
+objects stand at. It is not an error by itself (a robot's bag drawn with ``dominfer viz`` needs
+no table), but it is the first reason :func:`no_action_reasons` gives, so ``dominfer ingest``
+and ``infer`` stop with it when no action is found.
 
 (A scene file's ``pose`` of an object the log tracks is checked against the log's frame when
 the log is read: :func:`~dominfer.ingest.read.pose_checks.check_fixed_poses`.)
@@ -35,7 +39,7 @@ import polars as pl
 
 from dominfer.errors import IngestError
 from dominfer.ingest.atoms.series import AtomSeries
-from dominfer.ingest.tables import IngestedLog
+from dominfer.ingest.tables import IngestedLog, IngestWarning
 from dominfer.log_format import GRIPPER_FRAME, SceneObject
 from dominfer.logic.registry import GENERIC_TYPES, registry
 
@@ -82,12 +86,14 @@ def check_types(objects: Sequence[SceneObject], source: object) -> None:
     )
 
 
-def check_log(log: IngestedLog) -> None:
-    """IngestError when the scene of ``log`` does not fit it (see the module docstring)."""
+def check_log(log: IngestedLog) -> tuple[IngestWarning, ...]:
+    """IngestError when the scene of ``log`` does not fit it; the warnings of what makes its
+    trajectory empty (see the module docstring)."""
     check_types(log.scene.objects, log.source)
     _check_poses(log)
     _check_sizes(log)
-    _check_support(log)
+    missing = support_missing(log)
+    return () if missing is None else (IngestWarning(missing, str(log.source)),)
 
 
 # --- poses ---------------------------------------------------------------------------------------
@@ -181,11 +187,13 @@ def _positions(log: IngestedLog, names: Sequence[str]) -> np.ndarray:
 # --- what to rest on -----------------------------------------------------------------------------
 
 
-def _check_support(log: IngestedLog) -> None:
+def support_missing(log: IngestedLog) -> str | None:
+    """Why nothing of ``log``'s scene can rest on anything (no table nor any other fixture),
+    with the table entry to add; None when something can be rested on."""
     types = registry().object_types
     objects = log.scene.objects
     if any(o.fixture or (o.type in types and types[o.type].fixture) for o in objects):
-        return
+        return None
     movables = [o for o in objects if not o.fixture]
     first = log.poses.sort("t_ns").group_by("frame", maintain_order=True).first()
     at = {r["frame"]: (r["x"], r["y"], r["z"]) for r in first.iter_rows(named=True)}
@@ -202,11 +210,10 @@ def _check_support(log: IngestedLog) -> None:
             f"{{position: [{cx:.3f}, {cy:.3f}, {top - 0.025:.3f}]}}}}` (its real size and "
             "centre, the top at the objects' bottoms)"
         )
-    raise IngestError(
+    return (
         "the scene has no table nor any other fixture: nothing can rest on anything, so no "
-        "on_table, on or in_… atom can hold and no pick or place can be found",
-        file=log.source,
-        hint=f"add the table to the scene file, with its size and its pose{suggestion}",
+        "on_table, on or in_… atom can hold and no pick or place can be found; add the table "
+        f"to the scene file, with its size and its pose{suggestion}"
     )
 
 
@@ -219,7 +226,8 @@ def no_action_reasons(log: IngestedLog, series: AtomSeries) -> tuple[str, ...]:
     movables = [o for o in log.scene.objects if not o.fixture]
     if not movables:
         return ("the scene has no movable object: every object is a fixture (`fixture: true`)",)
-    reasons = []
+    missing = support_missing(log)
+    reasons = [] if missing is None else [missing]
     still = []
     for o in movables:
         p = _positions(log, [o.name])
@@ -267,4 +275,5 @@ __all__ = [
     "check_types",
     "known_object_types",
     "no_action_reasons",
+    "support_missing",
 ]
