@@ -21,7 +21,7 @@ typecheck:
 	$(BIN)/mypy
 
 pytest:
-	$(BIN)/pytest
+	$(BIN)/pytest --durations=30
 
 # The documentation site (docs/, mkdocs.yml) into site/: offline, strict (tests/test_docs.py
 # builds it too, so `make test` checks it).

@@ -37,6 +37,9 @@ def _one(
         start = None if absolute_times else result.log.start_ns
         typer.echo(result.trajectory.to_text(start), nl=False)
         typer.echo(f"  {result.read_line()}")
+        unknown = result.unknown_summary()
+        if unknown:
+            typer.echo(f"  {unknown}")
     else:
         target = out or Path()
         written = write_outputs(result, target / _name(paths) if several else target)
@@ -95,6 +98,19 @@ def ingest(
     ignore_labels: bool = typer.Option(
         False, "--ignore-labels", help="Segment from the data even where labels exist."
     ),
+    max_unseen_frames: float = typer.Option(
+        15.0,
+        "--max-unseen-frames",
+        min=1.0,
+        help="An object (or the gripper) not seen for longer than this many of its median "
+        "frame periods is lost there: the atoms that depend on it are unknown. Shorter dropouts "
+        "are bridged.",
+    ),
+    keep_last_pose: bool = typer.Option(
+        False,
+        "--keep-last-pose",
+        help="Never unknown: a lost object keeps its last pose for as long as it is gone.",
+    ),
     scene: Path | None = SCENE,
     pose_topic: list[str] = POSE_TOPIC,
     frame_name: list[str] = FRAME_NAME,
@@ -105,7 +121,8 @@ def ingest(
     A log's container is found by its content: an MCAP file (Foxglove protobuf or JSON, ROS 1 or
     ROS 2 messages), a ROS 1 bag (or the split bags of one recording, read as one log), a
     rosbag2 folder (metadata.yaml with .db3 or .mcap files) or a bare .db3 file. For each log it
-    writes poses.parquet, atoms.parquet (atom intervals) and trajectory.json, and
+    writes poses.parquet, atoms.parquet (atom intervals: true, and unknown where the tracker lost
+    an object for longer than --max-unseen-frames) and trajectory.json, and
     prints a summary. The scene (the log's own, or --scene) is checked against the log first:
     an object without a pose, an unknown type, sizes in another unit than metres, no table or
     a scene pose that the log's frame contradicts stops the log, with the fix. A bad log is
@@ -131,7 +148,11 @@ def ingest(
     try:
         config = IngestConfig(
             reader=log_reader(scene, pose_topic, frame_name, gripper_frame),
-            series=SeriesConfig(rate_hz=rate, min_duration_s=min_duration),
+            series=SeriesConfig(
+                rate_hz=rate,
+                min_duration_s=min_duration,
+                max_unseen_frames=None if keep_last_pose else max_unseen_frames,
+            ),
             ignore_labels=ignore_labels,
         )
     except DominferError as exc:
