@@ -1,6 +1,7 @@
-"""One log, end to end: read it, evaluate the predicate series, extract the logical trajectory.
+"""One log, end to end: read it, check its scene against it, evaluate the predicate series,
+extract the logical trajectory.
 
-``ingest(path)`` runs the three steps; ``write_outputs`` stores what they produced in a folder:
+``ingest(path)`` runs the steps; ``write_outputs`` stores what they produced in a folder:
 ``poses.parquet`` (the pose table), ``atoms.parquet`` (atom intervals: where each atom was true,
 and with a ``status`` column where it was unknown too, for a log whose tracker lost a frame; see
 :data:`~dominfer.ingest.tables.ATOM_STATUS_SCHEMA`) and ``trajectory.json`` (the logical
@@ -139,9 +140,11 @@ def ingest(
     vocabulary: Vocabulary | None = None,
 ) -> IngestResult:
     """Read the log at ``path`` (a file or folder, or the files of one recording: see
-    :func:`~dominfer.ingest.read.mcap_reader.read_log`), evaluate every classifier on it, and
-    extract its logical trajectory (from the action labels when the log has them, else by
-    segmentation)."""
+    :func:`~dominfer.ingest.read.mcap_reader.read_log`), check its scene against it
+    (:func:`~dominfer.ingest.scene.checks.check_log`: an IngestError naming the fix when they do
+    not fit), evaluate every classifier on it, and extract its logical trajectory (from the
+    action labels when the log has them, else by segmentation). A trajectory without actions is
+    returned as it is; :meth:`IngestResult.require_actions` says why it has none."""
     cfg = config or IngestConfig()
     vocab = vocabulary or Vocabulary.default()
     log = read_log(path, cfg.reader)
