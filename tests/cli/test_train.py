@@ -1,6 +1,7 @@
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -58,3 +59,17 @@ def test_bad_names_fail_with_a_message(root: Path, tmp_path: Path) -> None:
     )
     assert result.exit_code == 1 and "error:" in result.output
     assert not (tmp_path / "m").exists()
+
+
+def test_a_tiny_training_set_is_warned_about_and_the_figures_explained(
+    root: Path, tmp_path: Path
+) -> None:
+    from dominfer.cli.train import too_few
+
+    args = ["train", "estimator", "-d", "tiny", "--root", str(root), "--epochs", "2"]
+    result = runner.invoke(app, [*args, "-o", str(tmp_path / "a")])
+    assert result.exit_code == 0, result.output
+    said = " ".join(result.output.split())
+    assert re.search(r"warning: \d problem\(s\) trained on, \d validated on: too few", said)
+    assert "T is the temperature" in said and "0.25 a coin toss" in said and "AP is" in said
+    assert too_few(270, 54) is None and too_few(270, 9) and too_few(49, 54)

@@ -1,6 +1,7 @@
-"""One log, end to end: read it, evaluate the predicate series, extract the logical trajectory.
+"""One log, end to end: read it, check its scene against it, evaluate the predicate series,
+extract the logical trajectory.
 
-``ingest(path)`` runs the three steps; ``write_outputs`` stores what they produced in a folder:
+``ingest(path)`` runs the steps; ``write_outputs`` stores what they produced in a folder:
 ``poses.parquet`` (the pose table), ``atoms.parquet`` (atom intervals: where each atom was true,
 and with a ``status`` column where it was unknown too, for a log whose tracker lost a frame; see
 :data:`~dominfer.ingest.tables.ATOM_STATUS_SCHEMA`) and ``trajectory.json`` (the logical
@@ -11,13 +12,15 @@ outputs as they were, never a mix of old and new files.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from dominfer.atomic import atomic_folder
+from dominfer.errors import IngestError
 from dominfer.ingest.atoms.series import AtomSeries, SeriesConfig, evaluate
 from dominfer.ingest.atoms.trajectory import LogicalTrajectory, from_labels
 from dominfer.ingest.read.mcap_reader import LogPaths, ReaderConfig, read_log
+from dominfer.ingest.scene.checks import check_log, no_action_reasons
 from dominfer.ingest.segment.segmentation import SegmentationConfig, segment
 from dominfer.ingest.tables import IngestedLog
 from dominfer.log_format import PLUGINS_EXTRA
@@ -53,6 +56,26 @@ class IngestResult:
         labelled = bool(steps) and all(s.source == "label" for s in steps)
         return "labels" if labelled else "segmented"
 
+    def no_action_reasons(self) -> tuple[str, ...]:
+        """Why the trajectory has no action (what never moved, what never rested); empty when
+        it has actions. See :func:`~dominfer.ingest.scene.checks.no_action_reasons`."""
+        if self.trajectory.steps:
+            return ()
+        reasons = no_action_reasons(self.log, self.series)
+        return reasons or ("the objects moved and rested, but no move matched an action",)
+
+    def require_actions(self) -> None:
+        """IngestError saying why, when the trajectory has no action (for a caller that asked
+        for one: ``dominfer ingest``, ``infer``)."""
+        reasons = self.no_action_reasons()
+        if reasons:
+            raise IngestError(
+                f"no action found: {'; '.join(reasons)}",
+                file=self.log.source,
+                hint="`dominfer ingest --print LOG` shows the states it read, and `dominfer viz "
+                "LOG` draws the scene's boxes on the log's poses",
+            )
+
     def summary(self) -> str:
         """A few lines about the log: duration, objects, changing atoms, actions, repairs."""
         log = self.log
@@ -76,6 +99,7 @@ class IngestResult:
             + ", ".join(str(s.action) for s in steps[:8])
             + (" …" if len(steps) > 8 else "")
         )
+        lines.extend(f"  why: {reason}" for reason in self.no_action_reasons())
         for warning in log.warnings:
             lines.append(f"  warning: {warning}")
         return "\n".join(lines)
@@ -116,14 +140,19 @@ def ingest(
     vocabulary: Vocabulary | None = None,
 ) -> IngestResult:
     """Read the log at ``path`` (a file or folder, or the files of one recording: see
-    :func:`~dominfer.ingest.read.mcap_reader.read_log`), evaluate every classifier on it, and
-    extract its logical trajectory (from the action labels when the log has them, else by
-    segmentation)."""
+    :func:`~dominfer.ingest.read.mcap_reader.read_log`), check its scene against it
+    (:func:`~dominfer.ingest.scene.checks.check_log`: an IngestError naming the fix when they do
+    not fit), evaluate every classifier on it, and extract its logical trajectory (from the
+    action labels when the log has them, else by segmentation). A trajectory without actions is
+    returned as it is; :meth:`IngestResult.require_actions` says why it has none."""
     cfg = config or IngestConfig()
     vocab = vocabulary or Vocabulary.default()
     log = read_log(path, cfg.reader)
     if log.scene.extra.get(PLUGINS_EXTRA):  # a recording of a plugin's task needs the plugin
         require_plugins(parse_plugins_text(log.scene.extra[PLUGINS_EXTRA]), log.files[0])
+    found = check_log(log)  # a scene that does not fit the log stops here, with the fix named
+    if found:
+        log = replace(log, warnings=(*log.warnings, *found))
     series = evaluate(log, vocab, cfg.series)
     if log.labelled and not cfg.ignore_labels:
         trajectory = from_labels(series, log.actions)
