@@ -19,11 +19,13 @@ The API, the contract that training code relies on:
     (:mod:`~dominfer.datasets.labels`); the jobs run on :mod:`dominfer.executor`.
 ``build(root, name, logs, BuildConfig())``
     the same from existing MCAP logs.
-``load_training_view(root, "name@1.0.0", split="task:stacking:train")``
-    the labelled problems of a split as PyTorch Geometric graph pairs with ``y_p``/``y_a``
-    (:mod:`~dominfer.datasets.training`); the graphs and their feature layout are
-    :mod:`dominfer.datasets.graphs` (``scene_graph``, ``problem_graphs``, ``FeatureLayout``),
-    the splits :mod:`dominfer.datasets.splits` (``Split``, ``leave_one_task_out``).
+``load_training_view(root, "name@1.0.0", split="task:stacking:train", form="elements")``
+    the labelled problems of a split as PyTorch Geometric graphs with ``y_p``/``y_a``
+    (:mod:`~dominfer.datasets.training`): the vocabulary-agnostic object–atom graphs with every
+    predicate's and action's features (:mod:`dominfer.datasets.element_graphs`), or, with
+    ``form="layout"``, the paper's graph pairs in the vocabulary's feature layout
+    (:mod:`dominfer.datasets.graphs`: ``scene_graph``, ``problem_graphs``, ``FeatureLayout``);
+    the splits are :mod:`dominfer.datasets.splits` (``Split``, ``leave_one_task_out``).
 
 ``generate``, ``build`` and ``load_training_view`` are imported on first use: opening a
 dataset needs neither the simulator nor torch.
