@@ -7,8 +7,10 @@ from pathlib import Path
 import pytest
 import torch
 
+from dominfer.datasets.element_graphs import FEATURES_FORMAT, ElementGraphs
 from dominfer.datasets.graphs import ProblemGraphs
 from dominfer.errors import ModelError
+from dominfer.logic.terms import Type, TypeHierarchy
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.models.checkpoint import (
     CONFIG,
@@ -21,6 +23,7 @@ from dominfer.models.checkpoint import (
 from dominfer.models.estimator import EstimatorConfig
 from dominfer.models.scene_encoder import EncoderConfig
 from dominfer.models.trained import (
+    ElementEstimatorSpec,
     EstimatorSpec,
     TrainedEstimator,
     default_model_path,
@@ -30,23 +33,37 @@ from dominfer.models.training import TrainConfig, train_estimator
 from tests.models.conftest import labelled_problems
 
 SMALL = EstimatorConfig(EncoderConfig(hidden=16, layers=1, heads=2), mlp_hidden=16)
+PAPER = EstimatorConfig(SMALL.encoder, SMALL.mlp_hidden, kind="paper")
+REF = DatasetRef("tiny", "1.0.0", "ab" * 32)
 
 
 @pytest.fixture(scope="module")
-def graphs(vocabulary: Vocabulary) -> list[ProblemGraphs]:
+def graphs(vocabulary: Vocabulary) -> list[ElementGraphs]:
     return labelled_problems(("stacking", "sorting"), 8, vocabulary)
 
 
 @pytest.fixture(scope="module")
-def estimator(graphs: list[ProblemGraphs], vocabulary: Vocabulary) -> TrainedEstimator:
+def estimator(graphs: list[ElementGraphs], vocabulary: Vocabulary) -> TrainedEstimator:
     torch.set_num_threads(1)
     config = TrainConfig(epochs=5, patience=5, model=SMALL)
-    ref = DatasetRef("tiny", "1.0.0", "ab" * 32)
-    return train_estimator(graphs, vocabulary, config, dataset=ref).estimator
+    return train_estimator(graphs, vocabulary, config, dataset=REF).estimator
+
+
+@pytest.fixture(scope="module")
+def pairs(vocabulary: Vocabulary) -> list[ProblemGraphs]:
+    return labelled_problems(("stacking", "sorting"), 8, vocabulary, form="layout")
+
+
+@pytest.fixture(scope="module")
+def paper(pairs: list[ProblemGraphs], vocabulary: Vocabulary) -> TrainedEstimator:
+    """The paper's estimator (one column per element of the vocabulary)."""
+    torch.set_num_threads(1)
+    config = TrainConfig(epochs=5, patience=5, model=PAPER)
+    return train_estimator(pairs, vocabulary, config, dataset=REF).estimator
 
 
 def test_a_checkpoint_round_trips(
-    estimator: TrainedEstimator, graphs: list[ProblemGraphs], vocabulary: Vocabulary, tmp_path: Path
+    estimator: TrainedEstimator, graphs: list[ElementGraphs], vocabulary: Vocabulary, tmp_path: Path
 ) -> None:
     folder = estimator.save(tmp_path / "model")
     assert sorted(p.name for p in folder.iterdir()) == sorted([CONFIG, WEIGHTS])
@@ -54,28 +71,66 @@ def test_a_checkpoint_round_trips(
     for a, b in zip(estimator.probabilities(graphs), loaded.probabilities(graphs), strict=True):
         assert torch.equal(a, b)
     card = loaded.card
-    assert card.weights_sha256 and card == read_card(folder, EstimatorSpec)
-    assert card.dataset == DatasetRef("tiny", "1.0.0", "ab" * 32)
+    assert card.weights_sha256 and card == read_card(folder, ElementEstimatorSpec)
+    assert card.dataset == REF
     assert card.vocabulary_fingerprint == vocabulary.fingerprint()
-    assert card.spec.predicates == vocabulary.predicate_names
-    assert ModelCard.from_json(card.to_json(), EstimatorSpec) == card
+    assert card.spec.predicates == vocabulary.predicate_names  # what it was trained on
+    assert ModelCard.from_json(card.to_json(), ElementEstimatorSpec) == card
     saved = json.loads((folder / CONFIG).read_text())
-    assert saved["format"] == MODEL_FORMAT and saved["kind"] == "gat-relevance"
+    assert saved["format"] == MODEL_FORMAT and saved["kind"] == "gat-elements"
     assert saved["spec"]["config"]["encoder"]["hidden"] == 16
-    assert saved["weights"]["format"] == "dominfer.estimator/1"
+    assert saved["spec"]["config"]["kind"] == "elements"
+    assert saved["spec"]["features"] == FEATURES_FORMAT
+    assert saved["spec"]["generic_types"]["fixture"] == ["fixture", "object"]
+    assert saved["weights"]["format"] == "dominfer.element-estimator/1"
     assert "calibration" in saved["metrics"] and saved["training"]["train_problems"] > 0
 
 
-def test_a_model_of_another_vocabulary_is_refused(
-    estimator: TrainedEstimator, vocabulary: Vocabulary, tmp_path: Path
+def test_the_paper_s_estimator_round_trips(
+    paper: TrainedEstimator, pairs: list[ProblemGraphs], vocabulary: Vocabulary, tmp_path: Path
 ) -> None:
-    folder = estimator.save(tmp_path / "model")
+    folder = paper.save(tmp_path / "model")
+    loaded = load_estimator(folder, vocabulary)
+    for a, b in zip(paper.probabilities(pairs), loaded.probabilities(pairs), strict=True):
+        assert torch.equal(a, b)
+    assert loaded.card == read_card(folder, EstimatorSpec) and loaded.form == "layout"
+    saved = json.loads((folder / CONFIG).read_text())
+    assert saved["kind"] == "gat-relevance" and saved["spec"]["config"]["kind"] == "paper"
+    assert saved["weights"]["format"] == "dominfer.estimator/1"
+    with pytest.raises(ModelError, match="a gat-relevance model, not a domain estimator"):
+        read_card(folder, ElementEstimatorSpec)
+
+
+def test_the_paper_s_estimator_refuses_another_vocabulary(
+    paper: TrainedEstimator, vocabulary: Vocabulary, tmp_path: Path
+) -> None:
+    folder = paper.save(tmp_path / "model")
     other = vocabulary.with_params("near", max_distance=0.5)
     assert other.fingerprint() != vocabulary.fingerprint()
     with pytest.raises(ModelError, match="trained for another vocabulary") as caught:
         load_estimator(folder, other)
     assert CONFIG in str(caught.value) and "retrain" in str(caught.value)
     assert "other classifier parameters" in str(caught.value)
+
+
+def test_the_element_estimators_score_any_vocabulary_of_the_generic_types(
+    estimator: TrainedEstimator, vocabulary: Vocabulary, tmp_path: Path
+) -> None:
+    folder = estimator.save(tmp_path / "model")
+    other = vocabulary.with_params("near", max_distance=0.5)
+    # the fingerprint decides nothing
+    assert load_estimator(folder, other).card == read_card(folder, ElementEstimatorSpec)
+    robot = TypeHierarchy((*vocabulary.types.types, Type("robot", "object")))
+    stranger = Vocabulary(robot, vocabulary.specs, vocabulary.actions)
+    with pytest.raises(ModelError, match="descend from support, movable, fixture") as caught:
+        load_estimator(folder, stranger)
+    assert "type 'robot' descends from none" in str(caught.value)
+    assert "declare it under movable" in str(caught.value)
+    config = json.loads((folder / CONFIG).read_text())
+    config["spec"]["features"] = "dominfer.element-features/0"
+    (folder / CONFIG).write_text(json.dumps(config))
+    with pytest.raises(ModelError, match="train it again"):
+        load_estimator(folder, vocabulary)
 
 
 class _Payload:
@@ -132,15 +187,15 @@ def test_saving_over_a_model_replaces_it_whole(
     (folder).mkdir()
     (folder / WEIGHTS).write_bytes(b"old")
     estimator.save(folder)
-    assert load_estimator(folder, vocabulary).card == read_card(folder, EstimatorSpec)
+    assert load_estimator(folder, vocabulary).card == read_card(folder, ElementEstimatorSpec)
 
 
 def test_a_card_of_the_first_estimator_format_still_loads(
-    estimator: TrainedEstimator, graphs: list[ProblemGraphs], vocabulary: Vocabulary, tmp_path: Path
+    paper: TrainedEstimator, pairs: list[ProblemGraphs], vocabulary: Vocabulary, tmp_path: Path
 ) -> None:
-    """As ``dominfer.estimator/1`` wrote it (the shipped default model's format): the same
-    card, the same scores."""
-    folder = estimator.save(tmp_path / "model")
+    """As ``dominfer.estimator/1`` wrote it (the format of the shipped default model before the
+    element estimators, a paper estimator): the same card, the same scores."""
+    folder = paper.save(tmp_path / "model")
     card = read_card(folder, EstimatorSpec)
     new = json.loads((folder / CONFIG).read_text())
     spec = dict(new["spec"])
@@ -155,10 +210,12 @@ def test_a_card_of_the_first_estimator_format_still_loads(
         "metrics": new["metrics"],
         "weights": {"file": WEIGHTS, "sha256": new["weights"]["sha256"]},
     }
+    del old["architecture"]["config"]["kind"]  # the cards before the element estimators
+    del old["architecture"]["config"]["context"]
     (folder / CONFIG).write_text(json.dumps(old))
     loaded = load_estimator(folder, vocabulary)
-    assert loaded.card == card
-    for a, b in zip(estimator.probabilities(graphs), loaded.probabilities(graphs), strict=True):
+    assert loaded.card == card and loaded.card.spec.config.kind == "paper"
+    for a, b in zip(paper.probabilities(pairs), loaded.probabilities(pairs), strict=True):
         assert torch.equal(a, b)
     old["architecture"]["kind"] = "transformer"
     (folder / CONFIG).write_text(json.dumps(old))
@@ -166,10 +223,17 @@ def test_a_card_of_the_first_estimator_format_still_loads(
         load_estimator(folder, vocabulary)
 
 
-def test_the_shipped_card_is_read_unchanged(vocabulary: Vocabulary) -> None:
+def test_the_shipped_card_is_an_element_estimator_s(vocabulary: Vocabulary) -> None:
     folder = default_model_path()
     text = (folder / CONFIG).read_text()
-    assert json.loads(text)["format"] == "dominfer.estimator/1"
-    card = read_card(folder, EstimatorSpec, vocabulary)
-    assert card.weights_sha256 == json.loads(text)["weights"]["sha256"]
-    assert card.spec.temperature_predicates == json.loads(text)["temperature"]["predicates"]
+    saved = json.loads(text)
+    assert saved["format"] == MODEL_FORMAT and saved["kind"] == "gat-elements"
+    card = read_card(folder, ElementEstimatorSpec, vocabulary)
+    assert card.weights_sha256 == saved["weights"]["sha256"]
+    assert card.spec.temperature_predicates == saved["spec"]["temperature"]["predicates"]
+    assert card.spec.features == FEATURES_FORMAT
+    assert dict(card.spec.generic_types) == {
+        "fixture": ("fixture", "object"),
+        "movable": ("movable", "support", "object"),
+        "support": ("support", "object"),
+    }

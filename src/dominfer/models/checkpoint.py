@@ -52,6 +52,10 @@ class ModelSpec(Protocol):
     KIND: ClassVar[str]  # the card's "kind"
     WHAT: ClassVar[str]  # the kind in words, for messages ("behaviour-cloning policy")
     WEIGHTS_FORMAT: ClassVar[str]  # the "format" of its weights file's safetensors metadata
+    # True: the network reads every element from its own features and may use any vocabulary
+    # that check_layout accepts; False: its columns are the training vocabulary's, so only that
+    # vocabulary (its fingerprint) may use it.
+    OPEN_VOCABULARY: ClassVar[bool]
 
     @property
     def predicates(self) -> tuple[str, ...]:
@@ -74,7 +78,7 @@ class ModelSpec(Protocol):
 
     def check_layout(self, vocabulary: Vocabulary, source: Path) -> None:
         """Raise :class:`ModelError` unless the network fits ``vocabulary``'s feature layout
-        (its fingerprint is checked before)."""
+        (for a closed vocabulary, its fingerprint is checked before)."""
         ...
 
     @classmethod
@@ -165,9 +169,11 @@ class ModelCard(Generic[S]):
             raise ModelError(f"malformed model config: {exc!r}", file=source) from None
 
     def check_vocabulary(self, vocabulary: Vocabulary, source: str | Path = CONFIG) -> None:
-        """Raise :class:`ModelError` unless this model was trained for ``vocabulary``."""
+        """Raise :class:`ModelError` unless this model may use ``vocabulary``: the one it was
+        trained for (its fingerprint), or, for an open-vocabulary model, any vocabulary its spec
+        can describe (:attr:`ModelSpec.OPEN_VOCABULARY`)."""
         mine = vocabulary.fingerprint()
-        if mine != self.vocabulary_fingerprint:
+        if not self.spec.OPEN_VOCABULARY and mine != self.vocabulary_fingerprint:
             same = (self.spec.predicates, self.spec.actions) == (
                 vocabulary.predicate_names,
                 vocabulary.action_names,
@@ -234,6 +240,21 @@ def save_checkpoint(folder: str | Path, module: torch.nn.Module, card: ModelCard
             (stage / name).chmod(0o644)
     target.chmod(0o755)
     return target
+
+
+def card_kind(folder: str | Path) -> str:
+    """The kind of model whose card is in ``folder`` (``gat-relevance``, ``bc-policy``…), read
+    before its spec is known; "" when there is no readable card (:func:`read_card` says why)."""
+    try:
+        data = json.loads((Path(folder) / CONFIG).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError):
+        return ""
+    if not isinstance(data, dict):
+        return ""
+    found = data.get("format")
+    if found in LEGACY_FORMATS:
+        return LEGACY_FORMATS[str(found)]
+    return str(data.get("kind", ""))
 
 
 def read_card(

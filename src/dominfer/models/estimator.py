@@ -1,6 +1,12 @@
 """The predicate and action estimators of Huang et al.: graph attention over a problem's initial
 state and goal, pooled, an MLP, one relevance score per element of the vocabulary.
 
+This is the paper's estimator, ``EstimatorConfig(kind="paper")``, kept to compare with: it reads
+the vocabulary's feature layout (:mod:`dominfer.datasets.graphs`) and scores that vocabulary
+only. dominfer's default, ``kind="elements"``, scores each element from its own features with
+shared weights, so that it scores predicates and actions it never saw
+(:mod:`dominfer.models.element_estimator`).
+
 How the two graphs are combined: one :class:`~dominfer.models.scene_encoder.SceneGraphEncoder`
 per estimator reads both the initial-state graph and the goal graph (shared weights), and the MLP
 reads the two pooled vectors concatenated, ``[h_init ‖ h_goal]``. Sharing the encoder is right
@@ -35,36 +41,72 @@ from torch_geometric.utils import scatter
 from dominfer.errors import ModelError
 from dominfer.models.scene_encoder import EncoderConfig, SceneGraphEncoder
 
+KINDS = ("elements", "paper")
+"""The estimator architectures: shared weights over element features, or the paper's."""
+
+
+def _element_encoder() -> EncoderConfig:
+    # half the paper's width, two layers: as precise leave-one-task-out on basic-train, and
+    # trains in a third of the time (README, "Learned prior")
+    return EncoderConfig(hidden=32, layers=2, heads=2)
+
 
 @dataclass(frozen=True)
 class EstimatorConfig:
-    """The shape of both estimators."""
+    """The shape of both estimators (:meth:`paper` for the paper's estimator)."""
 
-    encoder: EncoderConfig = field(default_factory=EncoderConfig)
-    mlp_hidden: int = 64  # width of the MLP's hidden layer
-    # Add the shared-weight term of what the goal and initial state say of each predicate to
-    # its logit (module docstring); False: the paper's estimator as it is.
+    encoder: EncoderConfig = field(default_factory=_element_encoder)
+    mlp_hidden: int = 64  # width of the MLP's hidden layer(s)
+    # kind "paper": add the shared-weight term of what the goal and initial state say of each
+    # predicate to its logit (module docstring); False: the paper's estimator as it is.
     mentions: bool = True
+    # "elements": one network per estimator scoring each element from its features, so any
+    # vocabulary (dominfer.models.element_estimator); "paper": one output per element of the
+    # vocabulary trained on (this module).
+    kind: str = "elements"
+    # kind "elements": read the object–atom graph's context beside the element features
+    # (False: the element features alone, no graph attention).
+    context: bool = True
 
     def __post_init__(self) -> None:
         if self.mlp_hidden < 1:
             raise ModelError(f"mlp_hidden must be >= 1, got {self.mlp_hidden}")
+        if self.kind not in KINDS:
+            raise ModelError(
+                f"unknown estimator kind {self.kind!r}", hint=f"known kinds: {', '.join(KINDS)}"
+            )
+
+    @classmethod
+    def paper(cls) -> EstimatorConfig:
+        """The paper's estimator as dominfer shipped it before the element estimators: a
+        3-layer, 4-head, 64 wide encoder, with mentions."""
+        return cls(EncoderConfig(), 64, mentions=True, kind="paper")
+
+    @property
+    def form(self) -> str:
+        """The graph form the estimator reads (``dominfer.datasets.training.FORMS``)."""
+        return "layout" if self.kind == "paper" else "elements"
 
     def to_dict(self) -> dict[str, Any]:
         """The config as a JSON value."""
         return {
+            "kind": self.kind,
             "encoder": self.encoder.to_dict(),
             "mlp_hidden": self.mlp_hidden,
             "mentions": self.mentions,
+            "context": self.context,
         }
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> EstimatorConfig:
-        """The config from :meth:`to_dict`'s value."""
+        """The config from :meth:`to_dict`'s value (without ``kind``: a paper estimator, as
+        every card before the element estimators)."""
         return cls(
             EncoderConfig.from_dict(data["encoder"]),
             int(data["mlp_hidden"]),
             bool(data.get("mentions", False)),
+            str(data.get("kind", "paper")),
+            bool(data.get("context", True)),
         )
 
 

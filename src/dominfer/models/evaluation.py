@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import torch
 
+from dominfer.datasets.element_graphs import ElementGraphs
 from dominfer.datasets.graphs import ProblemGraphs
 from dominfer.models.calibration import Calibration, CalibrationMetrics, average_precision
 from dominfer.models.trained import TrainedEstimator
@@ -34,10 +35,11 @@ class TaskScores:
 
 
 def evaluate_by_task(
-    estimator: TrainedEstimator, graphs: Sequence[ProblemGraphs]
+    estimator: TrainedEstimator, graphs: Sequence[ProblemGraphs | ElementGraphs]
 ) -> dict[str, TaskScores]:
-    """:class:`TaskScores` of every task among ``graphs`` (their ``task`` attribute)."""
-    by_task: dict[str, list[ProblemGraphs]] = defaultdict(list)
+    """:class:`TaskScores` of every task among ``graphs`` (their ``task`` attribute; of the
+    form the estimator reads)."""
+    by_task: dict[str, list[ProblemGraphs | ElementGraphs]] = defaultdict(list)
     for g in graphs:
         by_task[str(getattr(g, "task", ""))].append(g)
     spec = estimator.card.spec

@@ -1,5 +1,9 @@
 """Training the estimators: ``train_estimator(graphs, vocabulary, TrainConfig)``.
 
+The graphs are of the form the config's estimator reads (``TrainConfig.model.form``): element
+graphs for the default element estimators, the vocabulary's graph pairs for the paper's
+(:func:`dominfer.datasets.training.load_training_view` gives either).
+
 Binary cross-entropy of both estimators against a problem's label vectors (their sum), AdamW,
 a validation split, early stopping on the validation loss (the best epoch's weights are kept),
 then a temperature per estimator fitted on the validation split
@@ -27,6 +31,7 @@ from torch import Tensor
 from torch_geometric.loader import DataLoader
 
 from dominfer import __version__
+from dominfer.datasets.element_graphs import FEATURES_FORMAT, ElementGraphs, generic_roots
 from dominfer.datasets.graphs import FeatureLayout, ProblemGraphs
 from dominfer.datasets.splits import seed_fraction
 from dominfer.errors import ModelError
@@ -34,9 +39,17 @@ from dominfer.logic.task_catalogue import is_composed, task_info
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.models.calibration import Calibration, CalibrationMetrics, average_precision
 from dominfer.models.checkpoint import DatasetRef, ModelCard
+from dominfer.models.element_estimator import ElementEstimator
 from dominfer.models.estimator import DomainEstimator, EstimatorConfig, mention_columns
 from dominfer.models.fit import EpochStats, FitConfig, OnEpoch, fit, lower_val_loss
-from dominfer.models.trained import EstimatorSpec, TrainedEstimator
+from dominfer.models.trained import (
+    ElementEstimatorSpec,
+    EstimatorCard,
+    EstimatorSpec,
+    TrainedEstimator,
+)
+
+Graphs = ProblemGraphs | ElementGraphs
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -49,9 +62,10 @@ class TrainConfig(FitConfig):
     weight_decay: float = 1e-4  # AdamW's
     min_delta: float = 1e-4  # how much lower the validation loss must be to count as lower
     calibrate: bool = True  # fit the temperatures (False: T = 1)
-    # Per training problem and step, the chance that both graphs lose their object types: the
-    # types alone tell the training tasks apart (food and a sink: washing), and a model that
-    # reads nothing else cannot score a new task's goal; 0: never.
+    # The paper's estimator (model.kind "paper"): per training problem and step, the chance
+    # that both graphs lose their object types: the types alone tell the training tasks apart
+    # (food and a sink: washing), and a model that reads nothing else cannot score a new task's
+    # goal; 0: never. The element estimators read no type by name and need none.
     type_dropout: float = 0.5
     model: EstimatorConfig = field(default_factory=EstimatorConfig)
 
@@ -117,13 +131,16 @@ def split_validation(
     return train, val
 
 
-def _loss(model: DomainEstimator, batch: Any) -> Tensor:
+Network = DomainEstimator | ElementEstimator
+
+
+def _loss(model: Network, batch: Any) -> Tensor:
     lp, la = model(batch)
     bce = torch.nn.functional.binary_cross_entropy_with_logits
     return bce(lp, batch.y_p) + bce(la, batch.y_a)
 
 
-def _evaluate(model: DomainEstimator, loader: DataLoader) -> tuple[float, Tensor, Tensor]:
+def _evaluate(model: Network, loader: DataLoader) -> tuple[float, Tensor, Tensor]:
     """Mean loss, logits and labels ([n, P + A] each, predicates first) over ``loader``."""
     model.eval()
     total, count = 0.0, 0
@@ -147,9 +164,7 @@ def _calibrate(logits: Tensor, labels: Tensor, fit: bool) -> Calibration:
     return Calibration(unscaled, unscaled)
 
 
-def _label_support(
-    graphs: Sequence[ProblemGraphs], layout: FeatureLayout
-) -> dict[str, dict[str, int]]:
+def _label_support(graphs: Sequence[Graphs], layout: FeatureLayout) -> dict[str, dict[str, int]]:
     """Per predicate and action, how many training problems need it (for the card: where it is
     0, the model has only ever seen the element unneeded)."""
     y_p = torch.cat([g.y_p for g in graphs]).sum(dim=0)
@@ -179,18 +194,20 @@ def _drop_types(batch: Any, types: int, p: float) -> None:
 class _Estimators:
     """The estimators as the loop's learner (:class:`dominfer.models.fit.Learner`)."""
 
-    def __init__(
-        self, layout: FeatureLayout, val: Sequence[ProblemGraphs], cfg: TrainConfig
-    ) -> None:
-        self.model = DomainEstimator(
-            layout.node_dim,
-            layout.edge_dim,
-            layout.num_predicates,
-            layout.num_actions,
-            cfg.model,
-            mention_columns(layout.node_columns(), layout.relations, layout.predicates),
-        )
-        self.types = len(layout.types)
+    def __init__(self, layout: FeatureLayout, val: Sequence[Graphs], cfg: TrainConfig) -> None:
+        self.model: Network
+        if cfg.model.kind == "paper":
+            self.model = DomainEstimator(
+                layout.node_dim,
+                layout.edge_dim,
+                layout.num_predicates,
+                layout.num_actions,
+                cfg.model,
+                mention_columns(layout.node_columns(), layout.relations, layout.predicates),
+            )
+        else:
+            self.model = ElementEstimator(cfg.model)
+        self.types = len(layout.types) if cfg.model.kind == "paper" else 0
         self.val_loader = DataLoader(list(val), cfg.batch_size, shuffle=False)
         self.cfg = cfg
 
@@ -199,7 +216,7 @@ class _Estimators:
         return self.model
 
     def loss(self, batch: Any) -> Tensor:
-        if self.cfg.type_dropout:
+        if self.types and self.cfg.type_dropout:
             _drop_types(batch, self.types, self.cfg.type_dropout)
         return _loss(self.model, batch)
 
@@ -212,7 +229,7 @@ class _Estimators:
 
 
 def train_estimator(
-    graphs: Sequence[ProblemGraphs],
+    graphs: Sequence[Graphs],
     vocabulary: Vocabulary,
     config: TrainConfig | None = None,
     *,
@@ -236,12 +253,7 @@ def train_estimator(
             "validate on",
             hint="give more problems, or another val_fraction or seed",
         )
-    for g in labelled[:1]:
-        if g.x_init.shape[1] != layout.node_dim or g.y_p.shape[1] != layout.num_predicates:
-            raise ModelError(
-                "the graphs were not built with this vocabulary's feature layout",
-                hint="build them with dominfer.datasets.graphs for the same vocabulary",
-            )
+    _check_graphs(labelled[:1], layout, cfg.model)
     started = time.perf_counter()
     fitted = fit(
         lambda: _Estimators(layout, val, cfg), train, cfg, torch.optim.AdamW, on_epoch=on_epoch
@@ -262,21 +274,10 @@ def train_estimator(
         dim=1,
     )
     tasks = sorted({str(getattr(g, "task", "")) for g in train if getattr(g, "task", None)})
-    card = ModelCard(
-        spec=EstimatorSpec(
-            config=cfg.model,
-            node_dim=layout.node_dim,
-            edge_dim=layout.edge_dim,
-            node_columns=layout.node_columns(),
-            relations=layout.relations,
-            predicates=layout.predicates,
-            actions=layout.actions,
-            temperature_predicates=cal_p.temperature,
-            temperature_actions=cal_a.temperature,
-        ),
-        vocabulary_fingerprint=vocabulary.fingerprint(),
-        dataset=dataset,
-        training={
+    facts: dict[str, Any] = {
+        "vocabulary_fingerprint": vocabulary.fingerprint(),
+        "dataset": dataset,
+        "training": {
             "config": cfg.to_dict(),
             "train_tasks": tasks,
             "train_problems": len(train),
@@ -289,13 +290,38 @@ def train_estimator(
             "torch_version": torch.__version__,
             **(extra or {}),
         },
-        metrics={
+        "metrics": {
             "train_loss": train_loss,
             "val_loss": val_loss,
             "val_average_precision": _mean_ap(probs, labels),
             "calibration": {"predicates": cal_p.to_dict(), "actions": cal_a.to_dict()},
         },
-    )
+    }
+    card: EstimatorCard
+    if cfg.model.kind == "paper":
+        paper = EstimatorSpec(
+            config=cfg.model,
+            node_dim=layout.node_dim,
+            edge_dim=layout.edge_dim,
+            node_columns=layout.node_columns(),
+            relations=layout.relations,
+            predicates=layout.predicates,
+            actions=layout.actions,
+            temperature_predicates=cal_p.temperature,
+            temperature_actions=cal_a.temperature,
+        )
+        card = ModelCard(spec=paper, **facts)
+    else:
+        elements = ElementEstimatorSpec(
+            config=cfg.model,
+            features=FEATURES_FORMAT,
+            generic_types=tuple(generic_roots(vocabulary.types).items()),
+            predicates=layout.predicates,
+            actions=layout.actions,
+            temperature_predicates=cal_p.temperature,
+            temperature_actions=cal_a.temperature,
+        )
+        card = ModelCard(spec=elements, **facts)
     return TrainResult(
         TrainedEstimator(model, card),
         tuple(history),
@@ -306,6 +332,23 @@ def train_estimator(
         cal_a,
         took,
     )
+
+
+def _check_graphs(graphs: Sequence[Graphs], layout: FeatureLayout, model: EstimatorConfig) -> None:
+    """Raise :class:`ModelError` unless ``graphs`` are of the form ``model`` reads, for the
+    vocabulary of ``layout``."""
+    for g in graphs:
+        if model.kind == "paper":
+            fits = isinstance(g, ProblemGraphs) and g.x_init.shape[1] == layout.node_dim
+        else:
+            fits = isinstance(g, ElementGraphs) and g.f_p.shape[0] == layout.num_predicates
+        if not fits or g.y_p.shape[1] != layout.num_predicates:
+            raise ModelError(
+                f"the graphs are not the {model.form} graphs of this vocabulary that a "
+                f"{model.kind} estimator reads",
+                hint=f"build them with load_training_view(..., form={model.form!r}) or "
+                "dominfer.datasets for the same vocabulary",
+            )
 
 
 def train_on_dataset(
@@ -326,7 +369,8 @@ def train_on_dataset(
     for name in holdout_tasks:
         task_info(name)  # an unknown name lists the known ones
     dataset = Dataset.open(root, ref)
-    graphs = load_training_view(root, dataset.ref, "all", vocab)
+    cfg = config or TrainConfig()
+    graphs = load_training_view(root, dataset.ref, "all", vocab, cfg.model.form)
     held = set(holdout_tasks)
     kept = [g for g in graphs if not is_composed(g.task) and g.task not in held]
     if not kept:
@@ -339,7 +383,7 @@ def train_on_dataset(
     return train_estimator(
         kept,
         vocab,
-        config,
+        cfg,
         dataset=DatasetRef(manifest.name, manifest.version, manifest.fingerprint),
         extra={"holdout_tasks": sorted(held)},
         on_epoch=on_epoch,

@@ -46,6 +46,7 @@ class PolicySpec:
     KIND: ClassVar[str] = KIND
     WHAT: ClassVar[str] = "behaviour-cloning policy"
     WEIGHTS_FORMAT: ClassVar[str] = "dominfer.bc-policy/1"
+    OPEN_VOCABULARY: ClassVar[bool] = False  # its inputs and outputs are the vocabulary's columns
 
     variant: Variant
     task: str  # the task it was trained for (policies are per task)
