@@ -3,7 +3,12 @@
 
     .venv/bin/python benchmarks/bench_estimator.py --root DATASETS [--train basic-train@1.0.0]
         [--composed composed-test@1.0.0] [--models out/bench-estimator] [--tasks …]
-        [--priors gat uniform oracle] [--no-search] [--validation 3] [--sizes 2 5 9] [--fresh 3]
+        [--kind elements|paper] [--priors gat uniform oracle] [--no-search] [--validation 3]
+        [--sizes 2 5 9] [--fresh 3]
+
+``--kind`` chooses the estimators (``EstimatorConfig.kind``): ``elements``, dominfer's, which
+score each element from its own features with shared weights, or ``paper``, Huang et al.'s,
+with one output per element of the vocabulary.
 
 1. **Training time**: the estimators trained on every problem of ``--train`` (the nine basic
    tasks' 270 problems), on ``--threads`` torch threads (1: the graphs are too small to split).
@@ -31,15 +36,23 @@ import json
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 from dominfer.datasets.dataset import Dataset
 from dominfer.datasets.training import load_training_view
 from dominfer.inference.pipeline import InferConfig, infer
 from dominfer.ingest import ingest
 from dominfer.logic.vocabulary import Vocabulary
-from dominfer.models.checkpoint import read_card
+from dominfer.models.checkpoint import card_kind, read_card
+from dominfer.models.estimator import KINDS, EstimatorConfig
 from dominfer.models.evaluation import TaskScores, evaluate_by_task
-from dominfer.models.trained import EstimatorSpec, TrainedEstimator, load_estimator
+from dominfer.models.trained import (
+    ELEMENTS,
+    ElementEstimatorSpec,
+    EstimatorSpec,
+    TrainedEstimator,
+    load_estimator,
+)
 from dominfer.models.training import TrainConfig, train_on_dataset
 from dominfer.planning.execute import TampConfig
 from dominfer.planning.tamp import TampValidator
@@ -57,10 +70,11 @@ def _model(
     """The model trained without ``holdout``, from ``--models`` if it is there; its training
     time (wall, CPU) when trained now."""
     folder = Path(args.models) / name
-    config = TrainConfig(seed=args.seed, threads=args.threads)
+    config = TrainConfig(seed=args.seed, threads=args.threads, model=_estimators(args.kind))
     fingerprint = Dataset.open(args.root, args.train).manifest.fingerprint
-    if folder.is_dir() and not args.retrain:
-        card = read_card(folder, EstimatorSpec)
+    wanted = ELEMENTS if args.kind == "elements" else "gat-relevance"
+    if folder.is_dir() and not args.retrain and card_kind(folder) == wanted:
+        card = read_card(folder, ElementEstimatorSpec if args.kind == "elements" else EstimatorSpec)
         if (
             card.dataset is not None
             and card.dataset.fingerprint == fingerprint
@@ -73,6 +87,10 @@ def _model(
     took = (time.perf_counter() - started, time.process_time() - cpu)
     result.estimator.save(folder)
     return result.estimator, took
+
+
+def _estimators(kind: str) -> EstimatorConfig:
+    return EstimatorConfig.paper() if kind == "paper" else EstimatorConfig()
 
 
 def _row(task: str, s: TaskScores) -> str:
@@ -91,6 +109,7 @@ def main() -> None:
     parser.add_argument("--composed", default="composed-test@1.0.0", help="'' to skip")
     parser.add_argument("--models", default="out/bench-estimator")
     parser.add_argument("--retrain", action="store_true")
+    parser.add_argument("--kind", default="elements", choices=KINDS, help="the estimators")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--threads", type=int, default=1, help="torch threads of training")
     parser.add_argument("--tasks", nargs="+", default=BASIC + COMPOSED, choices=sorted(TASKS))
@@ -122,9 +141,10 @@ def main() -> None:
         )
 
     # 2. leave one task out
-    graphs = load_training_view(args.root, args.train, "all", vocabulary)
+    form = _estimators(args.kind).form
+    graphs: list[Any] = list(load_training_view(args.root, args.train, "all", vocabulary, form))
     if args.composed:
-        graphs += load_training_view(args.root, args.composed, "all", vocabulary)
+        graphs += load_training_view(args.root, args.composed, "all", vocabulary, form)
     models: dict[str, Path] = {}
     header = (
         f"{'held-out task':15s} {'n':>4s} {'AP':>6s} {'ω exact':>7s}   "
@@ -190,7 +210,7 @@ def main() -> None:
                         ),
                         vocabulary=vocabulary,
                     )
-                    took = time.perf_counter() - started
+                    search_s = time.perf_counter() - started
                     r = found.search
                     outcome = judge.validate(r.domain)
                     per_size = [
@@ -199,7 +219,7 @@ def main() -> None:
                     print(
                         f"{name:15s} {prior:8s} {'yes' if r.success else 'no':>4s} "
                         f"{len(found.report.omega_top):6d} {len(r.omega):4d} {len(r.trace):5d} "
-                        f"{r.queries:6d} {r.queries + r.cached_queries:7d} {took:8.1f}  "
+                        f"{r.queries:6d} {r.queries + r.cached_queries:7d} {search_s:8.1f}  "
                         f"{' '.join(per_size)}",
                         flush=True,
                     )

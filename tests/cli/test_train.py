@@ -34,6 +34,7 @@ def test_train_estimator_writes_a_model_of_the_dataset(root: Path, tmp_path: Pat
     assert len(card["dataset"]["fingerprint"]) == 64
     assert card["training"]["train_tasks"] == ["painting", "stacking"]
     assert card["training"]["epochs_run"] <= 4
+    assert card["kind"] == "gat-elements"  # the default: scores any vocabulary
     assert "Brier" in result.output and "wrote" in result.output
     load_estimator(out, Vocabulary.default())  # loads for the vocabulary that labelled it
 
@@ -46,6 +47,18 @@ def test_a_held_out_task_is_not_trained_on(root: Path, tmp_path: Path) -> None:
     card = json.loads((out / CONFIG).read_text())
     assert card["training"]["train_tasks"] == ["stacking"]
     assert card["training"]["holdout_tasks"] == ["painting"]
+
+
+def test_the_paper_s_estimator_is_a_kind_away(root: Path, tmp_path: Path) -> None:
+    out = tmp_path / "model"
+    args = ["train", "estimator", "-d", "tiny", "--root", str(root), "-o", str(out)]
+    result = runner.invoke(app, [*args, "--epochs", "2", "--kind", "paper"])
+    assert result.exit_code == 0, result.output
+    card = json.loads((out / CONFIG).read_text())
+    assert card["kind"] == "gat-relevance" and card["spec"]["config"]["kind"] == "paper"
+    assert load_estimator(out, Vocabulary.default()).form == "layout"
+    result = runner.invoke(app, [*args, "--kind", "transformer"])
+    assert result.exit_code == 2 and "choose elements or paper" in result.output
 
 
 def test_bad_names_fail_with_a_message(root: Path, tmp_path: Path) -> None:

@@ -17,12 +17,14 @@ from dominfer.inference.priors import (
     make_prior,
 )
 from dominfer.inference.scoring import action, predicate, top_domain_set
+from dominfer.logic.terms import Type, TypeHierarchy
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.models.estimator import EstimatorConfig
 from dominfer.models.scene_encoder import EncoderConfig
 from dominfer.models.training import TrainConfig, train_estimator
 from dominfer.sim.tasks import sample_problem
-from tests.models.conftest import labelled_problems
+from tests.datasets.test_element_graphs import extended
+from tests.models.conftest import labelled_problems, symbolic_demo
 
 VOCAB = Vocabulary.default()
 SMALL = EstimatorConfig(EncoderConfig(hidden=32, layers=2, heads=2), mlp_hidden=32)
@@ -43,12 +45,16 @@ def model(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def _query(name: str, seeds: range = range(100, 102)) -> PriorQuery:
+    """Problems of task ``name`` and a demonstration of its first (:func:`symbolic_demo`)."""
     problems = []
     for seed in seeds:
         p = sample_problem(name, 3, seed)
         objects = tuple((o.name, o.type) for o in p.objects)
         problems.append(ProblemStates(objects, p.initial_state(VOCAB), p.goal))
-    return PriorQuery(name, (), tuple(problems))
+    trace = symbolic_demo(name, 3, seeds[0])
+    steps = trace.steps
+    demo = DemoStates(trace.objects, steps[0].pre, steps[-1].post, steps)
+    return PriorQuery(name, (demo,), tuple(problems))
 
 
 def test_the_gat_prior_scores_a_trained_task_s_elements_high(model: Path) -> None:
@@ -94,10 +100,19 @@ def test_priors_by_name_and_their_models(model: Path) -> None:
     assert InferConfig(prior="gat", model=str(model)).model == model  # type: ignore[arg-type]
 
 
-def test_a_model_of_another_vocabulary_is_refused(model: Path) -> None:
+def test_it_scores_a_vocabulary_it_was_not_trained_on(model: Path) -> None:
     other = VOCAB.with_params("near", max_distance=0.5)
-    with pytest.raises(ModelError, match="trained for another vocabulary"):
-        GatPrior(model).scores(other, _query("washing"))
+    assert GatPrior(model).scores(other, _query("washing")) == GatPrior(model).scores(
+        VOCAB, _query("washing")
+    )
+    bigger = extended()  # a plugin's type mug, predicate filled(mug) and action pour(mug, sink)
+    scores = GatPrior(model, use_evidence=False).scores(bigger, _query("washing"))
+    assert {predicate("filled"), action("pour")} <= set(scores)
+    same = GatPrior(model, use_evidence=False).scores(VOCAB, _query("washing"))
+    assert all(scores[e] == pytest.approx(u, abs=1e-6) for e, u in same.items())
+    robot = TypeHierarchy((*VOCAB.types.types, Type("robot", "object")))
+    with pytest.raises(ModelError, match="type 'robot' descends from none"):
+        GatPrior(model).scores(Vocabulary(robot, VOCAB.specs, VOCAB.actions), _query("washing"))
 
 
 def test_the_evidence_bounds_what_the_network_may_say(model: Path) -> None:
@@ -110,16 +125,33 @@ def test_the_evidence_bounds_what_the_network_may_say(model: Path) -> None:
         predicate("on"): (PRECONDITION, 0.1),
         action("wash"): (NONE, 0.0),  # as if the demo never washed
     }
-    bounded = GatPrior(model).scores(VOCAB, PriorQuery("washing", (), query.problems, evidence))
+    bounded = GatPrior(model).scores(
+        VOCAB, PriorQuery("washing", query.demos, query.problems, evidence)
+    )
     assert plain[action("wash")] > 0.5 and bounded[action("wash")] <= GatPrior.USELESS
     assert bounded[predicate("near")] >= GatPrior.CERTAIN  # a goal predicate is needed
-    assert plain[action("stack")] < 0.1 and bounded[action("stack")] == 0.45 < 0.5
-    assert bounded[predicate("on")] == GatPrior.FLOORS[PRECONDITION]
+    assert plain[action("stack")] < 0.1 and 0.45 <= bounded[action("stack")] < 0.46 < 0.5
+    floor = GatPrior.FLOORS[PRECONDITION]
+    assert floor <= bounded[predicate("on")] < floor + GatPrior.SPREAD
     assert bounded[predicate("cleaned")] == plain[predicate("cleaned")]
     unbounded = GatPrior(model, use_evidence=False).scores(
-        VOCAB, PriorQuery("washing", (), query.problems, evidence)
+        VOCAB, PriorQuery("washing", query.demos, query.problems, evidence)
     )
     assert unbounded == plain
+
+
+def test_the_network_orders_what_the_evidence_lifts_to_one_floor(model: Path) -> None:
+    query = _query("washing")
+    plain = GatPrior(model).network_scores(VOCAB, query)
+    low = sorted((e for e, u in plain.items() if u < 0.2), key=plain.__getitem__)
+    weak, strong = low[0], low[-1]
+    assert plain[weak] < plain[strong]
+    evidence = {weak: (PRECONDITION, 0.0), strong: (PRECONDITION, 0.5)}
+    bounded = GatPrior(model).scores(
+        VOCAB, PriorQuery("washing", query.demos, query.problems, evidence)
+    )
+    floor = GatPrior.FLOORS[PRECONDITION]
+    assert floor <= bounded[weak] < bounded[strong] < floor + GatPrior.SPREAD
 
 
 def test_infer_with_the_shipped_model(tmp_path: Path) -> None:

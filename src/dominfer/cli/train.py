@@ -38,6 +38,12 @@ def estimator(
     threads: int = typer.Option(
         1, "--threads", min=1, help="CPU threads of torch (small graphs: one is fastest)."
     ),
+    kind: str = typer.Option(
+        "elements",
+        "--kind",
+        help="elements: score each predicate and action from its own features (any "
+        "vocabulary); paper: Huang et al.'s, one output per element of this vocabulary.",
+    ),
 ) -> None:
     """Train the GAT predicate and action estimators on a dataset's labelled problems (composed
     tasks and --holdout-task tasks left out) and write model.safetensors and config.json.
@@ -45,11 +51,20 @@ def estimator(
     The weights are the best epoch's on the validation split; the temperatures that calibrate
     the scores are fitted on that split. The same dataset, options and seed give the same model.
     """
+    from dominfer.models.estimator import KINDS, EstimatorConfig
     from dominfer.models.fit import EpochStats
     from dominfer.models.training import TrainConfig, train_on_dataset
 
+    if kind not in KINDS:
+        raise typer.BadParameter(f"choose {' or '.join(KINDS)}", param_hint="--kind")
     config = TrainConfig(
-        epochs=epochs, batch_size=batch_size, lr=lr, patience=patience, seed=seed, threads=threads
+        epochs=epochs,
+        batch_size=batch_size,
+        lr=lr,
+        patience=patience,
+        seed=seed,
+        threads=threads,
+        model=EstimatorConfig.paper() if kind == "paper" else EstimatorConfig(),
     )
     console = Console(stderr=True)
     progress = Progress(

@@ -11,6 +11,8 @@ estimator's that reads it:
 - ``elements``: :class:`~dominfer.datasets.element_graphs.ElementGraphs`, the vocabulary-agnostic
   object–atom graph with the features of every predicate and action, the demonstration's being
   the problem's own episode (its ``transitions``), as the ``gat`` prior reads a task's demos;
+  and ``ref_p`` [1, P], ``ref_a`` [1, A]: 1 for the elements of the task's reference domain
+  that the labeller started from (the label's ``tried``);
 - ``layout``: :class:`~dominfer.datasets.graphs.ProblemGraphs`, the paper's graph pair in the
   vocabulary's feature layout.
 
@@ -28,7 +30,7 @@ import torch
 
 from dominfer.datasets.dataset import Dataset
 from dominfer.datasets.element_graphs import DemoTrace, ElementGraphs, element_graphs
-from dominfer.datasets.graphs import ProblemGraphs, problem_graphs
+from dominfer.datasets.graphs import ProblemGraphs, label_vectors, problem_graphs
 from dominfer.datasets.splits import Split
 from dominfer.errors import DatasetError
 from dominfer.ingest.atoms.trajectory import TrajectoryStep
@@ -111,7 +113,7 @@ def load_training_view(
     rows = (
         dataset.table("problems")
         .join(
-            dataset.table("labels").select("episode_index", "status", "y_p", "y_a"),
+            dataset.table("labels").select("episode_index", "status", "y_p", "y_a", "tried"),
             on="episode_index",
         )
         .filter(pl.col("status") == "labelled")
@@ -139,7 +141,24 @@ def load_training_view(
             out.append(problem_graphs(objects, initial, goal, vocab, *labels, **meta))
         else:
             demo = DemoTrace(tuple(objects), steps.get(row["episode_index"], ()))
-            out.append(element_graphs(objects, initial, goal, vocab, (demo,), *labels, **meta))
+            ref_p, ref_a = label_vectors(
+                (e.partition(":")[2] for e in row["tried"] if e.startswith("predicate:")),
+                (e.partition(":")[2] for e in row["tried"] if e.startswith("action:")),
+                vocab,
+            )
+            out.append(
+                element_graphs(
+                    objects,
+                    initial,
+                    goal,
+                    vocab,
+                    (demo,),
+                    *labels,
+                    **meta,
+                    ref_p=ref_p,
+                    ref_a=ref_a,
+                )
+            )
     return out
 
 

@@ -216,4 +216,6 @@ def _task_of(demos: Sequence[IngestResult]) -> str | None:
 def _states(result: IngestResult) -> DemoStates:
     objects = tuple((o.name, o.type) for o in result.log.scene.objects)
     trajectory = result.trajectory
-    return DemoStates(objects, trajectory.initial_state, trajectory.final_state)
+    return DemoStates(
+        objects, trajectory.initial_state, trajectory.final_state, tuple(trajectory.steps)
+    )

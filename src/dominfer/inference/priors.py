@@ -9,7 +9,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Protocol
 
 from dominfer.errors import InferenceError, UnknownNameError
 from dominfer.inference.evidence import DEMONSTRATED, EFFECT, GOAL, NONE, PRECONDITION
+from dominfer.inference.operators import Transition
 from dominfer.inference.scoring import Element, action, predicate
 from dominfer.logic.action import State
 from dominfer.logic.action_names import skill_name
@@ -29,11 +30,13 @@ if TYPE_CHECKING:
 
 @dataclass(frozen=True)
 class DemoStates:
-    """What a prior may read of one demonstration: its objects, first and last logical state."""
+    """What a prior may read of one demonstration: its objects, first and last logical state,
+    and its steps (each an action with the states around it; empty where not known)."""
 
     objects: tuple[tuple[str, str], ...]  # (name, type)
     initial: State
     final: State
+    steps: tuple[Transition, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -127,7 +130,10 @@ class GatPrior:
     every demonstration, whose goal is its final state restricted to the predicates the
     validation goals are stated in (the final state's other atoms — ``near``, ``touching`` —
     are what the demonstration happened to leave, not what it was asked; without validation
-    problems, the atoms the demonstration made true). u_e is the mean over those pairs.
+    problems, the atoms the demonstration made true). u_e is the mean over those pairs. The
+    element estimators (the shipped model's kind) also read every demonstration's steps, and
+    score any vocabulary whose types descend from the generic types (a plugin's predicates and
+    actions included); the paper's estimator scores the vocabulary it was trained on only.
 
     With the query's evidence (``use_evidence``, the default), the network decides what joins
     ω_top, but not what the demonstrations rule in or out. Trained on eight or nine tasks, it is
@@ -143,7 +149,21 @@ class GatPrior:
       does not claim them;
     - an element the demonstrations give no evidence for (an action never demonstrated, a
       predicate no demonstrated action needs or changes and no goal states) adds nothing to a
-      domain learned from them: at most :attr:`USELESS`, whatever the network says.
+      domain learned from them: at most :attr:`USELESS`, whatever the network says;
+    - a nullary predicate that every instance of a demonstrated action needs and uses up (a
+      resource: ``hand_empty`` for ``pick``) is needed: at least :attr:`CERTAIN`. Without it
+      the domain lets the action repeat where the world refuses (a pick while holding), and
+      the search's probes refute every domain that lacks it. The labels the network learned
+      from do not say so: the paper's greedy removal (in name order, without probes) drops it
+      on seven of the nine basic tasks, for a predicate later in name order stands in for it on
+      the one problem labelled;
+    - the other preconditions that such an action uses up on its arguments (``on_table(o)``
+      for ``pick(o)``) are those stand-ins: at most the floor of an effect, whatever the
+      network learned from those labels, so they go through L in the evidence's order.
+
+    Leave-one-task-out on the 12 tasks (``benchmarks/bench_estimator.py``, README "Learned
+    prior"), the last two bounds take the search from 1123 requested motion-planner queries
+    to 881, and no task needs more with them than without.
 
     Args:
         model: the model folder (``model.safetensors`` and ``config.json``); None for the model
@@ -166,7 +186,8 @@ class GatPrior:
         self._loaded: dict[str, TrainedEstimator] = {}
 
     def estimator(self, vocabulary: Vocabulary) -> TrainedEstimator:
-        """The estimator, loaded once per vocabulary (and refused for another vocabulary)."""
+        """The estimator, loaded once per vocabulary (and refused for a vocabulary it cannot
+        score)."""
         from dominfer.models.trained import load_estimator
 
         key = vocabulary.fingerprint()
@@ -188,7 +209,7 @@ class GatPrior:
 
     def network_scores(self, vocabulary: Vocabulary, query: PriorQuery) -> dict[Element, float]:
         """The mean calibrated u_e of the network over the query's problems and demonstrations."""
-        from dominfer.datasets.graphs import problem_graphs
+        from dominfer.datasets.element_graphs import DemoTrace
 
         estimator = self.estimator(vocabulary)
         goal_predicates = {a.predicate for p in query.problems for a in p.goal}
@@ -199,14 +220,11 @@ class GatPrior:
                 "the gat prior scores a task from its demonstrations or validation problems, "
                 "and the query has neither"
             )
-        graphs = [problem_graphs(objects, init, goal, vocabulary) for objects, init, goal in pairs]
-        u_p, u_a = estimator.probabilities(graphs)
-        scores = {
-            predicate(n): float(u) for n, u in zip(estimator.predicates, u_p.mean(0), strict=True)
-        }
-        scores.update(
-            {action(n): float(u) for n, u in zip(estimator.actions, u_a.mean(0), strict=True)}
-        )
+        traces = [DemoTrace(d.objects, d.steps) for d in query.demos if d.steps]
+        u_p, u_a = estimator.probabilities(estimator.graphs(vocabulary, pairs, traces))
+        names_p, names_a = vocabulary.predicate_names, vocabulary.action_names
+        scores = {predicate(n): float(u) for n, u in zip(names_p, u_p.mean(0), strict=True)}
+        scores.update({action(n): float(u) for n, u in zip(names_a, u_a.mean(0), strict=True)})
         return scores
 
     def scores(self, vocabulary: Vocabulary, query: PriorQuery) -> dict[Element, float]:
@@ -214,6 +232,14 @@ class GatPrior:
         scores = self.network_scores(vocabulary, query)
         if not self.use_evidence:
             return scores
+        resources, stand_ins = consumed_preconditions(query.demos)
+        for name in resources:
+            if predicate(name) in scores:
+                scores[predicate(name)] = max(scores[predicate(name)], self.CERTAIN)
+        for name in stand_ins:
+            e = predicate(name)
+            if e in scores and query.evidence.get(e, (NONE, 0.0))[0] != GOAL:
+                scores[e] = min(scores[e], self.FLOORS[EFFECT])
         for element, (tier, _) in query.evidence.items():
             if element not in scores:
                 continue
@@ -224,6 +250,33 @@ class GatPrior:
             elif tier in self.FLOORS:
                 scores[element] = max(scores[element], self.FLOORS[tier])
         return scores
+
+
+def consumed_preconditions(demos: Sequence[DemoStates]) -> tuple[set[str], set[str]]:
+    """(resources, stand-ins): of the predicates that a demonstrated action needs and uses up —
+    held before every instance of it and deleted by every instance, on its arguments — the
+    nullary ones (``hand_empty`` for ``pick``), and the others of the actions that use up a
+    resource (``on_table`` for ``pick(o)``); see :class:`GatPrior`."""
+    by_action: dict[str, list[Transition]] = {}
+    for demo in demos:
+        for step in demo.steps:
+            by_action.setdefault(step.action.name, []).append(step)
+    resources: set[str] = set()
+    others: set[str] = set()
+    for instances in by_action.values():
+        used = set.intersection(
+            *(
+                {a.predicate for a in s.pre - s.post if set(a.objects) <= set(s.action.objects)}
+                for s in instances
+            )
+        )
+        nullary = set.intersection(
+            *({a.predicate for a in s.pre - s.post if not a.objects} for s in instances)
+        )
+        if nullary:
+            resources |= nullary
+            others |= used - nullary
+    return resources, others - resources
 
 
 def _demo_goal(demo: DemoStates, goal_predicates: set[str]) -> State:

@@ -315,11 +315,12 @@ class TrainedEstimator:
         self, graphs: Sequence[ProblemGraphs | ElementGraphs]
     ) -> tuple[Tensor, Tensor]:
         """Calibrated scores u_p [B, P] and u_a [B, A] of ``graphs`` (one row per problem, the
-        columns the vocabulary's sorted predicates and actions)."""
+        columns the vocabulary's sorted predicates and actions), in float64: float32 rounds
+        sigmoid(z) to 1.0 from z ≈ 17, and the search orders what it removes by these scores."""
         lp, la = self.logits(graphs)
         return (
-            torch.sigmoid(lp / self.card.spec.temperature_predicates),
-            torch.sigmoid(la / self.card.spec.temperature_actions),
+            torch.sigmoid(lp.double() / self.card.spec.temperature_predicates),
+            torch.sigmoid(la.double() / self.card.spec.temperature_actions),
         )
 
     def save(self, folder: str | Path) -> Path:

@@ -4,7 +4,9 @@ The graphs are of the form the config's estimator reads (``TrainConfig.model.for
 graphs for the default element estimators, the vocabulary's graph pairs for the paper's
 (:func:`dominfer.datasets.training.load_training_view` gives either).
 
-Binary cross-entropy of both estimators against a problem's label vectors (their sum), AdamW,
+Binary cross-entropy of both estimators against a problem's label vectors (their sum; for the
+element estimators, an element of the task's reference domain that the label left out has the
+target ``TrainConfig.reference_target``), AdamW,
 a validation split, early stopping on the validation loss (the best epoch's weights are kept),
 then a temperature per estimator fitted on the validation split
 (:mod:`dominfer.models.calibration`). The loop, its seeding and its threads are every model's
@@ -67,10 +69,18 @@ class TrainConfig(FitConfig):
     # (food and a sink: washing), and a model that reads nothing else cannot score a new task's
     # goal; 0: never. The element estimators read no type by name and need none.
     type_dropout: float = 0.5
+    # The element estimators' target, in [0, 1), for an element of the task's reference
+    # domain that a problem's label left out (the labeller's greedy removal, in name order,
+    # dropped it before others that could stand in for it: ``clear`` and ``hand_empty`` on
+    # some stacking problems); 0: the labels as they are. Below 1/2, so that such an element
+    # stays out of ω_top but ahead of the distractors in L (README, "Learned prior").
+    reference_target: float = 0.4
     model: EstimatorConfig = field(default_factory=EstimatorConfig)
 
     def __post_init__(self) -> None:
         super().__post_init__()
+        if not 0.0 <= self.reference_target < 1.0:
+            raise ModelError(f"reference_target must lie in [0, 1), got {self.reference_target}")
         if self.min_delta < 0.0:
             raise ModelError(f"min_delta must be >= 0, got {self.min_delta}")
         if not 0.0 <= self.type_dropout < 1.0:
@@ -134,10 +144,14 @@ def split_validation(
 Network = DomainEstimator | ElementEstimator
 
 
-def _loss(model: Network, batch: Any) -> Tensor:
+def _loss(model: Network, batch: Any, reference: float = 0.0) -> Tensor:
     lp, la = model(batch)
+    y_p, y_a = batch.y_p, batch.y_a
+    if reference and "ref_p" in batch:
+        y_p = torch.maximum(y_p, reference * batch.ref_p)
+        y_a = torch.maximum(y_a, reference * batch.ref_a)
     bce = torch.nn.functional.binary_cross_entropy_with_logits
-    return bce(lp, batch.y_p) + bce(la, batch.y_a)
+    return bce(lp, y_p) + bce(la, y_a)
 
 
 def _evaluate(model: Network, loader: DataLoader) -> tuple[float, Tensor, Tensor]:
@@ -218,7 +232,7 @@ class _Estimators:
     def loss(self, batch: Any) -> Tensor:
         if self.types and self.cfg.type_dropout:
             _drop_types(batch, self.types, self.cfg.type_dropout)
-        return _loss(self.model, batch)
+        return _loss(self.model, batch, self.cfg.reference_target)
 
     def measure(self, epoch: int, train_loss: float) -> EpochStats:
         val_loss, _, _ = _evaluate(self.model, self.val_loader)
