@@ -14,9 +14,9 @@ from dominfer.datasets.graphs import label_vectors, problem_graphs
 from dominfer.ingest.atoms.trajectory import TrajectoryStep
 from dominfer.logic.action import GroundAction
 from dominfer.logic.action_names import skill_name
+from dominfer.logic.tasks import sample_problem, task
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.planning import PlannerConfig, solve
-from dominfer.sim.tasks import sample_problem, task
 
 
 @pytest.fixture(autouse=True)

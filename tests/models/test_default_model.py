@@ -13,11 +13,11 @@ from dominfer.ingest.atoms.trajectory import TrajectoryStep
 from dominfer.logic.action import Action, GroundAction
 from dominfer.logic.atoms import Atom, Predicate
 from dominfer.logic.classifiers import PredicateSpec
+from dominfer.logic.tasks import TASKS, sample_problem
 from dominfer.logic.terms import Parameter, Type, TypeHierarchy
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.models.checkpoint import CONFIG, WEIGHTS
 from dominfer.models.trained import ELEMENTS, default_model_path, load_estimator
-from dominfer.sim.tasks import TASKS, sample_problem
 from tests.models.conftest import symbolic_demo
 
 BASIC = sorted(t.name for t in TASKS.values() if not t.composed)

@@ -6,11 +6,11 @@ import torch
 from torch_geometric.loader import DataLoader
 
 from dominfer.datasets.element_graphs import element_graphs
+from dominfer.logic.tasks import sample_problem
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.models.element_estimator import ElementEstimator
 from dominfer.models.estimator import EstimatorConfig
 from dominfer.models.scene_encoder import EncoderConfig
-from dominfer.sim.tasks import sample_problem
 from tests.datasets.test_element_graphs import extended
 from tests.models.conftest import symbolic_demo
 

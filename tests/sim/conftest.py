@@ -34,7 +34,10 @@ class Log:
     )
     properties: list[PropertySample] = field(default_factory=list)
     actions: list[ActionLabel] = field(default_factory=list)
-    tf_messages: int = 0
+    links: dict[str, list[tuple[int, tuple[float, ...], tuple[float, ...]]]] = field(
+        default_factory=dict
+    )  # the arm's, each in its parent link's frame
+    tf_messages: int = 0  # those of the objects and the gripper
     channels: set[str] = field(default_factory=set)
 
     def final_scene(self) -> SceneArrays:
@@ -68,10 +71,13 @@ def read_log(path: Path) -> Log:
         summary = reader.get_summary()
         assert summary is not None
         log.channels = {c.topic for c in summary.channels.values()}
+        tracked = {*log.scene.names, GRIPPER_FRAME}
         for _, _, _, decoded in reader.iter_decoded_messages(topics=[TF_TOPIC]):
-            log.tf_messages += 1
-            for t in decode_frame_transforms(decoded):
-                log.poses.setdefault(t.child, []).append((t.t_ns, *t.pose))
+            transforms = decode_frame_transforms(decoded)
+            log.tf_messages += any(t.child in tracked for t in transforms)  # not the arm's links
+            for t in transforms:
+                poses = log.poses if t.child in tracked else log.links
+                poses.setdefault(t.child, []).append((t.t_ns, *t.pose))
         for _, channel, message in reader.iter_messages(topics=[PROPERTIES_TOPIC, ACTIONS_TOPIC]):
             if channel.topic == PROPERTIES_TOPIC:
                 log.properties.append(PropertySample.from_json(message.data))

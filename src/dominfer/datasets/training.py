@@ -36,6 +36,7 @@ from dominfer.errors import DatasetError
 from dominfer.ingest.atoms.trajectory import TrajectoryStep
 from dominfer.logic.action import GroundAction
 from dominfer.logic.atoms import Atom
+from dominfer.logic.plugin_loading import require_plugins
 from dominfer.logic.vocabulary import Vocabulary
 
 FORMS = ("elements", "layout")
@@ -96,6 +97,7 @@ def load_training_view(
     vocab = vocabulary or Vocabulary.default()
     chosen = Split.parse(split) if isinstance(split, str) else split
     dataset = Dataset.open(root, ref)
+    require_plugins(dataset.manifest.plugins, dataset.path / "manifest.json")
     if dataset.manifest.vocabulary_fingerprint != vocab.fingerprint():
         raise DatasetError(
             "the dataset was labelled with another vocabulary",

@@ -118,7 +118,7 @@ class OraclePrior:
     def _domain(self, task: str) -> Domain:
         if self._reference is not None:
             return self._reference(task)
-        from dominfer.sim.tasks import task as find_task  # the oracle needs the simulator's tasks
+        from dominfer.logic.tasks import task as find_task  # the oracle needs the simulator's tasks
 
         return find_task(task).reference_domain()
 
@@ -149,7 +149,9 @@ class GatPrior:
       does not claim them;
     - an element the demonstrations give no evidence for (an action never demonstrated, a
       predicate no demonstrated action needs or changes and no goal states) adds nothing to a
-      domain learned from them: at most :attr:`USELESS`, whatever the network says;
+      domain learned from them: at most :attr:`USELESS`, whatever the network says. A predicate
+      the demonstrations never saw true while some of its atoms went unobserved is not such an
+      element (:data:`~dominfer.inference.evidence.UNOBSERVED`): the network's score stands;
     - a nullary predicate that every instance of a demonstrated action needs and uses up (a
       resource: ``hand_empty`` for ``pick``) is needed: at least :attr:`CERTAIN`. Without it
       the domain lets the action repeat where the world refuses (a pick while holding), and
@@ -214,7 +216,7 @@ class GatPrior:
         estimator = self.estimator(vocabulary)
         goal_predicates = {a.predicate for p in query.problems for a in p.goal}
         pairs = [(p.objects, p.initial, p.goal) for p in query.problems]
-        pairs += [(d.objects, d.initial, _demo_goal(d, goal_predicates)) for d in query.demos]
+        pairs += [(d.objects, d.initial, demo_goal(d, goal_predicates)) for d in query.demos]
         if not pairs:
             raise InferenceError(
                 "the gat prior scores a task from its demonstrations or validation problems, "
@@ -279,8 +281,9 @@ def consumed_preconditions(demos: Sequence[DemoStates]) -> tuple[set[str], set[s
     return resources, others - resources
 
 
-def _demo_goal(demo: DemoStates, goal_predicates: set[str]) -> State:
-    """A demonstration's goal as the estimators were trained on goals (see :class:`GatPrior`)."""
+def demo_goal(demo: DemoStates, goal_predicates: set[str]) -> State:
+    """A demonstration's goal as the estimators were trained on goals (see :class:`GatPrior`):
+    the final state's atoms of ``goal_predicates``, or without any, what the demo made true."""
     if goal_predicates:
         return frozenset(a for a in demo.final if a.predicate in goal_predicates)
     return demo.final - demo.initial

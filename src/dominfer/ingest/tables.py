@@ -4,7 +4,10 @@
   qz, qw`` — sorted by ``frame`` then ``t_ns``;
 - the **property table**: ``t_ns, object, property, value`` (the gripper's finger distance is
   object ``gripper``, property ``width``), sorted the same way;
-- an :class:`IngestedLog` holds both with the scene, the action labels and what was repaired.
+- the **joint table**: ``t_ns, joint, position`` — the robot's joint states (radians, metres),
+  from any ``JointState`` topic; empty for a log without them;
+- an :class:`IngestedLog` holds them with the scene, the action labels, what was repaired and
+  what was read (the container, its files, the message encodings).
 
 Readers (:mod:`dominfer.ingest.read.mcap_reader`) fill an :class:`IngestedLog`; the predicate
 series (:mod:`dominfer.ingest.atoms.series`) and the logical trajectory
@@ -43,6 +46,13 @@ PROPERTY_SCHEMA: dict[str, pl.DataType] = {
 }
 """Columns of the property table."""
 
+JOINT_SCHEMA: dict[str, pl.DataType] = {
+    "t_ns": pl.Int64(),
+    "joint": pl.String(),
+    "position": pl.Float64(),
+}
+"""Columns of the joint table: time (ns), joint name, position (radians or metres)."""
+
 ATOM_SCHEMA: dict[str, pl.DataType] = {
     "atom": pl.String(),
     "predicate": pl.String(),
@@ -50,6 +60,16 @@ ATOM_SCHEMA: dict[str, pl.DataType] = {
     "t_end_ns": pl.Int64(),
 }
 """Columns of the atom intervals: ``atom`` as text (``on(a,b)``), half-open ``[start, end)``."""
+
+ATOM_STATUS_SCHEMA: dict[str, pl.DataType] = {**ATOM_SCHEMA, "status": pl.String()}
+"""Columns of the atom intervals of a series with unknowns: ``status`` is ``true`` for an
+interval where the atom holds, ``unknown`` for one where its truth was not observed (a frame it
+depends on was lost); it is false wherever it has no interval. A series without unknowns is
+written in :data:`ATOM_SCHEMA`, as before there were unknowns, so its file is the same; a reader
+that knows no ``status`` column still reads the file, but takes its unknown intervals for true
+ones."""
+ATOM_STATUSES = ("true", "unknown")
+"""The values of the ``status`` column."""
 
 
 def empty_poses() -> pl.DataFrame:
@@ -60,6 +80,11 @@ def empty_poses() -> pl.DataFrame:
 def empty_properties() -> pl.DataFrame:
     """A property table with no rows."""
     return pl.DataFrame(schema=PROPERTY_SCHEMA)
+
+
+def empty_joints() -> pl.DataFrame:
+    """A joint table with no rows."""
+    return pl.DataFrame(schema=JOINT_SCHEMA)
 
 
 @dataclass(frozen=True)
@@ -81,14 +106,21 @@ class IngestWarning:
 class IngestedLog:
     """One log, read: poses in the world frame, properties, scene, labels, and what was repaired."""
 
-    source: Path
+    source: Path  # the log: its file, its folder (rosbag2), or the first of its split files
     scene: SceneInfo
     poses: pl.DataFrame  # POSE_SCHEMA, world frame, sorted by frame then t_ns
     properties: pl.DataFrame  # PROPERTY_SCHEMA, sorted by object, property, t_ns
     actions: tuple[ActionLabel, ...] = ()  # empty for a log without labels
     warnings: tuple[IngestWarning, ...] = field(default=())
-    # how the file was read: through its summary and chunk index, or from the start
+    # how the files were read: through their indexes, or from the start (one file at least)
     read_method: Literal["index", "linear"] = "linear"
+    joints: pl.DataFrame = field(default_factory=empty_joints)  # JOINT_SCHEMA, by joint, t_ns
+    # the container read (dominfer.ingest.read.containers.CONTAINERS): "mcap", "ros1-bag", …
+    container: str = "mcap"
+    # every file read, in reading order (several for split bags and rosbag2 folders)
+    files: tuple[Path, ...] = ()
+    # the message encodings of the topics read ("protobuf", "json", "cdr", "ros1"), sorted
+    encodings: tuple[str, ...] = ()
 
     @cached_property
     def frames(self) -> tuple[str, ...]:

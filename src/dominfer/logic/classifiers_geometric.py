@@ -11,13 +11,14 @@ from math import cos, radians
 
 import numpy as np
 
-from dominfer.logic.classifiers import BoolArray, register_predicate
+from dominfer.logic.classifiers import BoolArray
+from dominfer.logic.registry import DOMINFER
 from dominfer.logic.scene import IndexArray, SceneArrays
 
-# --- shared geometry ---------------------------------------------------------------------------
+# --- shared geometry (also offered to plugins' classifiers, see dominfer.plugins) --------------
 
 
-def _rests_on(
+def rests_on(
     scene: SceneArrays, upper: IndexArray, lower: IndexArray, z_tol: float, xy_margin: float
 ) -> BoolArray:
     """(T, G): ``upper[g]``'s bottom is within ``z_tol`` of ``lower[g]``'s top, its centre over
@@ -29,17 +30,31 @@ def _rests_on(
     return result
 
 
-def _rests_on_any(
+def rests_on_any(
     scene: SceneArrays, objects: IndexArray, fixture_type: str, z_tol: float, xy_margin: float
 ) -> BoolArray:
     """(T, G): ``objects[g]`` rests on some object of type ``fixture_type``."""
     out = np.zeros((scene.num_steps, len(objects)), dtype=np.bool_)
     for f in scene.indices_of_type(fixture_type):
-        out |= _rests_on(scene, objects, np.full_like(objects, f), z_tol, xy_margin)
+        out |= rests_on(scene, objects, np.full_like(objects, f), z_tol, xy_margin)
     return out
 
 
-def _inside_any(
+def inside(
+    scene: SceneArrays, inner: IndexArray, outer: IndexArray, z_tol: float, xy_margin: float
+) -> BoolArray:
+    """(T, G): ``inner[g]``'s centre lies in the box of ``outer[g]`` (footprint grown by
+    ``xy_margin``, top raised by ``z_tol``)."""
+    centre = scene.positions[:, inner]
+    offset = np.abs(centre[..., :2] - scene.positions[:, outer, :2])
+    over = (offset <= scene.half_extents[:, outer, :2] + xy_margin).all(axis=-1)
+    z = centre[..., 2]
+    between = (z >= scene.bottoms[:, outer]) & (z <= scene.tops[:, outer] + z_tol)
+    result: BoolArray = over & between
+    return result
+
+
+def inside_any(
     scene: SceneArrays, objects: IndexArray, fixture_type: str, z_tol: float, xy_margin: float
 ) -> BoolArray:
     """(T, G): ``objects[g]``'s centre lies in the box of some object of type ``fixture_type``
@@ -60,29 +75,31 @@ def _inside_any(
 # --- task predicates ---------------------------------------------------------------------------
 
 
-@register_predicate(
+@DOMINFER.predicate(
     "on",
+    rests_on=True,
     parameters=(("a", "movable"), ("b", "support")),
     z_tol=0.015,  # m, |a's bottom − b's top|
     xy_margin=0.005,  # m, b's footprint grows by this on every side
 )
 def on(scene: SceneArrays, args: IndexArray, *, z_tol: float, xy_margin: float) -> BoolArray:
     """a rests on top of b: a's bottom at b's top height, a's centre over b's footprint."""
-    return _rests_on(scene, args[:, 0], args[:, 1], z_tol, xy_margin)
+    return rests_on(scene, args[:, 0], args[:, 1], z_tol, xy_margin)
 
 
-@register_predicate(
+@DOMINFER.predicate(
     "on_table",
+    rests_on=True,
     parameters=(("a", "movable"),),
     z_tol=0.015,  # m, |a's bottom − the table top|
     xy_margin=0.0,  # m, the table footprint grows by this on every side
 )
 def on_table(scene: SceneArrays, args: IndexArray, *, z_tol: float, xy_margin: float) -> BoolArray:
     """a rests on a table: a's bottom at the table top height, a's centre over the table."""
-    return _rests_on_any(scene, args[:, 0], "table", z_tol, xy_margin)
+    return rests_on_any(scene, args[:, 0], "table", z_tol, xy_margin)
 
 
-@register_predicate(
+@DOMINFER.predicate(
     "clear",
     parameters=(("a", "support"),),
     z_tol=0.015,  # m, as for on
@@ -95,57 +112,61 @@ def clear(scene: SceneArrays, args: IndexArray, *, z_tol: float, xy_margin: floa
     n_obj, n_mov = len(objects), len(movables)
     upper = np.tile(movables, n_obj)
     lower = np.repeat(objects, n_mov)
-    resting = _rests_on(scene, upper, lower, z_tol, xy_margin)
+    resting = rests_on(scene, upper, lower, z_tol, xy_margin)
     resting = resting.reshape(scene.num_steps, n_obj, n_mov)
     resting &= movables[np.newaxis, np.newaxis, :] != objects[np.newaxis, :, np.newaxis]
     return np.logical_not(resting.any(axis=-1))
 
 
-@register_predicate(
+@DOMINFER.predicate(
     "in_region",
+    rests_on=True,
     parameters=(("a", "movable"), ("r", "region")),
     z_tol=0.015,  # m, |a's bottom − r's top surface|
     xy_margin=0.0,  # m, r's footprint grows by this on every side
 )
 def in_region(scene: SceneArrays, args: IndexArray, *, z_tol: float, xy_margin: float) -> BoolArray:
     """a rests in region r: a's centre over r's footprint, a's bottom at r's surface height."""
-    return _rests_on(scene, args[:, 0], args[:, 1], z_tol, xy_margin)
+    return rests_on(scene, args[:, 0], args[:, 1], z_tol, xy_margin)
 
 
-@register_predicate(
+@DOMINFER.predicate(
     "in_sink",
+    rests_on=True,
     parameters=(("a", "movable"),),
     z_tol=0.015,  # m, a's centre may be this far above the sink's rim
     xy_margin=0.0,  # m, the sink's footprint grows by this on every side
 )
 def in_sink(scene: SceneArrays, args: IndexArray, *, z_tol: float, xy_margin: float) -> BoolArray:
     """a's centre is inside the box of a sink."""
-    return _inside_any(scene, args[:, 0], "sink", z_tol, xy_margin)
+    return inside_any(scene, args[:, 0], "sink", z_tol, xy_margin)
 
 
-@register_predicate(
+@DOMINFER.predicate(
     "on_stove",
+    rests_on=True,
     parameters=(("a", "movable"),),
     z_tol=0.015,  # m, |a's bottom − the stove's top|
     xy_margin=0.0,  # m, the stove's footprint grows by this on every side
 )
 def on_stove(scene: SceneArrays, args: IndexArray, *, z_tol: float, xy_margin: float) -> BoolArray:
     """a rests on the top surface of a stove."""
-    return _rests_on_any(scene, args[:, 0], "stove", z_tol, xy_margin)
+    return rests_on_any(scene, args[:, 0], "stove", z_tol, xy_margin)
 
 
-@register_predicate(
+@DOMINFER.predicate(
     "in_bin",
+    rests_on=True,
     parameters=(("a", "movable"),),
     z_tol=0.015,  # m, a's centre may be this far above the bin's rim
     xy_margin=0.0,  # m, the bin's footprint grows by this on every side
 )
 def in_bin(scene: SceneArrays, args: IndexArray, *, z_tol: float, xy_margin: float) -> BoolArray:
     """a's centre is inside the box of a bin."""
-    return _inside_any(scene, args[:, 0], "bin", z_tol, xy_margin)
+    return inside_any(scene, args[:, 0], "bin", z_tol, xy_margin)
 
 
-@register_predicate(
+@DOMINFER.predicate(
     "on_peg",
     parameters=(("a", "movable"), ("p", "peg")),
     radius_tol=0.01,  # m, horizontal distance from a's centre to the peg's vertical axis
@@ -167,7 +188,7 @@ def on_peg(
 # --- distractors: part of P so that choosing matters, needed by no task -------------------------
 
 
-@register_predicate(
+@DOMINFER.predicate(
     "near",
     parameters=(("a", "movable"), ("b", "movable")),
     max_distance=0.1,  # m, between the centres
@@ -179,7 +200,7 @@ def near(scene: SceneArrays, args: IndexArray, *, max_distance: float) -> BoolAr
     return result
 
 
-@register_predicate(
+@DOMINFER.predicate(
     "left_of",
     parameters=(("a", "movable"), ("b", "movable")),
     margin=0.02,  # m, along world y
@@ -191,7 +212,7 @@ def left_of(scene: SceneArrays, args: IndexArray, *, margin: float) -> BoolArray
     return result
 
 
-@register_predicate(
+@DOMINFER.predicate(
     "in_front_of",
     parameters=(("a", "movable"), ("b", "movable")),
     margin=0.02,  # m, along world x
@@ -203,7 +224,7 @@ def in_front_of(scene: SceneArrays, args: IndexArray, *, margin: float) -> BoolA
     return result
 
 
-@register_predicate(
+@DOMINFER.predicate(
     "above",
     parameters=(("a", "movable"), ("b", "movable")),
     z_tol=0.005,  # m, a's bottom may sink this far below b's top
@@ -218,7 +239,7 @@ def above(scene: SceneArrays, args: IndexArray, *, z_tol: float) -> BoolArray:
     return result
 
 
-@register_predicate(
+@DOMINFER.predicate(
     "upright",
     parameters=(("a", "movable"),),
     max_angle_deg=10.0,  # degrees between a's local z axis and world z
@@ -229,7 +250,7 @@ def upright(scene: SceneArrays, args: IndexArray, *, max_angle_deg: float) -> Bo
     return result
 
 
-@register_predicate(
+@DOMINFER.predicate(
     "touching",
     parameters=(("a", "movable"), ("b", "movable")),
     max_gap=0.005,  # m, between the world bounding boxes (overlap counts as touching)

@@ -20,6 +20,7 @@ from dominfer.errors import SimError
 from dominfer.log_format import (
     GRIPPER_FRAME,
     GRIPPER_WIDTH,
+    PLUGINS_EXTRA,
     ActionLabel,
     PropertySample,
     SceneInfo,
@@ -29,13 +30,14 @@ from dominfer.logic.action import GroundAction, State
 from dominfer.logic.action_names import skill_action
 from dominfer.logic.geometry import quaternion_multiply
 from dominfer.logic.plan import Plan
+from dominfer.logic.plugin_loading import plugins_for, plugins_text
 from dominfer.logic.task_problem import TaskProblem
+from dominfer.logic.tasks import sample_problem, task
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.planning.execute import TampConfig, plan_and_execute
 from dominfer.sim.motion import DEFAULT_PLANNER, PLANNERS
 from dominfer.sim.recorder import McapRecorder
 from dominfer.sim.skills import SkillResult, SkillRunner
-from dominfer.sim.tasks import sample_problem, task
 from dominfer.sim.world import Fidelity, World
 
 
@@ -95,6 +97,8 @@ class DemoStep:
     end_ns: int
     pre: State
     post: State
+    pre_unknown: State = frozenset()  # atoms not observed before the step (none in simulation)
+    post_unknown: State = frozenset()  # atoms not observed after it
 
 
 @dataclass(frozen=True)
@@ -117,12 +121,17 @@ class DemoResult:
 
 
 def scene_info(problem: TaskProblem, extra: dict[str, str] | None = None) -> SceneInfo:
-    """The ``dominfer.scene`` metadata of a problem."""
+    """The ``dominfer.scene`` metadata of a problem; its ``extra`` names the plugins (other than
+    dominfer's own) whose task and object types it has."""
+    facts = dict(extra or {})
+    plugins = plugins_for(problem.task, (o.type for o in problem.objects))
+    if plugins:
+        facts[PLUGINS_EXTRA] = plugins_text(plugins)
     return SceneInfo(
         tuple(SceneObject(o.name, o.type, o.size, o.color, o.fixture) for o in problem.objects),
         task=problem.task,
         seed=problem.seed,
-        extra=extra or {},
+        extra=facts,
     )
 
 
@@ -153,6 +162,7 @@ def record_demo(
         World(problem, cfg.fidelity) as world,
         McapRecorder(path, scene_info(problem, extra)) as rec,
     ):
+        rec.write_robot(world.arm, world.clock_ns)
         recorder = _FrameWriter(rec, cfg, rng)
         runner = SkillRunner(
             world, rng, on_frame=recorder, frame_hz=cfg.rate_hz, motion_planner=cfg.motion_planner
@@ -214,7 +224,8 @@ class _Steps:
 
 
 class _FrameWriter:
-    """The runner's frame hook: writes poses (with tracker noise and drops) and properties."""
+    """The runner's frame hook: writes poses (with tracker noise and drops), the arm's joint
+    states and links, and properties."""
 
     def __init__(self, recorder: McapRecorder, config: DemoConfig, rng: np.random.Generator):
         self.recorder = recorder
@@ -233,6 +244,7 @@ class _FrameWriter:
             poses[name] = (pos, quat)
         if cfg.drop_rate == 0.0 or self.rng.random() >= cfg.drop_rate:
             self.recorder.write_poses(t, poses)
+        self.recorder.write_arm_state(t, world.arm)  # the robot's own state is never dropped
         values: dict[str, dict[str, float]] = {
             name: dict(props) for name, props in world.properties.items() if props
         }

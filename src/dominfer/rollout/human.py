@@ -12,7 +12,9 @@ labels the actions. :func:`record_human_demo` makes such a recording with a know
    wobble, lower, at an uneven speed, with pauses of 0.3–2 s between moves and sometimes two
    objects moved close in time; processes (washing, cooking) in place while a property ramps.
 3. **What the tracker sees** (:mod:`~dominfer.rollout.human_tracker`): camera-frame poses with
-   noise in position and orientation, frames lost in runs (occlusion by the hand).
+   noise in position and orientation, frames lost in runs (occlusion by the hand); on demand,
+   the carried object hidden for the middle of each carry, and resting objects hidden behind
+   another for seconds.
 4. **How it is written** (:mod:`~dominfer.rollout.human_files`): a dominfer MCAP log, a ROS 2
    bag of ``tf2_msgs/msg/TFMessage``, or a FoundationPose output folder, with the scene file
    (objects, the fixtures' poses) beside it.
@@ -30,18 +32,18 @@ from dominfer.errors import SimError
 from dominfer.logic.action import GroundAction
 from dominfer.rollout.human_files import FORMATS, Format, write_recording
 from dominfer.rollout.human_motion import HumanMotion, MotionConfig, Move, Still, synthesize
-from dominfer.rollout.human_plan import HUMAN_TASKS, Placements, place_objects
+from dominfer.rollout.human_plan import Placements, human_tasks, place_objects
 from dominfer.rollout.human_tracker import TrackerConfig, track
 
 __all__ = [
     "FORMATS",
-    "HUMAN_TASKS",
     "Format",
     "HumanConfig",
     "HumanDemo",
     "MotionConfig",
     "Placements",
     "TrackerConfig",
+    "human_tasks",
     "place_objects",
     "record_human_demo",
 ]

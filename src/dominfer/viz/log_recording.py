@@ -12,9 +12,12 @@ Entities:
   one for a frame with a single pose, such as a ``/tf_static`` transform); ``/world/gripper``
   is the gripper's pose, drawn as a palm with two fingers (``/world/gripper/fingers``) as far
   apart as the logged gripper width (no gripper for a log that tracks none);
+- ``/world/<robot>``: the robot, drawn from its URDF and moved by the log's joint states
+  (:mod:`dominfer.viz.robot`); its links are not drawn as frames of ``/world`` of their own;
 - ``/predicates/<predicate>/<a>,<b>``: one 0/1 series per ground atom whose value changes, with a
   point at the start of the series, at every switch (the interval bounds of ``atoms.parquet``)
-  and at the last tick; ``/predicates/hand_empty`` for an atom without arguments;
+  and at the last tick, NaN (a gap) where the atom is unknown; ``/predicates/hand_empty`` for an
+  atom without arguments;
 - ``/object_properties/<object>/<property>``: the continuous properties (gripper width too);
 - ``/action_segments``: a text log entry at the start of every action with its window, how it
   was found, the atoms it added and deleted, and its pre- and post-images; one at its end;
@@ -24,7 +27,7 @@ Entities:
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import polars as pl
@@ -35,6 +38,9 @@ from dominfer.ingest.atoms.trajectory import LogicalTrajectory
 from dominfer.ingest.pipeline import IngestResult
 from dominfer.log_format import GRIPPER_FRAME, GRIPPER_WIDTH, SceneInfo
 from dominfer.logic.atoms import Atom
+
+if TYPE_CHECKING:
+    from dominfer.viz.robot import RobotModel
 
 LOG_TIMELINE = "message_log_time"
 """The timeline of the log's clock, named as Rerun's MCAP importer names it (a timestamp)."""
@@ -65,6 +71,9 @@ class LogSummary:
     atoms: int  # changing atoms with a series
     switches: int  # value changes over all those series
     actions: int  # action segments in the text log
+    robot: str | None = None  # the robot drawn (its URDF's name), None for none
+    robot_joints: int = 0  # its joints moved by the log's joint states
+    notes: tuple[str, ...] = ()  # what was left out, in words
 
 
 def log_time(t_ns: NDArray[np.int64] | list[int]) -> Any:
@@ -228,16 +237,19 @@ def log_properties(
 
 
 def series_points(series: AtomSeries, atom: Atom) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
-    """The times and 0/1 values logged for ``atom``: the first tick, every switch, the last tick.
+    """The times and 0/1 values logged for ``atom``: the first tick, every switch, the last tick;
+    NaN where it is unknown, so its line has a gap there.
 
-    A switch is a tick whose value differs from the tick before; its time is the bound of an
-    interval of ``series.intervals()`` (``atoms.parquet``).
+    A switch is a tick whose value (true, false or unknown) differs from the tick before; its
+    time is the bound of an interval of ``series.table()`` (``atoms.parquet``).
     """
-    column = series.column(atom)
-    switches = np.flatnonzero(column[1:] != column[:-1]) + 1
+    column = series.column(atom).astype(np.float64)
+    column[series.unknown_column(atom)] = np.nan
+    code = np.nan_to_num(column, nan=2.0)
+    switches = np.flatnonzero(code[1:] != code[:-1]) + 1
     index = np.unique(np.concatenate([[0], switches, [series.num_steps - 1]]))
     times: NDArray[np.int64] = series.ticks[index].astype(np.int64)
-    values: NDArray[np.float64] = column[index].astype(np.float64)
+    values: NDArray[np.float64] = column[index]
     return times, values
 
 
@@ -250,7 +262,8 @@ def log_predicates(rec: Any, series: AtomSeries) -> tuple[int, int]:
     for atom in atoms:
         entity = atom_entity(atom)
         times, values = series_points(series, atom)
-        switches += int(np.count_nonzero(values[1:] != values[:-1]))
+        known = values[np.isfinite(values)]  # a switch is seen: from one known value to another
+        switches += int(np.count_nonzero(known[1:] != known[:-1]))
         rec.log(
             entity, rr.SeriesLines(names=str(atom), interpolation_mode="StepAfter"), static=True
         )
@@ -320,14 +333,29 @@ def scene_markdown(scene: SceneInfo, source: str) -> str:
     return "\n".join(lines) + "\n"
 
 
-def log_ingested(rec: Any, result: IngestResult) -> LogSummary:
-    """Everything of an ingested log: world, transforms, properties, predicates, actions."""
+def log_ingested(rec: Any, result: IngestResult, robot: RobotModel | None = None) -> LogSummary:
+    """Everything of an ingested log: world, transforms, properties, predicates, actions, and
+    ``robot`` (see :func:`~dominfer.viz.robot.robot_model`) moved by the log's joint states."""
     import rerun as rr
+
+    from dominfer.viz.robot import log_robot
 
     log = result.log
     gripper = GRIPPER_FRAME in log.frames  # a human demonstration tracks none
     log_scene(rec, log.scene, gripper=gripper)
-    frames, rows = log_transforms(rec, log.poses)
+    poses = log.poses
+    notes: list[str] = []
+    joints = 0
+    if robot is not None:
+        poses = poses.filter(~pl.col("frame").is_in(sorted(robot.links)))
+        joints = log_robot(rec, robot, log)
+    elif log.joints.height:
+        count = log.joints.get_column("joint").n_unique()
+        notes.append(
+            f"the log has joint states of {count} joints but no robot description: "
+            "give the robot's URDF (--urdf FILE) to draw it"
+        )
+    frames, rows = log_transforms(rec, poses)
     log_properties(rec, log.properties, gripper=gripper)
     atoms, switches = log_predicates(rec, result.series)
     actions = log_actions(rec, result.trajectory)
@@ -337,4 +365,5 @@ def log_ingested(rec: Any, result: IngestResult) -> LogSummary:
         static=True,
     )
     rec.log(TRAJECTORY_DOCUMENT, rr.TextDocument(result.trajectory.to_text()), static=True)
-    return LogSummary(frames, rows, atoms, switches, actions)
+    name = None if robot is None else robot.name
+    return LogSummary(frames, rows, atoms, switches, actions, name, joints, tuple(notes))

@@ -150,8 +150,9 @@ def test_recorded_demo_reads_with_its_scene_actions_and_gripper_width(tmp_path: 
     assert [(a.action, a.start_ns, a.end_ns) for a in log.actions] == [
         (t.action, t.start_ns, t.end_ns) for t in result.transitions
     ]
-    assert set(log.frames) == set(log.scene.names) | {"gripper"}
-    per_frame = log.poses.group_by("frame").len()
+    tracked = set(log.scene.names) | {"gripper"}  # and the arm's links: test_joint_states.py
+    assert tracked <= set(log.frames)
+    per_frame = log.poses.filter(pl.col("frame").is_in(tracked)).group_by("frame").len()
     assert per_frame.get_column("len").to_list() == [result.frames] * per_frame.height
     width = log.properties.filter(pl.col("object") == "gripper", pl.col("property") == "width")
     assert width.height == result.frames
@@ -164,6 +165,8 @@ def test_recorded_demo_reads_with_its_scene_actions_and_gripper_width(tmp_path: 
             for tf in decode_frame_transforms(msg):
                 last[tf.child] = (*tf.pose[0], *tf.pose[1])
     for frame, pose in last.items():
+        if frame not in tracked:
+            continue  # a link's pose on /tf is in its parent link's frame
         final = log.poses.filter(pl.col("frame") == frame).row(-1)
         assert final[2:] == pytest.approx(pose, abs=1e-9)  # the sim's quaternions, normalized
 
@@ -300,6 +303,12 @@ def test_the_gripper_frame_can_be_renamed(tmp_path: Path) -> None:
     assert log.properties.row(0) == (0, "gripper", "width", 0.04)
 
 
+def test_a_gripper_frame_the_log_lacks_leaves_its_gripper_as_it_is(tmp_path: Path) -> None:
+    path = write_steady(tmp_path / "log.mcap", n=30)  # a gripper frame called gripper
+    log = read_log(path, ReaderConfig(gripper_frame="panda_hand"))
+    assert log.frames == ("block0", "gripper")
+
+
 def test_only_configured_topics_are_read_without_discovery(tmp_path: Path) -> None:
     path, _ = write_reference(tmp_path / "log.mcap", "json", "pose")
     with pytest.raises(IngestError, match=r"no pose topic: none of /tf, /tf_static"):
@@ -362,14 +371,14 @@ def test_a_config_is_hashable_and_frozen() -> None:
 def test_a_file_that_is_not_mcap_is_refused(tmp_path: Path) -> None:
     path = tmp_path / "notes.mcap"
     path.write_text("rosbag version 2.0")
-    with pytest.raises(IngestError, match=r"notes\.mcap: not an MCAP file.*mcap convert"):
+    with pytest.raises(IngestError, match=r"notes\.mcap: not an MCAP file.*ROS 1 bags"):
         read_log(path)
     path.write_bytes(b"")
     with pytest.raises(IngestError, match=r"notes\.mcap: the file is empty"):
         read_log(path)
     with pytest.raises(IngestError, match=r"missing\.mcap: no such file"):
         read_log(tmp_path / "missing.mcap")
-    with pytest.raises(IngestError, match="is not a file"):
+    with pytest.raises(IngestError, match=r"folder is not a rosbag2 bag .* holds no ROS 1 bags"):
         read_log(tmp_path)
 
 

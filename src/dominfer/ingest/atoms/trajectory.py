@@ -2,10 +2,12 @@
 
 A :class:`LogicalTrajectory` is τ = ⟨(X₁, a₁), …, (Xₙ, aₙ)⟩ plus the final state: one
 :class:`TrajectoryStep` per action with its pre-image (the state just before it started) and its
-post-image (the state just after it ended), each step saying how it was found — read from an
-action label (:func:`from_labels`) or segmented from the data
-(:func:`dominfer.ingest.segment.segmentation.segment`). It is written as human-readable JSON
-(:meth:`LogicalTrajectory.to_json`) and printed as text (:meth:`LogicalTrajectory.to_text`).
+post-image (the state just after it ended) — the atoms observed true, and those whose truth
+was not observed (a frame they depend on was lost) — each step saying how it was found: read
+from an action label (:func:`from_labels`), segmented from the data, or inferred from the rests
+of an object the tracker lost (:func:`dominfer.ingest.segment.segmentation.segment`). It is
+written as human-readable JSON (:meth:`LogicalTrajectory.to_json`) and printed as text
+(:meth:`LogicalTrajectory.to_text`).
 """
 
 from __future__ import annotations
@@ -25,8 +27,9 @@ from dominfer.logic.atoms import Atom
 TRAJECTORY_SCHEMA = "dominfer.trajectory/1"
 """The ``schema`` field of a trajectory's JSON; a reader refuses any other."""
 
-StepSource: TypeAlias = Literal["label", "segmented"]
-"""How a step was found: from an action label in the log, or segmented from the data."""
+StepSource: TypeAlias = Literal["label", "segmented", "inferred"]
+"""How a step was found: from an action label in the log, segmented from the data, or inferred
+from where an object rested before and after the tracker lost it (the move itself never seen)."""
 
 _SOURCES: tuple[str, ...] = get_args(StepSource)
 
@@ -36,7 +39,9 @@ class TrajectoryStep:
     """One action of a demonstration over ``[start_ns, end_ns)`` with the states around it.
 
     ``confidence`` in [0, 1] says how well the action fits what was observed; a labelled step
-    has 1.0.
+    has 1.0. ``pre`` and ``post`` are the atoms observed true; ``pre_unknown`` and
+    ``post_unknown`` the atoms whose truth was not observed before and after the step; an atom
+    in neither is false.
     """
 
     action: GroundAction
@@ -46,6 +51,8 @@ class TrajectoryStep:
     post: State
     source: StepSource = "label"
     confidence: float = 1.0
+    pre_unknown: State = frozenset()
+    post_unknown: State = frozenset()
 
     def __post_init__(self) -> None:
         where = f"trajectory step {self.action}"
@@ -59,6 +66,8 @@ class TrajectoryStep:
             raise IngestError(f"{where}: start_ns {self.start_ns} is not before {self.end_ns}")
         object.__setattr__(self, "pre", _state(self.pre, f"{where} pre"))
         object.__setattr__(self, "post", _state(self.post, f"{where} post"))
+        object.__setattr__(self, "pre_unknown", _state(self.pre_unknown, f"{where} pre_unknown"))
+        object.__setattr__(self, "post_unknown", _state(self.post_unknown, f"{where} post_unknown"))
         if self.source not in _SOURCES:
             raise IngestError(f"{where}: source must be one of {_SOURCES}, got {self.source!r}")
         confidence = self.confidence
@@ -74,17 +83,18 @@ class TrajectoryStep:
 
     @property
     def added(self) -> State:
-        """The atoms the step made true."""
-        return self.post - self.pre
+        """The atoms the step was seen to make true: true after it, false (not unknown) before."""
+        return self.post - self.pre - self.pre_unknown
 
     @property
     def deleted(self) -> State:
-        """The atoms the step made false."""
-        return self.pre - self.post
+        """The atoms the step was seen to make false: true before it, false (not unknown) after."""
+        return self.pre - self.post - self.post_unknown
 
     def to_dict(self) -> dict[str, Any]:
-        """The step as a JSON value: atoms and the action as sorted ``on(a,b)`` strings."""
-        return {
+        """The step as a JSON value: atoms and the action as sorted ``on(a,b)`` strings; the
+        unknown atoms only where there are some, so a fully observed step reads as before."""
+        value: dict[str, Any] = {
             "action": str(self.action),
             "start_ns": self.start_ns,
             "end_ns": self.end_ns,
@@ -93,12 +103,19 @@ class TrajectoryStep:
             "pre": _atom_strings(self.pre),
             "post": _atom_strings(self.post),
         }
+        if self.pre_unknown:
+            value["pre_unknown"] = _atom_strings(self.pre_unknown)
+        if self.post_unknown:
+            value["post_unknown"] = _atom_strings(self.post_unknown)
+        return value
 
     @classmethod
     def from_dict(cls, data: object, where: str = "trajectory step") -> TrajectoryStep:
         """The step stored by :meth:`to_dict`; IngestError if ``data`` is not one."""
         keys = {"action", "start_ns", "end_ns", "source", "confidence", "pre", "post"}
-        obj = _expect_keys(data, keys, where)
+        optional = {"pre_unknown", "post_unknown"}
+        present = optional & data.keys() if isinstance(data, dict) else set()
+        obj = _expect_keys(data, keys | present, where)
         try:
             return cls(
                 _parse_action(obj["action"], where),
@@ -108,6 +125,8 @@ class TrajectoryStep:
                 _parse_state(obj["post"], f"{where} post"),
                 obj["source"],
                 obj["confidence"],
+                _parse_state(obj.get("pre_unknown", []), f"{where} pre_unknown"),
+                _parse_state(obj.get("post_unknown", []), f"{where} post_unknown"),
             )
         except IngestError as exc:
             raise IngestError(f"{where}: {exc}") from None
@@ -183,8 +202,9 @@ class LogicalTrajectory:
         )
 
     def to_text(self) -> str:
-        """The trajectory for reading: one line per step with its action and the atoms it added
-        (``+``) and deleted (``-``)."""
+        """The trajectory for reading: one line per step with its action, how it was found, and
+        the atoms it added (``+``) and deleted (``-``); for a step with unknown atoms, how many
+        were unknown before and after it."""
         lines = [
             f"{self.source}: {len(self.steps)} step(s)",
             f"  initial: {' '.join(_atom_strings(self.initial_state)) or '(empty)'}",
@@ -192,6 +212,8 @@ class LogicalTrajectory:
         for i, step in enumerate(self.steps):
             window = f"{step.start_ns / 1e9:8.3f}-{step.end_ns / 1e9:8.3f} s"
             how = step.source if step.source == "label" else f"{step.source} {step.confidence:.2f}"
+            if step.pre_unknown or step.post_unknown:
+                how += f", unknown {len(step.pre_unknown)} before, {len(step.post_unknown)} after"
             changes = [f"+{a}" for a in _atom_strings(step.added)]
             changes += [f"-{a}" for a in _atom_strings(step.deleted)]
             lines.append(f"  {i:3d} {window}  {step.action}  [{how}]  {' '.join(changes)}")
@@ -204,23 +226,27 @@ def from_labels(series: AtomSeries, actions: Iterable[ActionLabel]) -> LogicalTr
 
     A step's pre-image is the state at the last tick strictly before its label starts, its
     post-image the state at the first tick at or after the label ends (the first or last tick
-    where the label reaches past the log's ends). Steps are in order of start time; the initial
-    and final states are those of the first and last ticks.
+    where the label reaches past the log's ends), each with the atoms unknown there. Steps are
+    in order of start time; the initial and final states are those of the first and last ticks.
     """
     labels = sorted(actions, key=lambda a: (a.start_ns, a.end_ns))
-    steps = tuple(
-        TrajectoryStep(
-            label.action,
-            label.start_ns,
-            label.end_ns,
-            series.state_before(label.start_ns),
-            series.state_from(label.end_ns),
-            "label",
-            1.0,
+    steps = []
+    for label in labels:
+        before, after = series.index_before(label.start_ns), series.index_from(label.end_ns)
+        steps.append(
+            TrajectoryStep(
+                label.action,
+                label.start_ns,
+                label.end_ns,
+                series.state_at(before),
+                series.state_at(after),
+                "label",
+                1.0,
+                series.unknown_at(before),
+                series.unknown_at(after),
+            )
         )
-        for label in labels
-    )
-    return LogicalTrajectory(series.source, steps, series.state_at(0), series.state_at(-1))
+    return LogicalTrajectory(series.source, tuple(steps), series.state_at(0), series.state_at(-1))
 
 
 # --- helpers ------------------------------------------------------------------------------------
