@@ -4,7 +4,7 @@
     .venv/bin/python benchmarks/bench_estimator.py --root DATASETS [--train basic-train@1.0.0]
         [--composed composed-test@1.0.0] [--models out/bench-estimator] [--tasks …]
         [--kind elements|paper] [--priors gat uniform oracle] [--no-search] [--validation 3]
-        [--sizes 2 5 9] [--fresh 3]
+        [--sizes 2 5 9] [--fresh 3] [--plugin examples/fruit_bowl/fruit_bowl …]
 
 ``--kind`` chooses the estimators (``EstimatorConfig.kind``): ``elements``, dominfer's, which
 score each element from its own features with shared weights, or ``paper``, Huang et al.'s,
@@ -13,7 +13,8 @@ with one output per element of the vocabulary.
 1. **Training time**: the estimators trained on every problem of ``--train`` (the nine basic
    tasks' 270 problems), on ``--threads`` torch threads (1: the graphs are too small to split).
 2. **Leave one task out**: for each basic task, a model trained on the other eight, scored on
-   the held-out task's problems; for each composed task (``--composed``, never trained on), the
+   the held-out task's problems; for each composed task (``--composed``, never trained on) and
+   each task of a ``--plugin`` (its types, predicates and actions never seen either), the
    model trained on all nine. Per task: mean average precision of the scores against the labels,
    the share of problems whose ω_top is exactly their label set, Brier and ECE at T = 1 and at
    the model's temperature (out of task: the temperatures were fitted on other tasks).
@@ -42,6 +43,7 @@ from dominfer.datasets.dataset import Dataset
 from dominfer.datasets.training import load_training_view
 from dominfer.inference.pipeline import InferConfig, infer
 from dominfer.ingest import ingest
+from dominfer.logic.plugin_loading import load_plugins
 from dominfer.logic.tasks import TASKS
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.models.checkpoint import card_kind, read_card
@@ -103,7 +105,16 @@ def _row(task: str, s: TaskScores) -> str:
 
 
 def main() -> None:
+    # the plugins load first: their tasks are choices, their elements the vocabulary's
+    first = argparse.ArgumentParser(add_help=False)
+    first.add_argument("--plugin", action="append", default=[])
+    plugins = first.parse_known_args()[0].plugin
+    names = {p.name for p in (load_plugins(plugins) if plugins else ())}
+    extra = [name for name, t in TASKS.items() if t.plugin in names]
     parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument(
+        "--plugin", action="append", default=[], help="a plugin to load (repeatable)"
+    )
     parser.add_argument("--root", default="datasets", help="folder of the datasets")
     parser.add_argument("--train", default="basic-train@1.0.0")
     parser.add_argument("--composed", default="composed-test@1.0.0", help="'' to skip")
@@ -112,7 +123,9 @@ def main() -> None:
     parser.add_argument("--kind", default="elements", choices=KINDS, help="the estimators")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--threads", type=int, default=1, help="torch threads of training")
-    parser.add_argument("--tasks", nargs="+", default=BASIC + COMPOSED, choices=sorted(TASKS))
+    parser.add_argument(
+        "--tasks", nargs="+", default=BASIC + COMPOSED + extra, choices=sorted(TASKS)
+    )
     parser.add_argument("--priors", nargs="+", default=["gat", "uniform", "oracle"])
     parser.add_argument("--no-search", action="store_true")
     parser.add_argument("--validation", type=int, default=3)
@@ -142,9 +155,11 @@ def main() -> None:
 
     # 2. leave one task out
     form = _estimators(args.kind).form
-    graphs: list[Any] = list(load_training_view(args.root, args.train, "all", vocabulary, form))
-    if args.composed:
-        graphs += load_training_view(args.root, args.composed, "all", vocabulary, form)
+    graphs: list[Any] = []
+    if not args.plugin:  # with a plugin, the vocabulary is not the one that labelled them
+        graphs += load_training_view(args.root, args.train, "all", vocabulary, form)
+        if args.composed:
+            graphs += load_training_view(args.root, args.composed, "all", vocabulary, form)
     models: dict[str, Path] = {}
     header = (
         f"{'held-out task':15s} {'n':>4s} {'AP':>6s} {'ω exact':>7s}   "
@@ -154,7 +169,7 @@ def main() -> None:
     print(header)
     print("-" * len(header))
     for task in args.tasks:
-        if TASKS[task].composed:
+        if task not in BASIC:
             model, folder = everything, Path(args.models) / "all"
         else:
             model, _ = _model(args, f"without-{task}", [task], vocabulary)

@@ -1,6 +1,7 @@
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -14,9 +15,11 @@ from dominfer.inference.priors import (
     GatPrior,
     PriorQuery,
     ProblemStates,
+    consumed_preconditions,
     make_prior,
 )
 from dominfer.inference.scoring import action, predicate, top_domain_set
+from dominfer.logic.atoms import Atom
 from dominfer.logic.tasks import sample_problem
 from dominfer.logic.terms import Type, TypeHierarchy
 from dominfer.logic.vocabulary import Vocabulary
@@ -117,41 +120,38 @@ def test_it_scores_a_vocabulary_it_was_not_trained_on(model: Path) -> None:
 
 def test_the_evidence_bounds_what_the_network_may_say(model: Path) -> None:
     query = _query("washing")
-    plain = GatPrior(model).scores(VOCAB, query)
-    assert plain == GatPrior(model).network_scores(VOCAB, query)  # no evidence, no bounds
+    plain = GatPrior(model).network_scores(VOCAB, query)
+    assert GatPrior(model, use_evidence=False).scores(VOCAB, query) == plain
     evidence = {
         predicate("near"): (GOAL, 0.3),  # as if a goal stated it
         action("stack"): (DEMONSTRATED, 0.0),  # as if the demo stacked
         predicate("on"): (PRECONDITION, 0.1),
         action("wash"): (NONE, 0.0),  # as if the demo never washed
     }
-    bounded = GatPrior(model).scores(
-        VOCAB, PriorQuery("washing", query.demos, query.problems, evidence)
-    )
+    with_evidence = PriorQuery("washing", query.demos, query.problems, evidence)
+    bounded = GatPrior(model).scores(VOCAB, with_evidence)
     assert plain[action("wash")] > 0.5 and bounded[action("wash")] <= GatPrior.USELESS
     assert bounded[predicate("near")] >= GatPrior.CERTAIN  # a goal predicate is needed
-    assert plain[action("stack")] < 0.1 and 0.45 <= bounded[action("stack")] < 0.46 < 0.5
-    floor = GatPrior.FLOORS[PRECONDITION]
-    assert floor <= bounded[predicate("on")] < floor + GatPrior.SPREAD
+    assert plain[action("stack")] < 0.1 and bounded[action("stack")] == 0.45 < 0.5
+    assert bounded[predicate("on")] == GatPrior.FLOORS[PRECONDITION]
     assert bounded[predicate("cleaned")] == plain[predicate("cleaned")]
-    unbounded = GatPrior(model, use_evidence=False).scores(
-        VOCAB, PriorQuery("washing", query.demos, query.problems, evidence)
-    )
-    assert unbounded == plain
+    assert GatPrior(model, use_evidence=False).scores(VOCAB, with_evidence) == plain
 
 
-def test_the_network_orders_what_the_evidence_lifts_to_one_floor(model: Path) -> None:
-    query = _query("washing")
+def test_a_resource_an_action_uses_up_is_needed_and_its_stand_ins_are_not(model: Path) -> None:
+    query = _query("washing")  # its demo picks each food from the table: hand_empty is used up
+    resources, stand_ins = consumed_preconditions(query.demos)
+    assert resources == {"hand_empty"} and "on_table" in stand_ins
     plain = GatPrior(model).network_scores(VOCAB, query)
-    low = sorted((e for e, u in plain.items() if u < 0.2), key=plain.__getitem__)
-    weak, strong = low[0], low[-1]
-    assert plain[weak] < plain[strong]
-    evidence = {weak: (PRECONDITION, 0.0), strong: (PRECONDITION, 0.5)}
-    bounded = GatPrior(model).scores(
-        VOCAB, PriorQuery("washing", query.demos, query.problems, evidence)
-    )
-    floor = GatPrior.FLOORS[PRECONDITION]
-    assert floor <= bounded[weak] < bounded[strong] < floor + GatPrior.SPREAD
+    bounded = GatPrior(model).scores(VOCAB, query)
+    assert bounded[predicate("hand_empty")] >= GatPrior.CERTAIN
+    assert bounded[predicate("on_table")] == min(plain[predicate("on_table")], 0.3)
+    assert bounded[predicate("cleaned")] == plain[predicate("cleaned")]
+    # a nullary predicate some instance keeps is no resource of the action
+    steps = list(query.demos[0].steps)
+    kept = replace(steps[0], post=steps[0].post | {Atom("hand_empty")})
+    demo = replace(query.demos[0], steps=(kept, *steps[1:]))
+    assert "hand_empty" not in consumed_preconditions((demo,))[0]
 
 
 def test_infer_with_the_shipped_model(tmp_path: Path) -> None:

@@ -122,7 +122,7 @@ def test_the_element_estimators_score_any_vocabulary_of_the_generic_types(
     assert load_estimator(folder, other).card == read_card(folder, ElementEstimatorSpec)
     robot = TypeHierarchy((*vocabulary.types.types, Type("robot", "object")))
     stranger = Vocabulary(robot, vocabulary.specs, vocabulary.actions)
-    with pytest.raises(ModelError, match="descend from support, movable, fixture") as caught:
+    with pytest.raises(ModelError, match="descend from fixture, movable, support") as caught:
         load_estimator(folder, stranger)
     assert "type 'robot' descends from none" in str(caught.value)
     assert "declare it under movable" in str(caught.value)

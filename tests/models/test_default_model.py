@@ -116,5 +116,5 @@ def test_it_scores_a_plugin_s_type_predicate_and_action_it_never_saw(
 
 def test_a_vocabulary_beyond_the_generic_types_is_refused(vocabulary: Vocabulary) -> None:
     types = TypeHierarchy((*vocabulary.types.types, Type("robot", "object")))
-    with pytest.raises(ModelError, match="descend from support, movable, fixture"):
+    with pytest.raises(ModelError, match="descend from fixture, movable, support"):
         load_estimator(None, Vocabulary(types, vocabulary.specs, vocabulary.actions))
