@@ -143,8 +143,10 @@ def test_a_dataset_an_estimator_a_policy_and_an_evaluation_of_the_plugin_s_task(
              "--epochs", "2", *PLUGIN, folder=tmp_path)  # fmt: skip
     dominfer("train", "bc", "--dataset", "fb@1.0.0", "--root", "ds", "--task", "fruit_bowl",
              "--out", "bc", "--epochs", "2", *PLUGIN, folder=tmp_path)  # fmt: skip
-    assert (tmp_path / "est" / "model.safetensors").is_file()
-    assert (tmp_path / "bc" / "model.safetensors").is_file()
+    for model in ("est", "bc"):  # each card records the plugin its vocabulary came from
+        card = json.loads((tmp_path / model / "config.json").read_text())
+        assert card["plugins"] == [["fruit_bowl", "1.0.0"]]
+        assert (tmp_path / model / "model.safetensors").is_file()
     dominfer("eval", "success", "--preset", "quick", "-m", "ours-uniform", "-t", "fruit_bowl",
              "-n", "2", "--problems", "2", "--workers", "1", "-o", "ev", *PLUGIN,
              folder=tmp_path)  # fmt: skip

@@ -165,7 +165,9 @@ def test_infer_with_the_shipped_model(tmp_path: Path) -> None:
     # the shipped model puts the task's elements into ω_top: the search starts there
     assert {"action:wash", "predicate:cleaned"} <= set(result.report.omega_top)
     uniform = infer([demo.path], InferConfig(prior="uniform", validation=2))
-    assert uniform.report.omega_top == () and uniform.domain == result.domain
+    assert uniform.report.omega_top == () and uniform.success
+    # both find a smallest domain that solves Q_v (washing has two: on_table or in_sink)
+    assert len(uniform.report.omega) == len(result.report.omega)
     # report.json says which model scored, and only for the prior that reads one
     from dominfer.inference.report import InferenceReport
     from dominfer.models.trained import default_model_path

@@ -9,7 +9,7 @@ import torch
 
 from dominfer.datasets.element_graphs import FEATURES_FORMAT, ElementGraphs
 from dominfer.datasets.graphs import ProblemGraphs
-from dominfer.errors import ModelError
+from dominfer.errors import ModelError, PluginError
 from dominfer.logic.terms import Type, TypeHierarchy
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.models.checkpoint import (
@@ -111,6 +111,13 @@ def test_the_paper_s_estimator_refuses_another_vocabulary(
         load_estimator(folder, other)
     assert CONFIG in str(caught.value) and "retrain" in str(caught.value)
     assert "other classifier parameters" in str(caught.value)
+    # a model trained with a plugin's vocabulary names the plugin a reader lacks
+    card = json.loads((folder / CONFIG).read_text())
+    (folder / CONFIG).write_text(json.dumps({**card, "plugins": [["fruit_bowl", "1.0.0"]]}))
+    assert read_card(folder, EstimatorSpec).plugins == (("fruit_bowl", "1.0.0"),)
+    with pytest.raises(PluginError, match=r"fruit_bowl 1\.0\.0, which is not loaded") as named:
+        load_estimator(folder, other)
+    assert CONFIG in str(named.value) and "--plugin" in str(named.value)
 
 
 def test_the_element_estimators_score_any_vocabulary_of_the_generic_types(

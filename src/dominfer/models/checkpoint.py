@@ -36,6 +36,7 @@ from safetensors.torch import load_file, save_file
 
 from dominfer.atomic import atomic_folder
 from dominfer.errors import ModelError
+from dominfer.logic.plugin_loading import require_plugins
 from dominfer.logic.vocabulary import Vocabulary
 
 MODEL_FORMAT = "dominfer.model/1"
@@ -116,6 +117,8 @@ class ModelCard(Generic[S]):
     weights_sha256: str = (
         ""  # of model.safetensors; filled in by save_checkpoint (empty: unchecked)
     )
+    # (name, version) of the plugins (not dominfer's own) of the vocabulary it was trained in
+    plugins: tuple[tuple[str, str], ...] = ()
 
     def to_json(self) -> str:
         """``config.json``'s text."""
@@ -131,6 +134,7 @@ class ModelCard(Generic[S]):
                 "version": self.dataset.version,
                 "fingerprint": self.dataset.fingerprint,
             },
+            **({"plugins": [list(p) for p in self.plugins]} if self.plugins else {}),
             "training": dict(self.training),
             "metrics": dict(self.metrics),
             "weights": {
@@ -162,6 +166,7 @@ class ModelCard(Generic[S]):
                 training=dict(data.get("training", {})),
                 metrics=dict(data.get("metrics", {})),
                 weights_sha256=str(data["weights"]["sha256"]),
+                plugins=tuple((str(n), str(v)) for n, v in data.get("plugins", [])),
             )
         except (KeyError, TypeError, ValueError) as exc:
             if isinstance(exc, ModelError):
@@ -174,6 +179,7 @@ class ModelCard(Generic[S]):
         can describe (:attr:`ModelSpec.OPEN_VOCABULARY`)."""
         mine = vocabulary.fingerprint()
         if not self.spec.OPEN_VOCABULARY and mine != self.vocabulary_fingerprint:
+            require_plugins(self.plugins, source)  # the likeliest reason, named first
             same = (self.spec.predicates, self.spec.actions) == (
                 vocabulary.predicate_names,
                 vocabulary.action_names,

@@ -290,6 +290,7 @@ def train_estimator(
     tasks = sorted({str(getattr(g, "task", "")) for g in train if getattr(g, "task", None)})
     facts: dict[str, Any] = {
         "vocabulary_fingerprint": vocabulary.fingerprint(),
+        "plugins": vocabulary.plugins(),
         "dataset": dataset,
         "training": {
             "config": cfg.to_dict(),

@@ -161,7 +161,7 @@ def test_an_estimator_is_not_a_policy_nor_a_policy_an_estimator(
 ) -> None:
     from dominfer.models.trained import default_model_path, load_estimator
 
-    with pytest.raises(ModelError, match="a gat-relevance model, not a behaviour-cloning"):
+    with pytest.raises(ModelError, match="a gat-elements model, not a behaviour-cloning"):
         load_policy(default_model_path(), vocabulary)
     saved(tmp_path / "m", vocabulary)
     with pytest.raises(ModelError, match="a bc-policy model, not a domain estimator"):

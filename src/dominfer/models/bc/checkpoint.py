@@ -141,6 +141,7 @@ def save_policy(
     card = ModelCard(
         spec=PolicySpec.of(policy),
         vocabulary_fingerprint=policy.vocabulary.fingerprint(),
+        plugins=policy.vocabulary.plugins(),
         dataset=dataset,
         training={**(training or {}), "dominfer_version": __version__},
     )
