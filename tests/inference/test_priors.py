@@ -1,6 +1,7 @@
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -14,15 +15,19 @@ from dominfer.inference.priors import (
     GatPrior,
     PriorQuery,
     ProblemStates,
+    consumed_preconditions,
     make_prior,
 )
 from dominfer.inference.scoring import action, predicate, top_domain_set
+from dominfer.logic.atoms import Atom
 from dominfer.logic.tasks import sample_problem
+from dominfer.logic.terms import Type, TypeHierarchy
 from dominfer.logic.vocabulary import Vocabulary
 from dominfer.models.estimator import EstimatorConfig
 from dominfer.models.scene_encoder import EncoderConfig
 from dominfer.models.training import TrainConfig, train_estimator
-from tests.models.conftest import labelled_problems
+from tests.datasets.test_element_graphs import extended
+from tests.models.conftest import labelled_problems, symbolic_demo
 
 VOCAB = Vocabulary.default()
 SMALL = EstimatorConfig(EncoderConfig(hidden=32, layers=2, heads=2), mlp_hidden=32)
@@ -43,12 +48,16 @@ def model(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def _query(name: str, seeds: range = range(100, 102)) -> PriorQuery:
+    """Problems of task ``name`` and a demonstration of its first (:func:`symbolic_demo`)."""
     problems = []
     for seed in seeds:
         p = sample_problem(name, 3, seed)
         objects = tuple((o.name, o.type) for o in p.objects)
         problems.append(ProblemStates(objects, p.initial_state(VOCAB), p.goal))
-    return PriorQuery(name, (), tuple(problems))
+    trace = symbolic_demo(name, 3, seeds[0])
+    steps = trace.steps
+    demo = DemoStates(trace.objects, steps[0].pre, steps[-1].post, steps)
+    return PriorQuery(name, (demo,), tuple(problems))
 
 
 def test_the_gat_prior_scores_a_trained_task_s_elements_high(model: Path) -> None:
@@ -94,32 +103,55 @@ def test_priors_by_name_and_their_models(model: Path) -> None:
     assert InferConfig(prior="gat", model=str(model)).model == model  # type: ignore[arg-type]
 
 
-def test_a_model_of_another_vocabulary_is_refused(model: Path) -> None:
+def test_it_scores_a_vocabulary_it_was_not_trained_on(model: Path) -> None:
     other = VOCAB.with_params("near", max_distance=0.5)
-    with pytest.raises(ModelError, match="trained for another vocabulary"):
-        GatPrior(model).scores(other, _query("washing"))
+    assert GatPrior(model).scores(other, _query("washing")) == GatPrior(model).scores(
+        VOCAB, _query("washing")
+    )
+    bigger = extended()  # a plugin's type mug, predicate filled(mug) and action pour(mug, sink)
+    scores = GatPrior(model, use_evidence=False).scores(bigger, _query("washing"))
+    assert {predicate("filled"), action("pour")} <= set(scores)
+    same = GatPrior(model, use_evidence=False).scores(VOCAB, _query("washing"))
+    assert all(scores[e] == pytest.approx(u, abs=1e-6) for e, u in same.items())
+    robot = TypeHierarchy((*VOCAB.types.types, Type("robot", "object")))
+    with pytest.raises(ModelError, match="type 'robot' descends from none"):
+        GatPrior(model).scores(Vocabulary(robot, VOCAB.specs, VOCAB.actions), _query("washing"))
 
 
 def test_the_evidence_bounds_what_the_network_may_say(model: Path) -> None:
     query = _query("washing")
-    plain = GatPrior(model).scores(VOCAB, query)
-    assert plain == GatPrior(model).network_scores(VOCAB, query)  # no evidence, no bounds
+    plain = GatPrior(model).network_scores(VOCAB, query)
+    assert GatPrior(model, use_evidence=False).scores(VOCAB, query) == plain
     evidence = {
         predicate("near"): (GOAL, 0.3),  # as if a goal stated it
         action("stack"): (DEMONSTRATED, 0.0),  # as if the demo stacked
         predicate("on"): (PRECONDITION, 0.1),
         action("wash"): (NONE, 0.0),  # as if the demo never washed
     }
-    bounded = GatPrior(model).scores(VOCAB, PriorQuery("washing", (), query.problems, evidence))
+    with_evidence = PriorQuery("washing", query.demos, query.problems, evidence)
+    bounded = GatPrior(model).scores(VOCAB, with_evidence)
     assert plain[action("wash")] > 0.5 and bounded[action("wash")] <= GatPrior.USELESS
     assert bounded[predicate("near")] >= GatPrior.CERTAIN  # a goal predicate is needed
     assert plain[action("stack")] < 0.1 and bounded[action("stack")] == 0.45 < 0.5
     assert bounded[predicate("on")] == GatPrior.FLOORS[PRECONDITION]
     assert bounded[predicate("cleaned")] == plain[predicate("cleaned")]
-    unbounded = GatPrior(model, use_evidence=False).scores(
-        VOCAB, PriorQuery("washing", (), query.problems, evidence)
-    )
-    assert unbounded == plain
+    assert GatPrior(model, use_evidence=False).scores(VOCAB, with_evidence) == plain
+
+
+def test_a_resource_an_action_uses_up_is_needed_and_its_stand_ins_are_not(model: Path) -> None:
+    query = _query("washing")  # its demo picks each food from the table: hand_empty is used up
+    resources, stand_ins = consumed_preconditions(query.demos)
+    assert resources == {"hand_empty"} and "on_table" in stand_ins
+    plain = GatPrior(model).network_scores(VOCAB, query)
+    bounded = GatPrior(model).scores(VOCAB, query)
+    assert bounded[predicate("hand_empty")] >= GatPrior.CERTAIN
+    assert bounded[predicate("on_table")] == min(plain[predicate("on_table")], 0.3)
+    assert bounded[predicate("cleaned")] == plain[predicate("cleaned")]
+    # a nullary predicate some instance keeps is no resource of the action
+    steps = list(query.demos[0].steps)
+    kept = replace(steps[0], post=steps[0].post | {Atom("hand_empty")})
+    demo = replace(query.demos[0], steps=(kept, *steps[1:]))
+    assert "hand_empty" not in consumed_preconditions((demo,))[0]
 
 
 def test_infer_with_the_shipped_model(tmp_path: Path) -> None:
@@ -133,7 +165,9 @@ def test_infer_with_the_shipped_model(tmp_path: Path) -> None:
     # the shipped model puts the task's elements into ω_top: the search starts there
     assert {"action:wash", "predicate:cleaned"} <= set(result.report.omega_top)
     uniform = infer([demo.path], InferConfig(prior="uniform", validation=2))
-    assert uniform.report.omega_top == () and uniform.domain == result.domain
+    assert uniform.report.omega_top == () and uniform.success
+    # both find a smallest domain that solves Q_v (washing has two: on_table or in_sink)
+    assert len(uniform.report.omega) == len(result.report.omega)
     # report.json says which model scored, and only for the prior that reads one
     from dominfer.inference.report import InferenceReport
     from dominfer.models.trained import default_model_path

@@ -36,6 +36,7 @@ from safetensors.torch import load_file, save_file
 
 from dominfer.atomic import atomic_folder
 from dominfer.errors import ModelError
+from dominfer.logic.plugin_loading import require_plugins
 from dominfer.logic.vocabulary import Vocabulary
 
 MODEL_FORMAT = "dominfer.model/1"
@@ -52,6 +53,10 @@ class ModelSpec(Protocol):
     KIND: ClassVar[str]  # the card's "kind"
     WHAT: ClassVar[str]  # the kind in words, for messages ("behaviour-cloning policy")
     WEIGHTS_FORMAT: ClassVar[str]  # the "format" of its weights file's safetensors metadata
+    # True: the network reads every element from its own features and may use any vocabulary
+    # that check_layout accepts; False: its columns are the training vocabulary's, so only that
+    # vocabulary (its fingerprint) may use it.
+    OPEN_VOCABULARY: ClassVar[bool]
 
     @property
     def predicates(self) -> tuple[str, ...]:
@@ -74,7 +79,7 @@ class ModelSpec(Protocol):
 
     def check_layout(self, vocabulary: Vocabulary, source: Path) -> None:
         """Raise :class:`ModelError` unless the network fits ``vocabulary``'s feature layout
-        (its fingerprint is checked before)."""
+        (for a closed vocabulary, its fingerprint is checked before)."""
         ...
 
     @classmethod
@@ -112,6 +117,8 @@ class ModelCard(Generic[S]):
     weights_sha256: str = (
         ""  # of model.safetensors; filled in by save_checkpoint (empty: unchecked)
     )
+    # (name, version) of the plugins (not dominfer's own) of the vocabulary it was trained in
+    plugins: tuple[tuple[str, str], ...] = ()
 
     def to_json(self) -> str:
         """``config.json``'s text."""
@@ -127,6 +134,7 @@ class ModelCard(Generic[S]):
                 "version": self.dataset.version,
                 "fingerprint": self.dataset.fingerprint,
             },
+            **({"plugins": [list(p) for p in self.plugins]} if self.plugins else {}),
             "training": dict(self.training),
             "metrics": dict(self.metrics),
             "weights": {
@@ -158,6 +166,7 @@ class ModelCard(Generic[S]):
                 training=dict(data.get("training", {})),
                 metrics=dict(data.get("metrics", {})),
                 weights_sha256=str(data["weights"]["sha256"]),
+                plugins=tuple((str(n), str(v)) for n, v in data.get("plugins", [])),
             )
         except (KeyError, TypeError, ValueError) as exc:
             if isinstance(exc, ModelError):
@@ -165,9 +174,12 @@ class ModelCard(Generic[S]):
             raise ModelError(f"malformed model config: {exc!r}", file=source) from None
 
     def check_vocabulary(self, vocabulary: Vocabulary, source: str | Path = CONFIG) -> None:
-        """Raise :class:`ModelError` unless this model was trained for ``vocabulary``."""
+        """Raise :class:`ModelError` unless this model may use ``vocabulary``: the one it was
+        trained for (its fingerprint), or, for an open-vocabulary model, any vocabulary its spec
+        can describe (:attr:`ModelSpec.OPEN_VOCABULARY`)."""
         mine = vocabulary.fingerprint()
-        if mine != self.vocabulary_fingerprint:
+        if not self.spec.OPEN_VOCABULARY and mine != self.vocabulary_fingerprint:
+            require_plugins(self.plugins, source)  # the likeliest reason, named first
             same = (self.spec.predicates, self.spec.actions) == (
                 vocabulary.predicate_names,
                 vocabulary.action_names,
@@ -234,6 +246,21 @@ def save_checkpoint(folder: str | Path, module: torch.nn.Module, card: ModelCard
             (stage / name).chmod(0o644)
     target.chmod(0o755)
     return target
+
+
+def card_kind(folder: str | Path) -> str:
+    """The kind of model whose card is in ``folder`` (``gat-relevance``, ``bc-policy``…), read
+    before its spec is known; "" when there is no readable card (:func:`read_card` says why)."""
+    try:
+        data = json.loads((Path(folder) / CONFIG).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError):
+        return ""
+    if not isinstance(data, dict):
+        return ""
+    found = data.get("format")
+    if found in LEGACY_FORMATS:
+        return LEGACY_FORMATS[str(found)]
+    return str(data.get("kind", ""))
 
 
 def read_card(
