@@ -3,12 +3,18 @@
 
     .venv/bin/python benchmarks/bench_estimator.py --root DATASETS [--train basic-train@1.0.0]
         [--composed composed-test@1.0.0] [--models out/bench-estimator] [--tasks …]
-        [--priors gat uniform oracle] [--no-search] [--validation 3] [--sizes 2 5 9] [--fresh 3]
+        [--kind elements|paper] [--priors gat uniform oracle] [--no-search] [--validation 3]
+        [--sizes 2 5 9] [--fresh 3] [--plugin examples/fruit_bowl/fruit_bowl …]
+
+``--kind`` chooses the estimators (``EstimatorConfig.kind``): ``elements``, dominfer's, which
+score each element from its own features with shared weights, or ``paper``, Huang et al.'s,
+with one output per element of the vocabulary.
 
 1. **Training time**: the estimators trained on every problem of ``--train`` (the nine basic
    tasks' 270 problems), on ``--threads`` torch threads (1: the graphs are too small to split).
 2. **Leave one task out**: for each basic task, a model trained on the other eight, scored on
-   the held-out task's problems; for each composed task (``--composed``, never trained on), the
+   the held-out task's problems; for each composed task (``--composed``, never trained on) and
+   each task of a ``--plugin`` (its types, predicates and actions never seen either), the
    model trained on all nine. Per task: mean average precision of the scores against the labels,
    the share of problems whose ω_top is exactly their label set, Brier and ECE at T = 1 and at
    the model's temperature (out of task: the temperatures were fitted on other tasks).
@@ -31,16 +37,25 @@ import json
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 from dominfer.datasets.dataset import Dataset
 from dominfer.datasets.training import load_training_view
 from dominfer.inference.pipeline import InferConfig, infer
 from dominfer.ingest import ingest
+from dominfer.logic.plugin_loading import load_plugins
 from dominfer.logic.tasks import TASKS
 from dominfer.logic.vocabulary import Vocabulary
-from dominfer.models.checkpoint import read_card
+from dominfer.models.checkpoint import card_kind, read_card
+from dominfer.models.estimator import KINDS, EstimatorConfig
 from dominfer.models.evaluation import TaskScores, evaluate_by_task
-from dominfer.models.trained import EstimatorSpec, TrainedEstimator, load_estimator
+from dominfer.models.trained import (
+    ELEMENTS,
+    ElementEstimatorSpec,
+    EstimatorSpec,
+    TrainedEstimator,
+    load_estimator,
+)
 from dominfer.models.training import TrainConfig, train_on_dataset
 from dominfer.planning.execute import TampConfig
 from dominfer.planning.tamp import TampValidator
@@ -57,10 +72,11 @@ def _model(
     """The model trained without ``holdout``, from ``--models`` if it is there; its training
     time (wall, CPU) when trained now."""
     folder = Path(args.models) / name
-    config = TrainConfig(seed=args.seed, threads=args.threads)
+    config = TrainConfig(seed=args.seed, threads=args.threads, model=_estimators(args.kind))
     fingerprint = Dataset.open(args.root, args.train).manifest.fingerprint
-    if folder.is_dir() and not args.retrain:
-        card = read_card(folder, EstimatorSpec)
+    wanted = ELEMENTS if args.kind == "elements" else "gat-relevance"
+    if folder.is_dir() and not args.retrain and card_kind(folder) == wanted:
+        card = read_card(folder, ElementEstimatorSpec if args.kind == "elements" else EstimatorSpec)
         if (
             card.dataset is not None
             and card.dataset.fingerprint == fingerprint
@@ -75,6 +91,10 @@ def _model(
     return result.estimator, took
 
 
+def _estimators(kind: str) -> EstimatorConfig:
+    return EstimatorConfig.paper() if kind == "paper" else EstimatorConfig()
+
+
 def _row(task: str, s: TaskScores) -> str:
     p, a = s.predicates, s.actions
     return (
@@ -85,15 +105,27 @@ def _row(task: str, s: TaskScores) -> str:
 
 
 def main() -> None:
+    # the plugins load first: their tasks are choices, their elements the vocabulary's
+    first = argparse.ArgumentParser(add_help=False)
+    first.add_argument("--plugin", action="append", default=[])
+    plugins = first.parse_known_args()[0].plugin
+    names = {p.name for p in (load_plugins(plugins) if plugins else ())}
+    extra = [name for name, t in TASKS.items() if t.plugin in names]
     parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument(
+        "--plugin", action="append", default=[], help="a plugin to load (repeatable)"
+    )
     parser.add_argument("--root", default="datasets", help="folder of the datasets")
     parser.add_argument("--train", default="basic-train@1.0.0")
     parser.add_argument("--composed", default="composed-test@1.0.0", help="'' to skip")
     parser.add_argument("--models", default="out/bench-estimator")
     parser.add_argument("--retrain", action="store_true")
+    parser.add_argument("--kind", default="elements", choices=KINDS, help="the estimators")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--threads", type=int, default=1, help="torch threads of training")
-    parser.add_argument("--tasks", nargs="+", default=BASIC + COMPOSED, choices=sorted(TASKS))
+    parser.add_argument(
+        "--tasks", nargs="+", default=BASIC + COMPOSED + extra, choices=sorted(TASKS)
+    )
     parser.add_argument("--priors", nargs="+", default=["gat", "uniform", "oracle"])
     parser.add_argument("--no-search", action="store_true")
     parser.add_argument("--validation", type=int, default=3)
@@ -122,9 +154,12 @@ def main() -> None:
         )
 
     # 2. leave one task out
-    graphs = load_training_view(args.root, args.train, "all", vocabulary)
-    if args.composed:
-        graphs += load_training_view(args.root, args.composed, "all", vocabulary)
+    form = _estimators(args.kind).form
+    graphs: list[Any] = []
+    if not args.plugin:  # with a plugin, the vocabulary is not the one that labelled them
+        graphs += load_training_view(args.root, args.train, "all", vocabulary, form)
+        if args.composed:
+            graphs += load_training_view(args.root, args.composed, "all", vocabulary, form)
     models: dict[str, Path] = {}
     header = (
         f"{'held-out task':15s} {'n':>4s} {'AP':>6s} {'ω exact':>7s}   "
@@ -134,7 +169,7 @@ def main() -> None:
     print(header)
     print("-" * len(header))
     for task in args.tasks:
-        if TASKS[task].composed:
+        if task not in BASIC:
             model, folder = everything, Path(args.models) / "all"
         else:
             model, _ = _model(args, f"without-{task}", [task], vocabulary)
@@ -190,7 +225,7 @@ def main() -> None:
                         ),
                         vocabulary=vocabulary,
                     )
-                    took = time.perf_counter() - started
+                    search_s = time.perf_counter() - started
                     r = found.search
                     outcome = judge.validate(r.domain)
                     per_size = [
@@ -199,7 +234,7 @@ def main() -> None:
                     print(
                         f"{name:15s} {prior:8s} {'yes' if r.success else 'no':>4s} "
                         f"{len(found.report.omega_top):6d} {len(r.omega):4d} {len(r.trace):5d} "
-                        f"{r.queries:6d} {r.queries + r.cached_queries:7d} {took:8.1f}  "
+                        f"{r.queries:6d} {r.queries + r.cached_queries:7d} {search_s:8.1f}  "
                         f"{' '.join(per_size)}",
                         flush=True,
                     )

@@ -46,6 +46,7 @@ class PolicySpec:
     KIND: ClassVar[str] = KIND
     WHAT: ClassVar[str] = "behaviour-cloning policy"
     WEIGHTS_FORMAT: ClassVar[str] = "dominfer.bc-policy/1"
+    OPEN_VOCABULARY: ClassVar[bool] = False  # its inputs and outputs are the vocabulary's columns
 
     variant: Variant
     task: str  # the task it was trained for (policies are per task)
@@ -140,6 +141,7 @@ def save_policy(
     card = ModelCard(
         spec=PolicySpec.of(policy),
         vocabulary_fingerprint=policy.vocabulary.fingerprint(),
+        plugins=policy.vocabulary.plugins(),
         dataset=dataset,
         training={**(training or {}), "dominfer_version": __version__},
     )
