@@ -5,8 +5,8 @@
 
 For each (task, predicate) pair, the predicate and its classifier are removed from the
 vocabulary. From 1 and from 3 labelled demonstrations of the task (3 objects, seeds 0, 1, 2),
-``infer(..., InferConfig(invent=True))`` with the uniform prior (the shipped GAT model is tied
-to the whole vocabulary's fingerprint and refuses one with a predicate missing) searches a domain
+``infer(..., InferConfig(invent=True))`` with the uniform prior (no network: the invention is
+measured alone, the same for any vocabulary) searches a domain
 on 3 validation problems of 3 objects; a validation goal the vocabulary cannot state (stacking's
 ``on``) is read off the problem's goal scene, the end of the problem solved with the task's
 reference domain (as a user would record it, ``dominfer problem from-log``).

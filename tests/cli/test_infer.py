@@ -103,7 +103,8 @@ def test_infer_invents_a_left_out_predicate_from_a_goal_scene(demo: Path, tmp_pa
     problem = tmp_path / "p.json"
     write_task_problem(problem, sample_problem("stacking", 2, 77))
     goal = record_demo("stacking", 2, 77, tmp_path / "goal.mcap").path  # ends in its goal scene
-    base = ["infer", str(demo), "--without", "on", "--prior", "uniform", "--problem", str(problem)]
+    # the shipped model scores the smaller vocabulary (its goal atoms of `on` are left out)
+    base = ["infer", str(demo), "--without", "on", "--problem", str(problem)]
     lacking = runner.invoke(app, [*base, "-o", str(tmp_path / "plain")])
     assert lacking.exit_code == 1
     assert "gaps: 2 demo step(s) no predicate explains" in lacking.output

@@ -48,7 +48,7 @@ def infer(
         [],
         "--without",
         help="Leave a predicate out of the vocabulary (repeatable), to see what dominfer does "
-        "without it (with --invent: whether it invents it back); needs --prior uniform or oracle.",
+        "without it (with --invent: whether it invents it back).",
     ),
     goal_scenes: list[Path] = typer.Option(
         [],
