@@ -34,12 +34,17 @@ def _one(
 
     result = ingest(paths[0] if len(paths) == 1 else paths, config)
     if print_only:
+        from dominfer.inference.gaps import find_gaps
+        from dominfer.logic.vocabulary import Vocabulary
+
         start = None if absolute_times else result.log.start_ns
         typer.echo(result.trajectory.to_text(start), nl=False)
         typer.echo(f"  {result.read_line()}")
         unknown = result.unknown_summary()
         if unknown:
             typer.echo(f"  {unknown}")
+        for gap in find_gaps([result], Vocabulary.default()):
+            typer.echo(f"  gap: {gap.describe()}")
     else:
         target = out or Path()
         written = write_outputs(result, target / _name(paths) if several else target)
