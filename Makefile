@@ -2,6 +2,8 @@
 VENV ?= .venv
 BIN := $(VENV)/bin
 SRC := src tests benchmarks
+# pytest processes (pytest-xdist); a test file stays on one, so its module fixtures are made once
+TEST_WORKERS ?= 2
 
 .PHONY: setup demo test lint typecheck pytest wheel-smoke docs clean
 
@@ -21,7 +23,7 @@ typecheck:
 	$(BIN)/mypy
 
 pytest:
-	$(BIN)/pytest --durations=30
+	$(BIN)/pytest -n $(TEST_WORKERS) --dist loadfile --durations=30
 
 # The documentation site (docs/, mkdocs.yml) into site/: offline, strict (tests/test_docs.py
 # builds it too, so `make test` checks it).

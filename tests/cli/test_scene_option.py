@@ -56,7 +56,7 @@ def test_infer_takes_the_scene_file(bag: Path, tmp_path: Path) -> None:
     scene = str(bag.with_suffix(".scene.yaml"))
     result = runner.invoke(app, [*args, "--scene", scene, "--out", str(tmp_path / "b")])
     assert result.exit_code == 0, result.output
-    assert "2 actions (segmented)" in result.output
+    assert "2 actions (segmented)" in " ".join(result.output.split())  # wrapped beside a long path
 
 
 @pytest.fixture(scope="module")
