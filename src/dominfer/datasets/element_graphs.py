@@ -73,14 +73,14 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, Protocol
+from typing import Any
 
 import torch
 from torch_geometric.data import Data
 
 from dominfer.datasets.graphs import label_vectors
 from dominfer.errors import DatasetError
-from dominfer.logic.action import GroundAction, State
+from dominfer.logic.action import DemonstratedStep, State
 from dominfer.logic.atoms import Atom
 from dominfer.logic.terms import ROOT_TYPE, TypeHierarchy
 from dominfer.logic.vocabulary import Vocabulary
@@ -158,25 +158,12 @@ NODE_FEATURES = 1 + len(TYPE_FEATURES) + len(SIGNATURE_FEATURES) + 2
 EDGE_FEATURES = 5  # to the atom, to the object, argument 1, 2, 3+
 
 
-class _Step(Protocol):
-    """A demonstrated step, as the features read it (an ingested trajectory's step)."""
-
-    @property
-    def action(self) -> GroundAction: ...
-
-    @property
-    def pre(self) -> State: ...
-
-    @property
-    def post(self) -> State: ...
-
-
 @dataclass(frozen=True)
 class DemoTrace:
     """One demonstration as the element features read it: its objects and steps."""
 
     objects: tuple[tuple[str, str], ...]  # (name, type)
-    steps: tuple[_Step, ...]
+    steps: tuple[DemonstratedStep, ...]
 
 
 # --- descriptors -----------------------------------------------------------------------------
@@ -275,7 +262,7 @@ def _demo_predicate_rows(
         for p in {a.predicate for a in plus | minus}:
             if p in changes:
                 changes[p] += 1
-    by_action: dict[str, list[_Step]] = {}
+    by_action: dict[str, list[DemonstratedStep]] = {}
     for s in steps:
         by_action.setdefault(s.action.name, []).append(s)
     effect: set[str] = set()
@@ -317,7 +304,7 @@ def _demo_predicate_rows(
     }
 
 
-def _every(instances: Sequence[_Step], atoms: Any) -> set[str]:
+def _every(instances: Sequence[DemonstratedStep], atoms: Any) -> set[str]:
     """The predicates that, in every instance, have an atom of ``atoms(step)`` over the step's
     arguments only (a lifted literal; nullary atoms count)."""
     common: set[str] | None = None

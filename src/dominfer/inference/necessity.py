@@ -39,9 +39,8 @@ from collections import Counter
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from functools import cache
-from typing import Protocol
 
-from dominfer.logic.action import Action, GroundAction, State
+from dominfer.logic.action import Action, GroundAction, ObservedStep, State
 from dominfer.logic.atoms import Atom, LiftedAtom
 from dominfer.logic.terms import ROOT_TYPE, Object, TypeHierarchy
 
@@ -53,22 +52,6 @@ MAX_VIEWS = 200_000
 
 CHANCE_MODELS = ("uniform", "purposeful")
 """How untaken views count as chances (module docstring)."""
-
-
-class _Step(Protocol):
-    """What is read of a step (:class:`dominfer.inference.operators.Transition`)."""
-
-    @property
-    def action(self) -> GroundAction: ...
-
-    @property
-    def pre(self) -> State: ...
-
-    @property
-    def post(self) -> State: ...
-
-    @property
-    def pre_unknown(self) -> State: ...
 
 
 @dataclass(frozen=True, eq=False)
@@ -96,7 +79,7 @@ class Observations:
     @classmethod
     def from_steps(
         cls,
-        episodes: Iterable[tuple[Iterable[Object] | None, Iterable[_Step]]],
+        episodes: Iterable[tuple[Iterable[Object] | None, Iterable[ObservedStep]]],
         fits: Fits,
     ) -> Observations:
         """Decision points of ``episodes``: each a sequence of steps with the episode's objects,
@@ -134,7 +117,7 @@ def typed_fits(types: Mapping[str, str], hierarchy: TypeHierarchy) -> Fits:
 
 
 def slot_fits(
-    steps: Iterable[_Step],
+    steps: Iterable[ObservedStep],
     predicate_types: Mapping[str, tuple[str, ...]],
     action_types: Mapping[str, tuple[str, ...]],
     hierarchy: TypeHierarchy,

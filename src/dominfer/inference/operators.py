@@ -80,7 +80,7 @@ from dominfer.inference.necessity import (
     slot_fits,
     views,
 )
-from dominfer.logic.action import Action, GroundAction, State
+from dominfer.logic.action import Action, ObservedStep, State
 from dominfer.logic.atoms import LiftedAtom
 from dominfer.logic.domain import Domain
 from dominfer.logic.vocabulary import Vocabulary
@@ -92,27 +92,9 @@ NEGATIVE_RULES = ("needed", "effects", "observed", "none")
 """Which negative preconditions :func:`learn_operator` keeps (see the module docstring)."""
 
 
-class Transition(Protocol):
-    """One demonstrated step: an action with the logical states just before and after it.
-
-    ``pre`` and ``post`` are the atoms observed true; ``pre_unknown`` and ``post_unknown`` the
-    atoms whose truth was not observed (an object out of view); an atom in neither is false.
-    """
-
-    @property
-    def action(self) -> GroundAction: ...
-
-    @property
-    def pre(self) -> State: ...
-
-    @property
-    def post(self) -> State: ...
-
-    @property
-    def pre_unknown(self) -> State: ...
-
-    @property
-    def post_unknown(self) -> State: ...
+Transition = ObservedStep
+"""One demonstrated step: an action with the logical states just before and after it, and the
+atoms not observed in them (:class:`~dominfer.logic.action.ObservedStep`)."""
 
 
 @dataclass(frozen=True)

@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Collection, Iterable, Mapping
 from dataclasses import dataclass
 from functools import total_ordering
+from typing import Protocol
 
 from dominfer.errors import LogicError
 from dominfer.logic.atoms import Atom, LiftedAtom
@@ -164,3 +165,28 @@ class GroundOperator:
     def apply(self, state: State) -> State:
         """The successor state (deletes first, then adds); does not check applicability."""
         return (state - self.delete_effects) | self.add_effects
+
+
+class DemonstratedStep(Protocol):
+    """One demonstrated step as its readers see it: an action with the atoms observed true just
+    before and just after it (an ingested trajectory's step, a trace file's, a dataset's)."""
+
+    @property
+    def action(self) -> GroundAction: ...
+
+    @property
+    def pre(self) -> State: ...
+
+    @property
+    def post(self) -> State: ...
+
+
+class ObservedStep(DemonstratedStep, Protocol):
+    """A :class:`DemonstratedStep` with the atoms whose truth was not observed before and after
+    it (an object out of view); an atom in neither ``pre`` nor ``pre_unknown`` is false."""
+
+    @property
+    def pre_unknown(self) -> State: ...
+
+    @property
+    def post_unknown(self) -> State: ...
