@@ -132,7 +132,7 @@ def test_the_evidence_bounds_what_the_network_may_say(model: Path) -> None:
     bounded = GatPrior(model).scores(VOCAB, with_evidence)
     assert plain[action("wash")] > 0.5 and bounded[action("wash")] <= GatPrior.USELESS
     assert bounded[predicate("near")] >= GatPrior.CERTAIN  # a goal predicate is needed
-    assert plain[action("stack")] < 0.1 and bounded[action("stack")] == 0.45 < 0.5
+    assert plain[action("stack")] < 0.45 and bounded[action("stack")] == 0.45 < 0.5  # lifted
     assert bounded[predicate("on")] == GatPrior.FLOORS[PRECONDITION]
     assert bounded[predicate("cleaned")] == plain[predicate("cleaned")]
     assert GatPrior(model, use_evidence=False).scores(VOCAB, with_evidence) == plain

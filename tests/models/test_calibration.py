@@ -28,6 +28,14 @@ def test_the_fitted_temperature_is_the_one_that_drew_the_labels(true_t: float) -
     assert fit_temperature(logits, labels) == pytest.approx(true_t, rel=0.1)
 
 
+def test_a_least_temperature_keeps_the_fit_from_sharpening() -> None:
+    logits, labels = _labels_at_temperature(0.5)  # the logits are 2x too small: T < 1 fits
+    assert fit_temperature(logits, labels, least=1.0) == 1.0
+    assert fit_temperature(logits, labels, least=0.25) == pytest.approx(0.5, rel=0.1)
+    logits, labels = _labels_at_temperature(3.0)  # softening is left as it was
+    assert fit_temperature(logits, labels, least=1.0) == pytest.approx(3.0, rel=0.1)
+
+
 def test_temperature_scaling_improves_an_overconfident_model() -> None:
     logits, labels = _labels_at_temperature(3.0)  # the logits are 3x too large
     cal = Calibration.fit(logits, labels)

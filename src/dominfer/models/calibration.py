@@ -79,13 +79,15 @@ def average_precision(scores: Tensor, labels: Tensor) -> float:
     return total / positives
 
 
-def fit_temperature(logits: Tensor, labels: Tensor) -> float:
-    """The T > 0 minimising the cross-entropy of ``sigmoid(logits / T)`` on ``labels`` (1.0
-    when there is nothing to fit on)."""
+def fit_temperature(logits: Tensor, labels: Tensor, least: float = 0.0) -> float:
+    """The T > 0, and at least ``least``, minimising the cross-entropy of
+    ``sigmoid(logits / T)`` on ``labels`` (1.0 when there is nothing to fit on)."""
     z, y = _flat(logits, labels)
     if not z.numel():
         return 1.0
     temps = torch.exp(_LOG_T)
+    if least > 0.0:
+        temps = torch.cat([temps[temps > least], torch.tensor([least], dtype=temps.dtype)])
     scaled = z.unsqueeze(0) / temps.unsqueeze(1)  # [grid, n]
     targets = y.unsqueeze(0).expand_as(scaled)
     losses = torch.nn.functional.binary_cross_entropy_with_logits(
@@ -147,11 +149,11 @@ class Calibration:
         return self.after.temperature
 
     @classmethod
-    def fit(cls, logits: Tensor, labels: Tensor) -> Calibration:
-        """Fit T on ``logits`` and ``labels`` and measure both sides."""
+    def fit(cls, logits: Tensor, labels: Tensor, least: float = 0.0) -> Calibration:
+        """Fit T (at least ``least``) on ``logits`` and ``labels`` and measure both sides."""
         return cls(
             CalibrationMetrics.of(logits, labels),
-            CalibrationMetrics.of(logits, labels, fit_temperature(logits, labels)),
+            CalibrationMetrics.of(logits, labels, fit_temperature(logits, labels, least)),
         )
 
     def to_dict(self) -> dict[str, dict[str, float]]:

@@ -64,6 +64,12 @@ class TrainConfig(FitConfig):
     weight_decay: float = 1e-4  # AdamW's
     min_delta: float = 1e-4  # how much lower the validation loss must be to count as lower
     calibrate: bool = True  # fit the temperatures (False: T = 1)
+    # The smallest temperature the fit may choose. The validation split comes from the training
+    # tasks, which the network fits almost perfectly, so a free fit sharpens (T = 0.11 for the
+    # element estimators' predicates): it turns the soft reference_target into 0 and makes the
+    # network surer on a new task than anything it was trained on. 1: calibration may only
+    # soften; 0: free (README, "Learned prior").
+    min_temperature: float = 1.0
     # The paper's estimator (model.kind "paper"): per training problem and step, the chance
     # that both graphs lose their object types: the types alone tell the training tasks apart
     # (food and a sink: washing), and a model that reads nothing else cannot score a new task's
@@ -81,6 +87,8 @@ class TrainConfig(FitConfig):
         super().__post_init__()
         if not 0.0 <= self.reference_target < 1.0:
             raise ModelError(f"reference_target must lie in [0, 1), got {self.reference_target}")
+        if not self.min_temperature >= 0.0:
+            raise ModelError(f"min_temperature must be >= 0, got {self.min_temperature}")
         if self.min_delta < 0.0:
             raise ModelError(f"min_delta must be >= 0, got {self.min_delta}")
         if not 0.0 <= self.type_dropout < 1.0:
@@ -171,9 +179,9 @@ def _evaluate(model: Network, loader: DataLoader) -> tuple[float, Tensor, Tensor
     return total / max(count, 1), torch.cat(logits), torch.cat(labels)
 
 
-def _calibrate(logits: Tensor, labels: Tensor, fit: bool) -> Calibration:
+def _calibrate(logits: Tensor, labels: Tensor, fit: bool, least: float) -> Calibration:
     if fit:
-        return Calibration.fit(logits, labels)
+        return Calibration.fit(logits, labels, least)
     unscaled = CalibrationMetrics.of(logits, labels)
     return Calibration(unscaled, unscaled)
 
@@ -277,8 +285,8 @@ def train_estimator(
     val_loss, logits, labels = _evaluate(model, val_loader)
     train_loss, _, _ = _evaluate(model, DataLoader(train, cfg.batch_size, shuffle=False))
     p = layout.num_predicates
-    cal_p = _calibrate(logits[:, :p], labels[:, :p], cfg.calibrate)
-    cal_a = _calibrate(logits[:, p:], labels[:, p:], cfg.calibrate)
+    cal_p = _calibrate(logits[:, :p], labels[:, :p], cfg.calibrate, cfg.min_temperature)
+    cal_a = _calibrate(logits[:, p:], labels[:, p:], cfg.calibrate, cfg.min_temperature)
     took = time.perf_counter() - started
     probs = torch.cat(
         [
