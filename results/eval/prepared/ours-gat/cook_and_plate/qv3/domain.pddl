@@ -15,7 +15,7 @@
      (:action pick
         :parameters (?o - movable)
         :precondition (and (cleaned ?o) (hand_empty))
-        :effect (and (holding ?o) (not (hand_empty)))
+        :effect (and (holding ?o) (not (hand_empty)) (not (on_stove ?o)))
     )
      (:action put_on_stove
         :parameters (?o - movable)

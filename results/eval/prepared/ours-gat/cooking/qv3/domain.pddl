@@ -9,13 +9,13 @@
     (:predicates (cleaned ?a - movable)  (cooked ?a - movable)  (hand_empty) (holding ?a - movable)  (in_sink ?a - movable)  (on_stove ?a - movable))
     (:action cook
         :parameters (?o - movable)
-        :precondition (and (hand_empty) (on_stove ?o))
+        :precondition (and (cleaned ?o) (hand_empty) (on_stove ?o))
         :effect (cooked ?o)
     )
      (:action pick
         :parameters (?o - movable)
         :precondition (hand_empty)
-        :effect (and (holding ?o) (not (hand_empty)))
+        :effect (and (holding ?o) (not (hand_empty)) (not (in_sink ?o)))
     )
      (:action put_in_sink
         :parameters (?o - movable)
@@ -29,7 +29,7 @@
     )
      (:action wash
         :parameters (?o - movable)
-        :precondition (in_sink ?o)
+        :precondition (and (hand_empty) (in_sink ?o))
         :effect (cleaned ?o)
     )
 )

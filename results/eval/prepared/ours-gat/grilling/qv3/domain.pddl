@@ -6,20 +6,20 @@
         movable peg - support
         block disk food paper pen plate - movable
     )
-    (:predicates (cooked ?a - movable)  (hand_empty) (holding ?a - movable)  (on_table ?a - movable))
+    (:predicates (cooked ?a - movable)  (hand_empty) (holding ?a - movable)  (on_stove ?a - movable))
     (:action cook
         :parameters (?o - movable)
-        :precondition (and (hand_empty) (not (on_table ?o)))
+        :precondition (and (hand_empty) (on_stove ?o))
         :effect (cooked ?o)
     )
      (:action pick
         :parameters (?o - movable)
-        :precondition (and (hand_empty) (on_table ?o))
-        :effect (and (holding ?o) (not (hand_empty)) (not (on_table ?o)))
+        :precondition (hand_empty)
+        :effect (and (holding ?o) (not (hand_empty)))
     )
      (:action put_on_stove
         :parameters (?o - movable)
         :precondition (holding ?o)
-        :effect (and (hand_empty) (not (holding ?o)))
+        :effect (and (hand_empty) (on_stove ?o) (not (holding ?o)))
     )
 )

@@ -9,7 +9,7 @@
     (:predicates (clear ?a - support)  (hand_empty) (holding ?a - movable)  (on ?a - movable ?b - support)  (smaller ?a - movable ?b - support))
     (:action stack
         :parameters (?o - movable ?u - support)
-        :precondition (and (clear ?u) (holding ?o) (smaller ?o ?u))
+        :precondition (and (clear ?o) (clear ?u) (holding ?o) (smaller ?o ?u))
         :effect (and (hand_empty) (on ?o ?u) (not (clear ?u)) (not (holding ?o)))
     )
      (:action unstack

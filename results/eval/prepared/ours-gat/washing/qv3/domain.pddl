@@ -6,20 +6,20 @@
         movable peg - support
         block disk food paper pen plate - movable
     )
-    (:predicates (cleaned ?a - movable)  (hand_empty) (holding ?a - movable)  (on_table ?a - movable))
+    (:predicates (cleaned ?a - movable)  (hand_empty) (holding ?a - movable)  (in_sink ?a - movable))
     (:action pick
         :parameters (?o - movable)
-        :precondition (and (hand_empty) (on_table ?o))
-        :effect (and (holding ?o) (not (hand_empty)) (not (on_table ?o)))
+        :precondition (hand_empty)
+        :effect (and (holding ?o) (not (hand_empty)))
     )
      (:action put_in_sink
         :parameters (?o - movable)
         :precondition (holding ?o)
-        :effect (and (hand_empty) (not (holding ?o)))
+        :effect (and (hand_empty) (in_sink ?o) (not (holding ?o)))
     )
      (:action wash
         :parameters (?o - movable)
-        :precondition (and (hand_empty) (not (on_table ?o)))
+        :precondition (and (hand_empty) (in_sink ?o))
         :effect (cleaned ?o)
     )
 )
