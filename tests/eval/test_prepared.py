@@ -46,10 +46,10 @@ def test_each_kind_round_trips(record: PreparationRecord, tmp_path: Path) -> Non
 def test_the_committed_preparations_read_and_write_back_the_same_keys() -> None:
     files = sorted(COMMITTED.rglob(PREPARED))
     assert len(files) >= 70  # every method and task of the committed experiments
-    kinds = set()
+    kinds, versions = set(), set()
     for path in files:
         old = json.loads(path.read_text())
-        assert "format" not in old  # written before the field: read as version 1
+        versions.add(old.pop("format", None))  # None: written before the field, read as /1
         record = PreparationRecord.read(path.parent)
         assert record.method == old["method"] and record.task == old["task"]
         kinds.add("inference" if record.inference else "training" if record.training else "")
@@ -57,6 +57,7 @@ def test_the_committed_preparations_read_and_write_back_the_same_keys() -> None:
         assert written.pop("format") == PREPARED_FORMAT
         assert written == old and list(written) == list(old), path  # same keys, same order
     assert kinds == {"inference", "training"}
+    assert versions == {None, PREPARED_FORMAT}  # both kinds of file are committed
 
 
 def test_bad_files_name_themselves(tmp_path: Path) -> None:
