@@ -23,7 +23,7 @@ from __future__ import annotations
 import io
 import struct
 import zlib
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from typing import IO, Literal, Protocol
 
@@ -144,6 +144,29 @@ class _DamageError(Exception):
         self.offset = offset
 
 
+def read_span(
+    stream: IO[bytes],
+    size: int,
+    offset: int,
+    length: int,
+    what: str,
+    damaged: Callable[[str, int], Exception],
+) -> bytes:
+    """``length`` bytes at ``offset`` of ``stream`` (a file of ``size`` bytes); the exception
+    ``damaged(message, offset)`` makes when they run past its end (a container reader's own)."""
+    if offset < 0 or length < 0 or offset + length > size:
+        raise damaged(
+            f"{what} of {length} bytes at byte {offset} runs past the end of the file "
+            f"({size} bytes)",
+            offset,
+        )
+    stream.seek(offset)
+    data = stream.read(length)
+    if len(data) != length:
+        raise damaged(f"{what}: the file ended while reading it", offset)
+    return data
+
+
 def scan(
     stream: IO[bytes],
     place: Place,
@@ -260,12 +283,11 @@ def _scan_linear(reader: _Reader, complete: bool, place: Place, sink: RecordSink
     return result
 
 
-class _Renumbered:
-    """A sink's view of a file whose channel ids are ``ids`` higher than the file says."""
+class SinkView:
+    """A view of ``sink`` that passes every call on to it; a subclass changes what it must."""
 
-    def __init__(self, sink: RecordSink, ids: int) -> None:
+    def __init__(self, sink: RecordSink) -> None:
         self.sink = sink
-        self.ids = ids
 
     @property
     def last_time(self) -> int | None:
@@ -280,22 +302,13 @@ class _Renumbered:
         self.sink.place = value
 
     def channel(self, channel: Channel, schema: Schema | None) -> None:
-        renumbered = Channel(
-            id=channel.id + self.ids,
-            schema_id=channel.schema_id,
-            topic=channel.topic,
-            message_encoding=channel.message_encoding,
-            metadata=channel.metadata,
-        )
-        self.sink.channel(renumbered, schema)
+        self.sink.channel(channel, schema)
 
     def metadata(self, record: Metadata) -> None:
         self.sink.metadata(record)
 
     def messages(self, batch: Messages) -> None:
-        self.sink.messages(
-            Messages(batch.data, batch.channel + self.ids, batch.log_time, batch.start, batch.end)
-        )
+        self.sink.messages(batch)
 
     def topics_to_read(self) -> list[str]:
         return self.sink.topics_to_read()
@@ -305,6 +318,29 @@ class _Renumbered:
 
     def index_unusable(self, why: str, hint: str) -> None:
         self.sink.index_unusable(why, hint)
+
+
+class _Renumbered(SinkView):
+    """A sink's view of a file whose channel ids are ``ids`` higher than the file says."""
+
+    def __init__(self, sink: RecordSink, ids: int) -> None:
+        super().__init__(sink)
+        self.ids = ids
+
+    def channel(self, channel: Channel, schema: Schema | None) -> None:
+        renumbered = Channel(
+            id=channel.id + self.ids,
+            schema_id=channel.schema_id,
+            topic=channel.topic,
+            message_encoding=channel.message_encoding,
+            metadata=channel.metadata,
+        )
+        self.sink.channel(renumbered, schema)
+
+    def messages(self, batch: Messages) -> None:
+        self.sink.messages(
+            Messages(batch.data, batch.channel + self.ids, batch.log_time, batch.start, batch.end)
+        )
 
 
 # --- records -----------------------------------------------------------------------------------
@@ -325,17 +361,7 @@ class _Reader:
 
     def read(self, offset: int, length: int, what: str) -> bytes:
         """``length`` bytes at ``offset``; _DamageError if the file ends before."""
-        if offset < 0 or length < 0 or offset + length > self.size:
-            raise _DamageError(
-                f"{what} of {length} bytes at byte {offset} runs past the end of the file "
-                f"({self.size} bytes)",
-                offset,
-            )
-        self.stream.seek(offset)
-        data = self.stream.read(length)
-        if len(data) != length:
-            raise _DamageError(f"{what}: the file ended while reading it", offset)
-        return data
+        return read_span(self.stream, self.size, offset, length, what, _DamageError)
 
     def record_at(self, offset: int, end: int) -> tuple[int, int, int]:
         """``(opcode, body offset, body length)`` of the record at ``offset``, within ``end``."""

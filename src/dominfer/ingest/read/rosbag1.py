@@ -37,7 +37,7 @@ from typing import IO, Literal
 import numpy as np
 from mcap.records import Channel, Schema
 
-from dominfer.ingest.read.mcap_records import Messages, RecordSink, ScanLimits
+from dominfer.ingest.read.mcap_records import Messages, RecordSink, ScanLimits, read_span
 from dominfer.ingest.read.places import Place
 
 MAGIC = b"#ROSBAG V2.0\n"
@@ -211,17 +211,7 @@ class Bag:
     # --- records -------------------------------------------------------------------------------
 
     def _read(self, offset: int, length: int, what: str) -> bytes:
-        if offset < 0 or length < 0 or offset + length > self.size:
-            raise _DamageError(
-                f"{what} of {length} bytes at byte {offset} runs past the end of the file "
-                f"({self.size} bytes)",
-                offset,
-            )
-        self.stream.seek(offset)
-        data = self.stream.read(length)
-        if len(data) != length:
-            raise _DamageError(f"{what}: the file ended while reading it", offset)
-        return data
+        return read_span(self.stream, self.size, offset, length, what, _DamageError)
 
     def _record(self, offset: int) -> tuple[int, dict[bytes, bytes], int, int, int]:
         """``(op, header fields, data offset, data length, next offset)`` of the record at

@@ -33,6 +33,7 @@ from dominfer.ingest.read.mcap_records import (
     Messages,
     RecordSink,
     ScanLimits,
+    SinkView,
     scan,
 )
 from dominfer.ingest.read.places import Place
@@ -298,39 +299,12 @@ def _decompressed(path: Path, whole: bool, place: Place) -> Iterator[Path]:
         yield target
 
 
-class _Decompressing:
+class _Decompressing(SinkView):
     """A sink's view of messages compressed one by one with zstd."""
 
     def __init__(self, sink: RecordSink, limits: ScanLimits) -> None:
-        self.sink = sink
+        super().__init__(sink)
         self.limit = limits.max_chunk_bytes
-
-    @property
-    def last_time(self) -> int | None:
-        return self.sink.last_time
-
-    @property
-    def place(self) -> Place:
-        return self.sink.place
-
-    @place.setter
-    def place(self, value: Place) -> None:
-        self.sink.place = value
-
-    def channel(self, channel: Channel, schema: Schema | None) -> None:
-        self.sink.channel(channel, schema)
-
-    def metadata(self, record: Metadata) -> None:
-        self.sink.metadata(record)
-
-    def topics_to_read(self) -> list[str]:
-        return self.sink.topics_to_read()
-
-    def truncated(self, size: int, hint: str) -> None:
-        self.sink.truncated(size, hint)
-
-    def index_unusable(self, why: str, hint: str) -> None:
-        self.sink.index_unusable(why, hint)
 
     def messages(self, batch: Messages) -> None:
         import zstandard
