@@ -223,15 +223,12 @@ def infer(
         search_vocab = invention.vocabulary(vocab)
         searched = [with_predicates(r, invention.specs(), vocab) for r in ingested]
     steps = [step for r in ingested for step in r.trajectory.steps]
-    known = set(vocab.predicate_names)  # a goal atom the vocabulary cannot state scores nothing
     query = PriorQuery(
         task,
         tuple(_states(r) for r in ingested),
         tuple(
             ProblemStates(
-                tuple((o.name, o.type) for o in p.objects),
-                p.initial_state(vocab),
-                frozenset(a for a in p.goal if a.predicate in known),
+                tuple((o.name, o.type) for o in p.objects), p.initial_state(vocab), p.goal
             )
             for p in problems
         ),

@@ -214,8 +214,12 @@ class GatPrior:
         from dominfer.datasets.element_graphs import DemoTrace
 
         estimator = self.estimator(vocabulary)
-        goal_predicates = {a.predicate for p in query.problems for a in p.goal}
-        pairs = [(p.objects, p.initial, p.goal) for p in query.problems]
+        # a goal atom of a predicate the vocabulary lacks (read off a goal scene with invented
+        # predicates) is nothing the network can read
+        known = set(vocabulary.predicate_names)
+        goals = [frozenset(a for a in p.goal if a.predicate in known) for p in query.problems]
+        goal_predicates = {a.predicate for goal in goals for a in goal}
+        pairs = [(p.objects, p.initial, g) for p, g in zip(query.problems, goals, strict=True)]
         pairs += [(d.objects, d.initial, demo_goal(d, goal_predicates)) for d in query.demos]
         if not pairs:
             raise InferenceError(
