@@ -85,9 +85,7 @@ def fit_temperature(logits: Tensor, labels: Tensor, least: float = 0.0) -> float
     z, y = _flat(logits, labels)
     if not z.numel():
         return 1.0
-    temps = torch.exp(_LOG_T)
-    if least > 0.0:
-        temps = torch.cat([temps[temps > least], torch.tensor([least], dtype=temps.dtype)])
+    temps = torch.exp(_LOG_T).clamp(min=least)  # the grid below ``least`` is ``least``
     scaled = z.unsqueeze(0) / temps.unsqueeze(1)  # [grid, n]
     targets = y.unsqueeze(0).expand_as(scaled)
     losses = torch.nn.functional.binary_cross_entropy_with_logits(
