@@ -56,6 +56,13 @@ class GapKind(StrEnum):
     UNSEGMENTED = "unsegmented"  # a property changed outside every step about its object
 
 
+def describe_gap(step: int, action: str, detail: str, start_ns: int, end_ns: int) -> str:
+    """One line of a gap: the step and its action (or, between steps, when), what is missing."""
+    if step < 0:
+        return f"{start_ns / 1e9:.2f}-{end_ns / 1e9:.2f} s: {detail}"
+    return f"step {step} {action}: {detail}"
+
+
 @dataclass(frozen=True)
 class StepGap:
     """One step of one demonstration that no atom of the vocabulary explains."""
@@ -73,9 +80,7 @@ class StepGap:
 
     def describe(self) -> str:
         """One line: the step, its action, what is missing."""
-        if self.step < 0:
-            return f"{self.start_ns / 1e9:.2f}-{self.end_ns / 1e9:.2f} s: {self.detail}"
-        return f"step {self.step} {self.action}: {self.detail}"
+        return describe_gap(self.step, self.action, self.detail, self.start_ns, self.end_ns)
 
     def to_value(self) -> dict[str, Any]:
         """The gap as a JSON value (for reports)."""

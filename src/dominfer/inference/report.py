@@ -22,7 +22,7 @@ from types import MappingProxyType
 from typing import Any, TypeVar
 
 from dominfer.errors import DominferError, InferenceError
-from dominfer.inference.gaps import SearchGap
+from dominfer.inference.gaps import SearchGap, describe_gap
 from dominfer.inference.invented_plugin import plugin_source
 from dominfer.inference.invention import Invention
 from dominfer.inference.scoring import Element, predicate, priority_list, top_domain_set
@@ -97,9 +97,7 @@ class GapRecord:
 
     def describe(self) -> str:
         """One line: the step and its action (or, between steps, when), what is missing."""
-        if self.step < 0:
-            return f"{self.start_ns / 1e9:.2f}-{self.end_ns / 1e9:.2f} s: {self.detail}"
-        return f"step {self.step} {self.action}: {self.detail}"
+        return describe_gap(self.step, self.action, self.detail, self.start_ns, self.end_ns)
 
 
 @dataclass(frozen=True)
